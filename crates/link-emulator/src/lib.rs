@@ -1,0 +1,1 @@
+//! Network channel model for telehand (see issue 6).
