@@ -1,0 +1,1 @@
+//! telehand-controller (in progress).

@@ -1,0 +1,1 @@
+//! telehand-glove (in progress).

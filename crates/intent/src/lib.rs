@@ -1,0 +1,1 @@
+//! telehand-intent (in progress).
