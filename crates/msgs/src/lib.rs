@@ -1,1 +1,33 @@
+//! Every message that crosses a process boundary in telehand.
+//!
+//! Each is fixed-size, `#[repr(C)]` without padding (checked at compile time
+//! by `bytemuck::Pod`), [`ZeroCopySend`] for iceoryx2, and opens with a
+//! [`Header`]: a sequence number and the monotonic time (ns) of the sample
+//! it derives from. All byte encoding (MCAP records, the link emulator's
+//! bit flips, the UDP glove bridge's payload) goes through [`Wire`].
+//!
+//! ```
+//! use telehand_msgs::{GloveSample, Header, Wire, GLOVE_ENCODERS};
+//!
+//! let mut s = GloveSample::default();
+//! s.header = Header { seq: 7, stamp_ns: 1_000_000 };
+//! s.encoders = [0.1; GLOVE_ENCODERS];
+//! let bytes = s.to_bytes().to_vec();
+//! let back = GloveSample::from_bytes(&bytes).unwrap();
+//! assert_eq!(back.header.seq, 7);
+//! assert!(back.validate().is_ok());
+//! ```
+#![warn(missing_docs)]
 
+mod messages;
+pub mod services;
+mod wire;
+
+pub use iceoryx2::prelude::ZeroCopySend;
+pub use messages::*;
+pub use wire::{Wire, WireError};
+
+/// Encoders of the Dexmo glove.
+pub const GLOVE_ENCODERS: usize = 11;
+/// Joints of the Allegro hand.
+pub const HAND_JOINTS: usize = 16;

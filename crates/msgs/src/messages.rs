@@ -1,0 +1,328 @@
+//! The message types.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::wire::Wire;
+use crate::{GLOVE_ENCODERS, HAND_JOINTS};
+
+/// Opens every message.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct Header {
+    /// Sequence number, counting up from 0 per publisher.
+    pub seq: u64,
+    /// Monotonic time (ns) of the sample this message derives from.
+    pub stamp_ns: u64,
+}
+
+/// A rigid pose: position (m) and orientation as a unit quaternion
+/// `(x, y, z, w)`, as in ROS `geometry_msgs/Pose`.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct PoseMsg {
+    /// Position (m).
+    pub position: [f64; 3],
+    /// Orientation `(x, y, z, w)`.
+    pub orientation: [f64; 4],
+}
+
+impl Default for PoseMsg {
+    fn default() -> Self {
+        Self { position: [0.0; 3], orientation: [0.0, 0.0, 0.0, 1.0] }
+    }
+}
+
+impl PoseMsg {
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.position.iter().chain(self.orientation.iter()).all(|x| x.is_finite())
+    }
+}
+
+macro_rules! zeroed_default {
+    ($($t:ty),*) => {$(
+        impl Default for $t {
+            fn default() -> Self {
+                Zeroable::zeroed()
+            }
+        }
+    )*};
+}
+
+/// Why a message was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SampleError {
+    /// A NaN or infinite value.
+    #[error("field '{0}' is not finite")]
+    NonFinite(&'static str),
+    /// A value outside its range.
+    #[error("field '{0}' is out of range")]
+    OutOfRange(&'static str),
+}
+
+/// One reading of the glove's 11 encoders (rad), in the glove URDF's joint
+/// order (see `urdf/dexmo_glove_left.urdf`).
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct GloveSample {
+    /// Sequence and sample time.
+    pub header: Header,
+    /// Encoder angles (rad).
+    pub encoders: [f64; GLOVE_ENCODERS],
+    /// Ground truth of a synthetic operator: the held object's rotation
+    /// vector (rad) in the operator's frame; zero for a real glove.
+    pub truth_rotation: [f64; 3],
+    /// 1 when `truth_rotation` is meaningful.
+    pub has_truth: u32,
+    /// Which task (episode) of the operator produced the sample.
+    pub task: u32,
+}
+
+impl GloveSample {
+    /// Rejects NaN/Inf encoder values.
+    pub fn validate(&self) -> Result<(), SampleError> {
+        if !self.encoders.iter().all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("encoders"));
+        }
+        if !self.truth_rotation.iter().all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("truth_rotation"));
+        }
+        Ok(())
+    }
+}
+
+/// The operator's intent: the goal pose of the held object, as estimated
+/// from the glove and as predicted ahead.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct Intent {
+    /// Sequence and the time of the glove sample it derives from.
+    pub header: Header,
+    /// Sequence number of that glove sample.
+    pub glove_seq: u64,
+    /// Lookahead of the prediction (ns); 0 when not predicted.
+    pub lookahead_ns: u64,
+    /// Estimated goal pose `T_o` at the sample time.
+    pub estimated: PoseMsg,
+    /// Predicted goal pose `m` samples ahead.
+    pub predicted: PoseMsg,
+    /// Estimated rotation angles θ (rad) about x, y, z.
+    pub theta: [f64; 3],
+    /// Predicted angles θ(t + m).
+    pub theta_predicted: [f64; 3],
+    /// Lookahead in samples, m.
+    pub lookahead_steps: u32,
+    /// 1 when `predicted` differs from `estimated` (a predictor ran).
+    pub is_predicted: u32,
+}
+
+impl Intent {
+    /// Rejects NaN/Inf poses.
+    pub fn validate(&self) -> Result<(), SampleError> {
+        if !self.estimated.is_finite() {
+            return Err(SampleError::NonFinite("estimated"));
+        }
+        if !self.predicted.is_finite() {
+            return Err(SampleError::NonFinite("predicted"));
+        }
+        Ok(())
+    }
+}
+
+/// What the controller asks of the hand.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct HandCommand {
+    /// Sequence and the time of the intent it serves.
+    pub header: Header,
+    /// Sequence number of the intent applied.
+    pub intent_seq: u64,
+    /// Joint torques (N·m), already clamped to the limits.
+    pub tau: [f64; HAND_JOINTS],
+    /// Desired joint positions (rad).
+    pub q_des: [f64; HAND_JOINTS],
+    /// Desired joint velocities (rad/s).
+    pub qd_des: [f64; HAND_JOINTS],
+    /// [`HandMode`] as a number.
+    pub mode: u32,
+    /// Padding, always 0.
+    pub reserved: u32,
+}
+
+/// What the controller is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum HandMode {
+    /// Following fresh intent.
+    Track = 0,
+    /// Intent is stale: holding pose, grip eased to the safe level.
+    Hold = 1,
+    /// Not yet started.
+    Idle = 2,
+}
+
+impl HandMode {
+    /// From the wire number.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Track),
+            1 => Some(Self::Hold),
+            2 => Some(Self::Idle),
+            _ => None,
+        }
+    }
+}
+
+/// The hand's measured state and the held object's pose.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct HandState {
+    /// Sequence and measurement time.
+    pub header: Header,
+    /// Sequence number of the last intent applied.
+    pub intent_seq: u64,
+    /// Joint positions (rad).
+    pub q: [f64; HAND_JOINTS],
+    /// Joint velocities (rad/s).
+    pub qd: [f64; HAND_JOINTS],
+    /// Joint torques applied (N·m).
+    pub tau: [f64; HAND_JOINTS],
+    /// The held object's pose `T` (the paper's camera measurement).
+    pub object: PoseMsg,
+}
+
+impl HandState {
+    /// Rejects NaN/Inf values.
+    pub fn validate(&self) -> Result<(), SampleError> {
+        if !self.q.iter().chain(self.qd.iter()).chain(self.tau.iter()).all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("joint state"));
+        }
+        if !self.object.is_finite() {
+            return Err(SampleError::NonFinite("object"));
+        }
+        Ok(())
+    }
+}
+
+/// Which stage a heartbeat or statistic comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum StageId {
+    /// Glove source, estimator, predictor.
+    Master = 0,
+    /// Channel model.
+    Link = 1,
+    /// Controller and plant.
+    Slave = 2,
+    /// MCAP recorder.
+    Record = 3,
+    /// ROS 2 bridge.
+    Bridge = 4,
+}
+
+impl StageId {
+    /// From the wire number.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Master),
+            1 => Some(Self::Link),
+            2 => Some(Self::Slave),
+            3 => Some(Self::Record),
+            4 => Some(Self::Bridge),
+            _ => None,
+        }
+    }
+}
+
+/// A stage's sign of life.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct Heartbeat {
+    /// Sequence and send time.
+    pub header: Header,
+    /// [`StageId`] as a number.
+    pub stage: u32,
+    /// The stage's process id.
+    pub pid: u32,
+}
+
+/// A stage's loop statistics since it started.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[repr(C)]
+pub struct StageStats {
+    /// Sequence and send time.
+    pub header: Header,
+    /// Loop iterations.
+    pub iterations: u64,
+    /// Iterations that started after their deadline.
+    pub deadline_misses: u64,
+    /// Input samples rejected (NaN, out of range, stale, time going back).
+    pub rejected: u64,
+    /// Mean time spent in one iteration (ns).
+    pub mean_step_ns: f64,
+    /// Longest iteration (ns).
+    pub max_step_ns: f64,
+    /// Stage-specific figure: prediction error (master), delay (link),
+    /// tracking error (slave), in the stage's documented unit.
+    pub figure: f64,
+    /// [`StageId`] as a number.
+    pub stage: u32,
+    /// Padding, always 0.
+    pub reserved: u32,
+}
+
+zeroed_default!(GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);
+
+macro_rules! wire {
+    ($($t:ident),*) => {$(
+        impl Wire for $t {
+            const NAME: &'static str = concat!("telehand/", stringify!($t));
+        }
+    )*};
+}
+
+wire!(Header, PoseMsg, GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_through_bytes() {
+        let mut s = HandState::default();
+        s.header.seq = 42;
+        s.q[3] = 0.5;
+        s.object.orientation = [0.0, 0.0, 0.0, 1.0];
+        let b = s.to_bytes().to_vec();
+        assert_eq!(b.len(), std::mem::size_of::<HandState>());
+        assert_eq!(HandState::from_bytes(&b).unwrap(), s);
+        assert!(matches!(HandState::from_bytes(&b[1..]), Err(crate::WireError::Length { .. })));
+    }
+
+    #[test]
+    fn validation_rejects_non_finite() {
+        let mut g = GloveSample::default();
+        assert!(g.validate().is_ok());
+        g.encoders[4] = f64::NAN;
+        assert_eq!(g.validate(), Err(SampleError::NonFinite("encoders")));
+        let mut i = Intent::default();
+        i.estimated = PoseMsg::default();
+        i.predicted = PoseMsg::default();
+        assert!(i.validate().is_ok());
+        i.predicted.position[0] = f64::INFINITY;
+        assert!(i.validate().is_err());
+    }
+
+    #[test]
+    fn enums_round_trip() {
+        for m in [HandMode::Track, HandMode::Hold, HandMode::Idle] {
+            assert_eq!(HandMode::from_u32(m as u32), Some(m));
+        }
+        assert_eq!(HandMode::from_u32(9), None);
+        for s in [StageId::Master, StageId::Link, StageId::Slave, StageId::Record, StageId::Bridge] {
+            assert_eq!(StageId::from_u32(s as u32), Some(s));
+        }
+    }
+}

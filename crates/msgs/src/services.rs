@@ -1,0 +1,24 @@
+//! iceoryx2 service names, in one place. `master` is the operator's site,
+//! `slave` the robot's; the link process carries `*_TX` topics to the
+//! matching `*_RX` topics through the channel model.
+
+/// Glove samples from the glove source (master).
+pub const GLOVE: &str = "telehand/master/glove";
+/// Intents leaving the master, before the link.
+pub const INTENT_TX: &str = "telehand/master/intent";
+/// Intents arriving at the slave, after the link.
+pub const INTENT_RX: &str = "telehand/slave/intent";
+/// Commands from the controller to the plant or hardware bridge.
+pub const HAND_COMMAND: &str = "telehand/slave/hand_command";
+/// Hand state leaving the slave, before the link back.
+pub const HAND_STATE_TX: &str = "telehand/slave/hand_state";
+/// Hand state arriving at the master, after the link back.
+pub const HAND_STATE_RX: &str = "telehand/master/hand_state";
+/// Heartbeats of every stage to the supervisor.
+pub const HEARTBEAT: &str = "telehand/heartbeat";
+/// Stage statistics to the supervisor and the recorder.
+pub const STAGE_STATS: &str = "telehand/stats";
+
+/// Every service, for cleanup and the recorder.
+pub const ALL: [&str; 8] =
+    [GLOVE, INTENT_TX, INTENT_RX, HAND_COMMAND, HAND_STATE_TX, HAND_STATE_RX, HEARTBEAT, STAGE_STATS];
