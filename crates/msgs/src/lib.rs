@@ -31,3 +31,8 @@ pub use wire::{Wire, WireError};
 pub const GLOVE_ENCODERS: usize = 11;
 /// Joints of the Allegro hand.
 pub const HAND_JOINTS: usize = 16;
+
+/// The MCAP message encoding telehand records with: JSON of the message's
+/// fields (field names as in the Rust structs), which Foxglove opens with the
+/// JSON Schema that `teleopd` writes beside it. Floats round-trip exactly.
+pub const MCAP_MESSAGE_ENCODING: &str = "json";

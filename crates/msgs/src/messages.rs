@@ -7,7 +7,9 @@ use crate::wire::Wire;
 use crate::{GLOVE_ENCODERS, HAND_JOINTS};
 
 /// Opens every message.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize,
+)]
 #[repr(C)]
 pub struct Header {
     /// Sequence number, counting up from 0 per publisher.
@@ -18,7 +20,7 @@ pub struct Header {
 
 /// A rigid pose: position (m) and orientation as a unit quaternion
 /// `(x, y, z, w)`, as in ROS `geometry_msgs/Pose`.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct PoseMsg {
     /// Position (m).
@@ -64,7 +66,7 @@ pub enum SampleError {
 
 /// One reading of the glove's 11 encoders (rad), in the glove URDF's joint
 /// order (see `urdf/dexmo_glove_left.urdf`).
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct GloveSample {
     /// Sequence and sample time.
@@ -95,7 +97,7 @@ impl GloveSample {
 
 /// The operator's intent: the goal pose of the held object, as estimated
 /// from the glove and as predicted ahead.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct Intent {
     /// Sequence and the time of the glove sample it derives from.
@@ -132,7 +134,7 @@ impl Intent {
 }
 
 /// What the controller asks of the hand.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct HandCommand {
     /// Sequence and the time of the intent it serves.
@@ -176,7 +178,7 @@ impl HandMode {
 }
 
 /// The hand's measured state and the held object's pose.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct HandState {
     /// Sequence and measurement time.
@@ -237,7 +239,7 @@ impl StageId {
 }
 
 /// A stage's sign of life.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct Heartbeat {
     /// Sequence and send time.
@@ -249,7 +251,7 @@ pub struct Heartbeat {
 }
 
 /// A stage's loop statistics since it started.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct StageStats {
     /// Sequence and send time.
