@@ -91,10 +91,9 @@ fn crc_detects_every_single_bit_flip() {
 /// 8320 µs each and leave back to back.
 #[test]
 fn rate_serialises_packets() {
-    let prof = Profile::from_toml_str(
-        "[delay]\nmean_ms = 100.0\n[rate]\nbits_per_second = 1000000\noverhead_bytes = 40",
-    )
-    .unwrap();
+    let prof =
+        Profile::from_toml_str("[delay]\nmean_ms = 100.0\n[rate]\nbits_per_second = 1000000\noverhead_bytes = 40")
+            .unwrap();
     let mut ch: Channel<Vec<u8>> = Channel::new(&prof, 4).unwrap();
     let times: Vec<Nanos> = (0..10)
         .map(|_| match ch.push(vec![0u8; 1000], Nanos::ZERO) {

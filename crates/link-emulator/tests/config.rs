@@ -119,11 +119,7 @@ fn file_errors_name_the_file() {
 fn empirical_from_csv_file() {
     let d = temp_dir("csv");
     std::fs::write(d.join("delays.csv"), "seq,delay_ms\n0,10.5\n1,12.0\n# comment\n\n2,11.0\n").unwrap();
-    std::fs::write(
-        d.join("measured.toml"),
-        "[delay]\ndistribution = \"empirical\"\ncsv = \"delays.csv\"\n",
-    )
-    .unwrap();
+    std::fs::write(d.join("measured.toml"), "[delay]\ndistribution = \"empirical\"\ncsv = \"delays.csv\"\n").unwrap();
     let p = Profile::from_file(d.join("measured.toml")).unwrap();
     assert_eq!(p.name, "measured");
     assert_eq!(p.delay.samples_ms, vec![10.5, 12.0, 11.0]);

@@ -64,25 +64,31 @@ fn cases(correlation: f64) -> Vec<Case> {
     vec![
         Case {
             name: "uniform",
-            toml: format!("distribution = \"uniform\"\nmean_ms = 20.0\njitter_ms = 5.0\ncorrelation = {c}\nfifo = false"),
+            toml: format!(
+                "distribution = \"uniform\"\nmean_ms = 20.0\njitter_ms = 5.0\ncorrelation = {c}\nfifo = false"
+            ),
             q: Box::new(|u| 20.0 + 5.0 * (2.0 * u - 1.0)),
         },
         Case {
             name: "normal",
-            toml: format!("distribution = \"normal\"\nmean_ms = 20.0\njitter_ms = 3.5355339\ncorrelation = {c}\nfifo = false"),
+            toml: format!(
+                "distribution = \"normal\"\nmean_ms = 20.0\njitter_ms = 3.5355339\ncorrelation = {c}\nfifo = false"
+            ),
             q: Box::new(|u| 20.0 + 3.5355339 * ref_normal_quantile(u)),
         },
         Case {
             name: "pareto",
-            toml: format!("distribution = \"pareto\"\nmean_ms = 50.0\njitter_ms = 10.0\ncorrelation = {c}\nfifo = false"),
+            toml: format!(
+                "distribution = \"pareto\"\nmean_ms = 50.0\njitter_ms = 10.0\ncorrelation = {c}\nfifo = false"
+            ),
             q: Box::new(|u| 50.0 + 10.0 * ref_pareto(u)),
         },
         Case {
             name: "paretonormal",
-            toml: format!("distribution = \"paretonormal\"\nmean_ms = 50.0\njitter_ms = 10.0\ncorrelation = {c}\nfifo = false"),
-            q: Box::new(|u| {
-                50.0 + 10.0 * (0.25 * ref_normal_quantile(u) + 0.75 * ref_pareto(u)).clamp(-4.0, 4.0)
-            }),
+            toml: format!(
+                "distribution = \"paretonormal\"\nmean_ms = 50.0\njitter_ms = 10.0\ncorrelation = {c}\nfifo = false"
+            ),
+            q: Box::new(|u| 50.0 + 10.0 * (0.25 * ref_normal_quantile(u) + 0.75 * ref_pareto(u)).clamp(-4.0, 4.0)),
         },
         Case {
             name: "empirical",
@@ -114,18 +120,10 @@ fn check_case(case: &Case, correlation: f64, seed: u64) {
     let v = (1.0 + correlation) / (1.0 - correlation);
     let got_mean = mean(&d);
     let tol = 5.0 * sigma / n.sqrt() * v.sqrt();
-    assert!(
-        (got_mean - mu).abs() < tol,
-        "{} ρ={correlation}: mean {got_mean} vs {mu} (tol {tol})",
-        case.name
-    );
+    assert!((got_mean - mu).abs() < tol, "{} ρ={correlation}: mean {got_mean} vs {mu} (tol {tol})", case.name);
     let got_std = std(&d);
     let tol = 5.0 * sigma * ((kurt - 1.0) / (4.0 * n)).sqrt() * v.sqrt();
-    assert!(
-        (got_std - sigma).abs() < tol,
-        "{} ρ={correlation}: std {got_std} vs {sigma} (tol {tol})",
-        case.name
-    );
+    assert!((got_std - sigma).abs() < tol, "{} ρ={correlation}: std {got_std} vs {sigma} (tol {tol})", case.name);
     let mut sorted = d.clone();
     sorted.sort_by(f64::total_cmp);
     for p in [0.01, 0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 0.99] {
@@ -134,19 +132,10 @@ fn check_case(case: &Case, correlation: f64, seed: u64) {
         let slope = ((case.q)(p + h) - (case.q)(p - h)) / (2.0 * h);
         let tol = 5.0 * (p * (1.0 - p) / n).sqrt() * slope * v.sqrt() + 1e-3;
         let got = quantile(&sorted, p);
-        assert!(
-            (got - want).abs() < tol,
-            "{} ρ={correlation}: p{} {got} vs {want} (tol {tol})",
-            case.name,
-            p * 100.0
-        );
+        assert!((got - want).abs() < tol, "{} ρ={correlation}: p{} {got} vs {want} (tol {tol})", case.name, p * 100.0);
     }
     let r = lag1(&d);
-    assert!(
-        (r - correlation).abs() < 0.02,
-        "{} ρ={correlation}: lag-1 correlation {r}",
-        case.name
-    );
+    assert!((r - correlation).abs() < 0.02, "{} ρ={correlation}: lag-1 correlation {r}", case.name);
     // The channel's running statistics agree with the collected delays.
     let s = ch.stats().delay;
     assert!((s.mean_ms() - got_mean).abs() < 1e-6);

@@ -35,9 +35,7 @@ fn correlated_delay_keeps_its_distribution() {
     // netem: uniform delay = mean + jitter·(2u − 1) with u the blended value.
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut c = NetemCorrelated { rho, last: 0.5 };
-    let netem: Vec<f64> = (0..N)
-        .map(|_| mean_ms + jitter_ms * (2.0 * c.next(&mut rng) - 1.0))
-        .collect();
+    let netem: Vec<f64> = (0..N).map(|_| mean_ms + jitter_ms * (2.0 * c.next(&mut rng) - 1.0)).collect();
     let ratio = std(&netem) / want_std;
     let theory = ((1.0 - rho) / (1.0 + rho)).sqrt();
     assert!((ratio - theory).abs() < 0.02, "netem std ratio {ratio}, theory {theory}");
@@ -154,14 +152,8 @@ fn gilbert_elliott(p: f64, r: f64, h1: f64, k1: f64, seed: u64, n: u64) -> (Vec<
 #[test]
 fn gilbert_elliott_loss_rate() {
     let n = 400_000u64;
-    for (i, &(p, r, h1, k1)) in [
-        (0.01, 0.3, 0.5, 0.001),
-        (0.05, 0.5, 1.0, 0.0),
-        (0.1, 0.2, 0.8, 0.05),
-        (0.3, 0.7, 0.3, 0.3),
-    ]
-    .iter()
-    .enumerate()
+    for (i, &(p, r, h1, k1)) in
+        [(0.01, 0.3, 0.5, 0.001), (0.05, 0.5, 1.0, 0.0), (0.1, 0.2, 0.8, 0.05), (0.3, 0.7, 0.3, 0.3)].iter().enumerate()
     {
         let (lost, ch) = gilbert_elliott(p, r, h1, k1, 10 + i as u64, n);
         let want = (p * h1 + r * k1) / (p + r);

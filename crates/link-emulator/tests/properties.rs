@@ -2,8 +2,7 @@
 
 use proptest::prelude::*;
 use telehand_link_emulator::{
-    Channel, DelayConfig, Delivered, Distribution, EventConfig, LossConfig, Nanos, Profile,
-    RateConfig, ReorderConfig,
+    Channel, DelayConfig, Delivered, Distribution, EventConfig, LossConfig, Nanos, Profile, RateConfig, ReorderConfig,
 };
 
 fn arb_profile(lossless: bool) -> impl Strategy<Value = Profile> {
@@ -25,39 +24,33 @@ fn arb_profile(lossless: bool) -> impl Strategy<Value = Profile> {
         prop_oneof![Just(0u64), 100_000u64..100_000_000],
         prop::collection::vec(0.0..200.0f64, 1..20),
     )
-        .prop_map(
-            move |(dist, mean, jitter, corr, min, fifo, (loss, dup, reo, cor, gap), bps, samples)| {
-                let uses = dist.uses_samples();
-                Profile {
-                    name: "prop".into(),
-                    delay: DelayConfig {
-                        distribution: dist,
-                        mean_ms: if uses { 0.0 } else { mean },
-                        jitter_ms: if uses { 0.0 } else { jitter },
-                        correlation: if dist == Distribution::Trace { 0.0 } else { corr },
-                        min_ms: min,
-                        fifo,
-                        samples_ms: if uses { samples } else { Vec::new() },
-                        csv: None,
-                    },
-                    loss: if lossless {
-                        LossConfig::None
-                    } else {
-                        LossConfig::Random { probability: loss, correlation: corr }
-                    },
-                    duplicate: EventConfig { probability: dup, correlation: 0.0 },
-                    reorder: ReorderConfig {
-                        probability: if fifo { 0.0 } else { reo },
-                        correlation: 0.0,
-                        gap,
-                    },
-                    corrupt: EventConfig { probability: cor, correlation: 0.0 },
-                    rate: RateConfig { bits_per_second: bps, overhead_bytes: 20 },
-                    queue_limit: 1_000_000,
-                    ..Profile::default()
-                }
-            },
-        )
+        .prop_map(move |(dist, mean, jitter, corr, min, fifo, (loss, dup, reo, cor, gap), bps, samples)| {
+            let uses = dist.uses_samples();
+            Profile {
+                name: "prop".into(),
+                delay: DelayConfig {
+                    distribution: dist,
+                    mean_ms: if uses { 0.0 } else { mean },
+                    jitter_ms: if uses { 0.0 } else { jitter },
+                    correlation: if dist == Distribution::Trace { 0.0 } else { corr },
+                    min_ms: min,
+                    fifo,
+                    samples_ms: if uses { samples } else { Vec::new() },
+                    csv: None,
+                },
+                loss: if lossless {
+                    LossConfig::None
+                } else {
+                    LossConfig::Random { probability: loss, correlation: corr }
+                },
+                duplicate: EventConfig { probability: dup, correlation: 0.0 },
+                reorder: ReorderConfig { probability: if fifo { 0.0 } else { reo }, correlation: 0.0, gap },
+                corrupt: EventConfig { probability: cor, correlation: 0.0 },
+                rate: RateConfig { bits_per_second: bps, overhead_bytes: 20 },
+                queue_limit: 1_000_000,
+                ..Profile::default()
+            }
+        })
 }
 
 /// Send gaps in µs and pop times interleaved; returns deliveries and the channel.

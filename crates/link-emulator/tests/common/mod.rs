@@ -19,11 +19,8 @@ pub fn run(profile: &Profile, seed: u64, n: u64, spacing: Nanos) -> (Vec<Deliver
 
 /// Delays in ms of the original copies, in send order (lost ones skipped).
 pub fn delays_by_id(deliveries: &[Delivered<u64>]) -> Vec<f64> {
-    let mut v: Vec<(u64, f64)> = deliveries
-        .iter()
-        .filter(|d| !d.duplicate)
-        .map(|d| (d.id, d.delay().as_millis_f64()))
-        .collect();
+    let mut v: Vec<(u64, f64)> =
+        deliveries.iter().filter(|d| !d.duplicate).map(|d| (d.id, d.delay().as_millis_f64())).collect();
     v.sort_by_key(|x| x.0);
     v.into_iter().map(|x| x.1).collect()
 }
