@@ -177,7 +177,7 @@ fn main() {
     );
     let _ = writeln!(
         s,
-        r##"<line x1="{lx}" y1="{}" x2="{}" y2="{}" stroke="#d62728" stroke-width="2"/><text x="{}" y="{}">configured ({}, {} ± {} ms; 10⁶ draws, no FIFO)</text>"##,
+        r##"<line x1="{lx}" y1="{}" x2="{}" y2="{}" stroke="#d62728" stroke-width="2"/><text x="{}" y="{}">configured: {} {} ± {} ms (no FIFO)</text>"##,
         mt + 27.0,
         lx + 14.0,
         mt + 27.0,
