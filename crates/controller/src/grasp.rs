@@ -1,0 +1,190 @@
+//! The reference grasp: where the fingertips hold the object.
+
+use nalgebra::{DMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+use telehand_kinematics::spatial::{Se3, so3::exp_so3};
+use telehand_kinematics::{Data, Model, frames_forward_kinematics};
+
+use crate::contact::Contact;
+use crate::error::{ControllerError, Result};
+use crate::finger::Finger;
+use crate::finger_chain::{FingerChain, damped_solve};
+use crate::object_model::ObjectModel;
+use crate::object_shape::ObjectShape;
+
+/// Radius of the Allegro fingertip spheres (m), from `urdf/README.md`.
+pub const TIP_RADIUS: f64 = 0.012;
+
+/// How to build a [`Grasp`]: the object, where its centre sits, and from
+/// which direction each finger touches it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspSpec {
+    /// The object.
+    pub object: ObjectModel,
+    /// Object centre in the palm frame `base_link` (m).
+    pub centre: [f64; 3],
+    /// Object orientation in the palm frame as a rotation vector (rad).
+    pub orientation: [f64; 3],
+    /// For each touching finger, the direction (palm-frame axes) from the
+    /// object centre towards its contact; the contact is where that ray
+    /// leaves the surface.
+    pub contacts: Vec<(Finger, [f64; 3])>,
+    /// Fingertip sphere radius (m).
+    pub tip_radius: f64,
+    /// Starting configuration for the fingertip inverse kinematics (`q`
+    /// order of the model); `None` uses a moderate curl.
+    pub seed: Option<Vec<f64>>,
+}
+
+impl GraspSpec {
+    /// The default precision grasp: **thumb, index and middle** (the ring
+    /// finger stays at its seed posture, off the object), object centred
+    /// in front of the palm at `(0.095, 0.02, 0.035)` m. Index and middle touch
+    /// from above (+z, slightly spread in y), the thumb from below. A
+    /// cylinder lies with its axis along the palm's y axis (across the
+    /// fingers), so the fingertips touch its curved side.
+    pub fn tripod(object: ObjectModel) -> Self {
+        let orientation = match object.shape {
+            ObjectShape::Cylinder { .. } => [-std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+            _ => [0.0; 3],
+        };
+        Self {
+            object,
+            centre: [0.095, 0.02, 0.035],
+            orientation,
+            contacts: vec![
+                (Finger::Index, [-0.15, 0.45, 1.0]),
+                (Finger::Middle, [-0.15, -0.45, 1.0]),
+                (Finger::Thumb, [0.1, 0.0, -1.0]),
+            ],
+            tip_radius: TIP_RADIUS,
+            seed: None,
+        }
+    }
+}
+
+/// A grasp: the object, its pose and the fingertip contacts at a reference
+/// hand configuration `q_ref` in which every fingertip sphere touches the
+/// object's surface.
+#[derive(Clone, Debug)]
+pub struct Grasp {
+    /// The object.
+    pub object: ObjectModel,
+    /// The object's pose (object frame to palm frame) at `q_ref`.
+    pub reference_pose: Se3,
+    /// The reference configuration (model `q` order).
+    pub q_ref: Vec<f64>,
+    /// The contacts, object frame.
+    pub contacts: Vec<Contact>,
+    /// Fingertip sphere radius (m).
+    pub tip_radius: f64,
+}
+
+impl Grasp {
+    /// Builds the grasp by placing each contact on the object's surface and
+    /// solving each finger's inverse kinematics (damped least squares within
+    /// the joint limits) so its tip sphere centre sits at
+    /// `contact + r_tip · normal`. Fails if a fingertip ends more than
+    /// 0.5 mm from its target or fewer than three fingers touch.
+    pub fn build(model: &Model, spec: &GraspSpec) -> Result<Self> {
+        if !spec.object.is_valid() {
+            return Err(ControllerError::Grasp(format!("invalid object {:?}", spec.object)));
+        }
+        if spec.contacts.len() < 3 {
+            return Err(ControllerError::Grasp("need at least three contacts".into()));
+        }
+        let rotation = exp_so3(&Vector3::from(spec.orientation));
+        let pose = Se3::new(rotation, Vector3::from(spec.centre));
+        let mut q = match &spec.seed {
+            Some(s) => {
+                crate::error::check_len("grasp seed", model.nv, s.len())?;
+                s.clone()
+            }
+            None => default_seed(model)?,
+        };
+        let mut data = Data::new(model);
+        let mut buf = DMatrix::zeros(6, 4);
+        let mut contacts = Vec::with_capacity(spec.contacts.len());
+        for &(finger, dir) in &spec.contacts {
+            if contacts.iter().any(|c: &Contact| c.finger == finger) {
+                return Err(ControllerError::Grasp(format!("{} listed twice", finger.name())));
+            }
+            let d_obj = rotation.transpose() * Vector3::from(dir);
+            let (point, normal) = spec.object.shape.ray_exit(&d_obj);
+            let tip_centre = point + normal * spec.tip_radius;
+            let target = pose.transform_point(&tip_centre);
+            let chain = FingerChain::new(model, finger)?;
+            let err = solve_tip_ik(model, &mut data, &chain, &target, &mut q, &mut buf)?;
+            if err > 5e-4 {
+                return Err(ControllerError::Grasp(format!(
+                    "{} cannot reach its contact on the {}: {:.1} mm short",
+                    finger.name(),
+                    spec.object.shape.label(),
+                    err * 1e3
+                )));
+            }
+            contacts.push(Contact { finger, point, normal, tip_centre });
+        }
+        Ok(Self { object: spec.object, reference_pose: pose, q_ref: q, contacts, tip_radius: spec.tip_radius })
+    }
+
+    /// The default three-finger grasp of `object` ([`GraspSpec::tripod`]).
+    pub fn tripod(model: &Model, object: ObjectModel) -> Result<Self> {
+        Self::build(model, &GraspSpec::tripod(object))
+    }
+
+    /// The fingers that touch the object, in contact order.
+    pub fn fingers(&self) -> impl Iterator<Item = Finger> + '_ {
+        self.contacts.iter().map(|c| c.finger)
+    }
+
+    /// The contacts' tip centres in the world for an object pose.
+    pub fn tip_centres_world(&self, pose: &Se3) -> Vec<Vector3<f64>> {
+        self.contacts.iter().map(|c| pose.transform_point(&c.tip_centre)).collect()
+    }
+}
+
+/// A moderate curl: every finger joint at 30 % of its range, the thumb's
+/// first joint near its upper limit (opposed to the fingers).
+fn default_seed(model: &Model) -> Result<Vec<f64>> {
+    let mut q = model.neutral_mid_range();
+    for (i, finger) in Finger::ALL.iter().enumerate() {
+        let chain = FingerChain::new(model, *finger)?;
+        let fr: [f64; 4] = if i < 3 { [0.5, 0.35, 0.35, 0.3] } else { [0.9, 0.5, 0.3, 0.3] };
+        for k in 0..4 {
+            q[chain.idx[k]] = chain.lower[k] + fr[k] * (chain.upper[k] - chain.lower[k]);
+        }
+    }
+    Ok(q)
+}
+
+/// Damped-least-squares position IK of one fingertip, in place on `q`;
+/// returns the final distance to `target`.
+pub(crate) fn solve_tip_ik(
+    model: &Model,
+    data: &mut Data,
+    chain: &FingerChain,
+    target: &Vector3<f64>,
+    q: &mut [f64],
+    buf: &mut DMatrix<f64>,
+) -> Result<f64> {
+    let margin = 0.02;
+    let mut err = f64::INFINITY;
+    for _ in 0..400 {
+        frames_forward_kinematics(model, data, q)?;
+        let e = target - chain.tip_position(data);
+        err = e.norm();
+        if err < 1e-7 {
+            break;
+        }
+        let j = chain.tip_jacobian(model, data, buf)?;
+        let step = if err > 0.01 { e * (0.01 / err) } else { e };
+        let dq = damped_solve(&j, &step, 1e-4);
+        for k in 0..4 {
+            let i = chain.idx[k];
+            q[i] = (q[i] + dq[k]).clamp(chain.lower[k] + margin, chain.upper[k] - margin);
+        }
+    }
+    Ok(err)
+}

@@ -1,0 +1,37 @@
+//! Configuration of the grasp-force program.
+
+use serde::{Deserialize, Serialize};
+
+/// Limits of the grasp-force second-order-cone program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspForceConfig {
+    /// Minimum normal force at every contact (N) when the grip is full.
+    pub min_normal_force: f64,
+    /// Fraction of each joint's URDF effort the grasp forces may use
+    /// (`|J_iᵀ f_i| ≤ fraction · τ_max`); the rest is left to the impedance
+    /// terms.
+    pub torque_fraction: f64,
+    /// Rebuild the clarabel problem on every solve instead of updating its
+    /// data in place (slower; for comparison).
+    pub rebuild_each_solve: bool,
+    /// Solver iteration limit.
+    pub max_iterations: u32,
+}
+
+impl Default for GraspForceConfig {
+    fn default() -> Self {
+        Self { min_normal_force: 0.5, torque_fraction: 0.5, rebuild_each_solve: false, max_iterations: 50 }
+    }
+}
+
+impl GraspForceConfig {
+    pub(crate) fn validate(&self) -> crate::Result<()> {
+        let ok = self.min_normal_force.is_finite()
+            && self.min_normal_force >= 0.0
+            && self.torque_fraction > 0.0
+            && self.torque_fraction <= 1.0
+            && self.max_iterations > 0;
+        if ok { Ok(()) } else { Err(crate::ControllerError::InvalidConfig(format!("grasp force: {self:?}"))) }
+    }
+}

@@ -1,0 +1,162 @@
+//! The resolved-rate loop: the paper's Algorithm 1.
+
+use nalgebra::{DMatrix, Vector3};
+use telehand_kinematics::spatial::{Se3, so3::log_so3};
+use telehand_kinematics::{Data, Model, frames_forward_kinematics};
+
+use crate::error::{ControllerError, Result, check_finite, check_len};
+use crate::finger_chain::{FingerChain, adaptive_damping, damped_solve};
+use crate::grasp::Grasp;
+use crate::resolved_rate_config::ResolvedRateConfig;
+use crate::resolved_rate_output::ResolvedRateOutput;
+
+/// Algorithm 1: from the object pose `T` and the goal `T_o`, the object
+/// twist, the fingertip twists through `J_o`, joint rates through the damped
+/// pseudo-inverse of `J_RH`, and `q_des += η q̇ Δt`.
+///
+/// `J_RH` (3k x 16, the stacked positional fingertip Jacobians) is block
+/// diagonal because each fingertip moves only with its own chain, so its
+/// damped pseudo-inverse is the block-diagonal of the fingers' 3 x 4 damped
+/// pseudo-inverses; each finger gets its own adaptive damping, so one finger
+/// near a singularity does not slow the others. Allocation-free after
+/// [`ResolvedRate::new`].
+#[derive(Clone, Debug)]
+pub struct ResolvedRate {
+    config: ResolvedRateConfig,
+    chains: Vec<FingerChain>,
+    data: Data,
+    jbuf: DMatrix<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    vmax: Vec<f64>,
+    qdot: Vec<f64>,
+    out: ResolvedRateOutput,
+}
+
+impl ResolvedRate {
+    /// A loop for `grasp`'s touching fingers; `q_des` starts at `grasp.q_ref`.
+    pub fn new(model: &Model, grasp: &Grasp, config: ResolvedRateConfig) -> Result<Self> {
+        config.validate()?;
+        let chains = grasp.fingers().map(|f| FingerChain::new(model, f)).collect::<Result<Vec<_>>>()?;
+        let nv = model.nv;
+        let m = config.position_margin;
+        let lower: Vec<f64> = model.lower_limits().iter().map(|l| l + m).collect();
+        let upper: Vec<f64> = model.upper_limits().iter().map(|u| u - m).collect();
+        let vmax = model.joints[1..].iter().map(|j| j.limits.velocity * config.velocity_fraction).collect();
+        let mut out = ResolvedRateOutput::new(nv);
+        check_len("grasp q_ref", nv, grasp.q_ref.len())?;
+        for i in 0..nv {
+            out.q_des[i] = grasp.q_ref[i].clamp(lower[i], upper[i]);
+        }
+        Ok(Self {
+            config,
+            chains,
+            data: Data::new(model),
+            jbuf: DMatrix::zeros(6, 4),
+            lower,
+            upper,
+            vmax,
+            qdot: vec![0.0; nv],
+            out,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ResolvedRateConfig {
+        &self.config
+    }
+
+    /// The last output (`q_des` is the current desired configuration).
+    pub fn output(&self) -> &ResolvedRateOutput {
+        &self.out
+    }
+
+    /// Sets `q_des` (clamped to the limits) and zeroes `q̇_des`.
+    pub fn reset(&mut self, q_des: &[f64]) -> Result<()> {
+        check_len("q_des", self.out.q_des.len(), q_des.len())?;
+        check_finite("q_des", q_des)?;
+        for i in 0..q_des.len() {
+            self.out.q_des[i] = q_des[i].clamp(self.lower[i], self.upper[i]);
+            self.out.qd_des[i] = 0.0;
+        }
+        Ok(())
+    }
+
+    /// Holds `q_des` where it is: `q̇_des = 0`, no integration.
+    pub fn hold(&mut self) -> &ResolvedRateOutput {
+        self.out.qd_des.iter_mut().for_each(|v| *v = 0.0);
+        self.out.object_twist = [0.0; 6];
+        &self.out
+    }
+
+    /// One step of period `dt` (s): `q` is the measured joint position
+    /// (for the Jacobians), `object` the measured object pose `T`, `goal`
+    /// the goal pose `T_o`.
+    pub fn step(&mut self, model: &Model, q: &[f64], object: &Se3, goal: &Se3, dt: f64) -> Result<&ResolvedRateOutput> {
+        let nv = self.out.q_des.len();
+        check_len("q", nv, q.len())?;
+        check_finite("q", q)?;
+        if !(object.is_finite() && goal.is_finite()) {
+            return Err(ControllerError::NonFinite { what: "object or goal pose" });
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ControllerError::NonFinite { what: "dt" });
+        }
+        let c = &self.config;
+        // ω_des = log(Rᵀ R_o), body frame of the object; into world axes.
+        let e_body = log_so3(&(object.rotation.transpose() * goal.rotation));
+        let e_world = object.rotation * e_body;
+        let e_pos = if c.track_position { goal.translation - object.translation } else { Vector3::zeros() };
+        // The commanded object twist is η · error, capped in speed.
+        let mut w = e_world * c.eta;
+        let wn = w.norm();
+        if wn > c.max_angular_speed {
+            w *= c.max_angular_speed / wn;
+        }
+        let mut v = e_pos * c.eta;
+        let vn = v.norm();
+        if vn > c.max_linear_speed {
+            v *= c.max_linear_speed / vn;
+        }
+        frames_forward_kinematics(model, &mut self.data, q)?;
+        self.qdot.iter_mut().for_each(|x| *x = 0.0);
+        let mut smin_all = f64::INFINITY;
+        for chain in &self.chains {
+            // $_RH = J_o $_o: v_i = v_o + ω_o × (p_i − p_o).
+            let p = chain.tip_position(&self.data);
+            let vi = v + w.cross(&(p - object.translation));
+            let j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
+            let (l2, smin) = adaptive_damping(&j, c.lambda_max, c.singular_epsilon);
+            smin_all = smin_all.min(smin);
+            let dq = damped_solve(&j, &vi, l2);
+            for k in 0..4 {
+                self.qdot[chain.idx[k]] = dq[k];
+            }
+        }
+        // Uniform scaling to the velocity limits keeps the direction.
+        let mut scale: f64 = 1.0;
+        for i in 0..nv {
+            let a = self.qdot[i].abs();
+            if a > self.vmax[i] {
+                scale = scale.min(self.vmax[i] / a);
+            }
+        }
+        let mut limited = scale < 1.0;
+        for i in 0..nv {
+            let old = self.out.q_des[i];
+            let new = (old + self.qdot[i] * scale * dt).clamp(self.lower[i], self.upper[i]);
+            if (new - old - self.qdot[i] * scale * dt).abs() > 1e-15 {
+                limited = true;
+            }
+            self.out.q_des[i] = new;
+            self.out.qd_des[i] = (new - old) / dt;
+        }
+        self.out.orientation_error_body = e_body;
+        self.out.orientation_error_world = e_world;
+        self.out.position_error = goal.translation - object.translation;
+        self.out.object_twist = [v.x, v.y, v.z, w.x, w.y, w.z];
+        self.out.min_singular_value = smin_all;
+        self.out.limited = limited;
+        Ok(&self.out)
+    }
+}

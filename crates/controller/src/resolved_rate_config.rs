@@ -1,0 +1,64 @@
+//! Configuration of the resolved-rate loop.
+
+use serde::{Deserialize, Serialize};
+
+/// Gains and limits of the resolved-rate loop (the paper's Algorithm 1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ResolvedRateConfig {
+    /// Loop rate (Hz); the paper runs it at 20 Hz.
+    pub rate_hz: f64,
+    /// The paper's η: `q_des += η q̇ Δt` (1/s when the twist is the pose
+    /// error).
+    pub eta: f64,
+    /// Also correct the object's position error (`v = o_goal − o`); the
+    /// paper's rotation-only intent leaves the goal position at the start.
+    pub track_position: bool,
+    /// Largest commanded object angular speed `η |ω|` (rad/s).
+    pub max_angular_speed: f64,
+    /// Largest commanded object speed `η |v|` (m/s).
+    pub max_linear_speed: f64,
+    /// λ_max of the adaptive damping (m).
+    pub lambda_max: f64,
+    /// ε: damping starts when a finger's smallest singular value drops
+    /// below it (m).
+    pub singular_epsilon: f64,
+    /// Fraction of each URDF velocity limit the command may use.
+    pub velocity_fraction: f64,
+    /// Margin kept inside the URDF position limits (rad).
+    pub position_margin: f64,
+}
+
+impl Default for ResolvedRateConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 20.0,
+            eta: 4.0,
+            track_position: true,
+            max_angular_speed: 1.0,
+            max_linear_speed: 0.05,
+            lambda_max: 0.01,
+            singular_epsilon: 0.01,
+            velocity_fraction: 1.0,
+            position_margin: 0.01,
+        }
+    }
+}
+
+impl ResolvedRateConfig {
+    pub(crate) fn validate(&self) -> crate::Result<()> {
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        if !(pos(self.rate_hz)
+            && pos(self.eta)
+            && pos(self.max_angular_speed)
+            && pos(self.max_linear_speed)
+            && pos(self.lambda_max)
+            && pos(self.singular_epsilon)
+            && pos(self.velocity_fraction)
+            && self.position_margin >= 0.0)
+        {
+            return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
+        }
+        Ok(())
+    }
+}
