@@ -1,6 +1,6 @@
 //! Joints of the kinematic tree.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::spatial::{Motion, Se3, exp_so3};
 
@@ -87,7 +87,7 @@ impl Joint {
     pub fn transform(&self, q: f64) -> Se3 {
         match self.kind {
             JointKind::Universe => Se3::IDENTITY,
-            JointKind::Revolute { axis } => Se3::from_rotation(exp_so3(&(axis * q))),
+            JointKind::Revolute { axis } => Se3::from_rotation(rotation_about(&axis, q)),
             JointKind::Prismatic { axis } => Se3::from_translation(axis * q),
         }
     }
@@ -102,4 +102,23 @@ impl Joint {
             JointKind::Prismatic { axis } => Motion::new(axis, Vector3::zeros()),
         }
     }
+}
+
+/// The rotation by `angle` about a unit `axis`, written out directly for
+/// the axis-aligned joints (every Allegro joint but the thumb's first),
+/// Rodrigues otherwise.
+#[inline]
+fn rotation_about(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let aligned = |k: usize| axis[k].abs() == 1.0 && axis[(k + 1) % 3] == 0.0 && axis[(k + 2) % 3] == 0.0;
+    for k in 0..3 {
+        if aligned(k) {
+            let (s, c) = (angle * axis[k]).sin_cos();
+            return match k {
+                0 => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+                1 => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+                _ => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+            };
+        }
+    }
+    exp_so3(&(axis * angle))
 }

@@ -83,8 +83,12 @@ impl DampedLeastSquares {
         let l2 = lambda * lambda;
         if self.rows <= self.cols {
             // x = Aᵀ (A Aᵀ + λ² I)⁻¹ b
-            a.mul_to(&a.transpose(), &mut self.gram);
             for i in 0..self.rows {
+                for k in 0..=i {
+                    let g = a.row(i).dot(&a.row(k));
+                    self.gram[(i, k)] = g;
+                    self.gram[(k, i)] = g;
+                }
                 self.gram[(i, i)] += l2;
                 self.rhs[i] = b[i];
             }

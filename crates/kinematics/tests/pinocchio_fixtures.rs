@@ -140,7 +140,11 @@ fn check(name: &str) {
             compute_generalized_gravity(model, &mut data, &q).unwrap(),
             &case.vec(&s.gravity),
         );
-        assert_vec(&format!("{name} {si} nle"), nonlinear_effects(model, &mut data, &q, &v).unwrap(), &case.vec(&s.nle));
+        assert_vec(
+            &format!("{name} {si} nle"),
+            nonlinear_effects(model, &mut data, &q, &v).unwrap(),
+            &case.vec(&s.nle),
+        );
         let c = coriolis_torque(model, &mut data, &q, &v).unwrap().clone();
         let expected_c: Vec<f64> = case.vec(&s.nle).iter().zip(case.vec(&s.gravity)).map(|(n, g)| n - g).collect();
         assert_vec(&format!("{name} {si} coriolis"), &c, &expected_c);

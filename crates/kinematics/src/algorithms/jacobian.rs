@@ -22,9 +22,9 @@ pub enum ReferenceFrame {
 }
 
 /// The 6 x nv geometric Jacobian `[v; ω] = J q̇` of a frame, from the joint
-/// placements of the last [`crate::forward_kinematics`] (and
-/// [`crate::update_frame_placements`]) call. Columns of joints that do not
-/// move the frame are zero.
+/// placements of the last [`crate::forward_kinematics`] call (the frame's
+/// own placement is computed here, so [`crate::update_frame_placements`]
+/// is not needed). Columns of joints that do not move the frame are zero.
 pub fn frame_jacobian(
     model: &Model,
     data: &Data,
@@ -35,7 +35,7 @@ pub fn frame_jacobian(
     check_len("jacobian rows", 6, jacobian.nrows())?;
     check_len("jacobian columns", model.nv, jacobian.ncols())?;
     jacobian.fill(0.0);
-    let of = data.omf[frame];
+    let of = frame_placement(model, data, frame);
     for &j in model.frame_support(frame) {
         let col = column(model, data, j, reference, &of.translation, &of.rotation);
         jacobian.column_mut(model.joints[j].idx_v).copy_from(&col);
@@ -56,12 +56,19 @@ pub fn frame_chain_jacobian(
     let support = model.frame_support(frame);
     check_len("jacobian rows", 6, jacobian.nrows())?;
     check_len("jacobian columns (chain length)", support.len(), jacobian.ncols())?;
-    let of = data.omf[frame];
+    let of = frame_placement(model, data, frame);
     for (c, &j) in support.iter().enumerate() {
         let col = column(model, data, j, reference, &of.translation, &of.rotation);
         jacobian.column_mut(c).copy_from(&col);
     }
     Ok(())
+}
+
+/// A frame's world placement from the joint placements.
+#[inline]
+fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> crate::spatial::Se3 {
+    let f = &model.frames[frame];
+    data.omi[f.parent_joint] * f.placement
 }
 
 #[inline]
