@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The one test command: sets up what the tests need on a fresh machine and
+# runs every Rust and Python test. `.ci/run` calls exactly this.
+#
+#   scripts/test.sh            # everything
+#   SKIP_PYTHON=1 scripts/test.sh   # Rust only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+VENV=${VENV:-$ROOT/.venv}
+
+echo "== Rust: cargo test (workspace default members)"
+cargo test --workspace --no-fail-fast
+
+if [ "${SKIP_PYTHON:-0}" = 1 ]; then
+  exit 0
+fi
+
+echo "== Python: venv at $VENV"
+if [ ! -x "$VENV/bin/python" ]; then
+  python3 -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null
+"$VENV/bin/python" -m pip install -q -r python/requirements-test.txt
+
+echo "== Python: fixtures still match Pinocchio"
+"$VENV/bin/python" scripts/gen_kinematics_fixtures.py --check
+
+echo "== Python: pytest"
+"$VENV/bin/python" -m pytest python/tests -q
