@@ -1,0 +1,1 @@
+//! telehand-predictor (in progress).
