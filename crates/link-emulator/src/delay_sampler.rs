@@ -4,7 +4,10 @@
 use rand::Rng;
 use rand_distr::{Distribution as _, StandardNormal};
 
-use crate::math::{copula_latent_rho, normal_cdf, normal_quantile, pareto_normal_std_quantile, pareto_std_quantile};
+use crate::math::{
+    NETEM_CLAMP, copula_latent_rho, normal_cdf, normal_quantile, pareto_normal_std_quantile, pareto_std_from_tail,
+    pareto_std_quantile,
+};
 use crate::rng_util::open_unit;
 use crate::{DelayConfig, Distribution, Nanos};
 
@@ -95,6 +98,12 @@ impl DelaySampler {
     fn delay_ms_from_z(&self, z: f64) -> f64 {
         match self.shape {
             Shape::Normal => self.mean_ms + self.jitter_ms * z,
+            // Φ⁻¹(Φ(z)) = z, and 1 − Φ(z) = Φ(−z) without cancellation.
+            Shape::Pareto => self.mean_ms + self.jitter_ms * pareto_std_from_tail(normal_cdf(-z)),
+            Shape::ParetoNormal => {
+                let q = 0.25 * z + 0.75 * pareto_std_from_tail(normal_cdf(-z));
+                self.mean_ms + self.jitter_ms * q.clamp(-NETEM_CLAMP, NETEM_CLAMP)
+            }
             _ => self.delay_ms_from_u(normal_cdf(z).clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON)),
         }
     }

@@ -69,7 +69,13 @@ pub(crate) const NETEM_CLAMP: f64 = 4.0;
 /// scale 1 and shape 3 (mean 1.5, std √3/2); netem shifts and scales it as
 /// (X − 1.5)·4/3 and saturates the table at 4 (iproute2 `netem/pareto.c`).
 pub(crate) fn pareto_std_quantile(u: f64) -> f64 {
-    let x = (1.0 - u).powf(-1.0 / 3.0);
+    pareto_std_from_tail(1.0 - u)
+}
+
+/// [`pareto_std_quantile`] at u = 1 − `tail` (exact in the upper tail).
+#[inline]
+pub(crate) fn pareto_std_from_tail(tail: f64) -> f64 {
+    let x = 1.0 / tail.cbrt();
     ((x - 1.5) * (4.0 / 3.0)).min(NETEM_CLAMP)
 }
 
