@@ -1,0 +1,54 @@
+//! Estimator configuration.
+
+use serde::{Deserialize, Serialize};
+
+/// The Allegro reference grasp (rad, `joint_0..joint_15`): fingers curled
+/// (proximal 0.6, medial 0.6, distal 0.4, no abduction), thumb rotated
+/// toward the palm (1.2) and curled (0.6, 0.4, 0.5), so the four
+/// fingertips surround an object in front of the palm (x > 0).
+pub const ALLEGRO_REFERENCE: [f64; 16] =
+    [0.0, 0.6, 0.6, 0.4, 0.0, 0.6, 0.6, 0.4, 0.0, 0.6, 0.6, 0.4, 1.2, 0.6, 0.4, 0.5];
+
+/// How angular velocity becomes orientation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integration {
+    /// The paper: `θ += ω dt`, `R = Rodrigues(θ)`.
+    #[default]
+    Paper,
+    /// On SO(3): `R ← exp([ω] dt) R` (ω is in the hand frame, so the
+    /// update multiplies from the left), `θ = log R`.
+    So3,
+}
+
+/// Configuration of [`crate::IntentEstimator`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    /// Paper or SO(3) integration.
+    pub integration: Integration,
+    /// The paper's rotation-only mode: v = 0, d stays 0.
+    pub rotation_only: bool,
+    /// Rank threshold of pinv(J_o), relative to the largest singular value.
+    pub rcond: f64,
+    /// Encoders are accepted within their URDF range widened by this (rad).
+    pub range_margin: f64,
+    /// A gap between accepted samples longer than this (s) re-anchors:
+    /// nothing is integrated across it (counted in `gaps`).
+    pub max_gap_s: f64,
+    /// Hand reference (grasp) configuration, `q` order of the hand model.
+    pub hand_reference: Vec<f64>,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            integration: Integration::Paper,
+            rotation_only: true,
+            rcond: 1e-6,
+            range_margin: 0.05,
+            max_gap_s: 0.25,
+            hand_reference: ALLEGRO_REFERENCE.to_vec(),
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! Algorithm 2 of the paper: glove joint rates to the object's goal pose.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use telehand_kinematics::linalg::pseudo_inverse;
+use telehand_kinematics::spatial::{exp_so3, log_so3, skew};
+use telehand_kinematics::{Data, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
+use telehand_msgs::{GLOVE_ENCODERS, GloveSample};
+
+use crate::rodrigues::rodrigues;
+use crate::{Binding, Estimate, EstimatorConfig, Integration, IntentError, RejectCounts, Result};
+
+/// The glove model, embedded.
+pub const GLOVE_URDF: &str = include_str!("../../../urdf/dexmo_glove_left.urdf");
+/// The hand model, embedded.
+pub const HAND_URDF: &str = include_str!("../../../urdf/allegro_hand_right.urdf");
+
+/// The intent estimator (the paper's Algorithm 2, without the predictor).
+///
+/// At construction, from the hand model at the reference grasp
+/// ([`EstimatorConfig::hand_reference`]):
+/// - `J_HG` (3p x k, p hand chains, k glove encoders): column `g` is the
+///   sum over the hand joints `h` bound to encoder `g` of
+///   `sign · gain · (linear rows of the hand's fingertip Jacobian, column
+///   h)`: the hypothetical fingertip velocities of the glove's joint rates
+///   superposed on the hand's chains (the bound hand screws);
+/// - the contacts `r_i` = the hand's fingertip positions and the object
+///   centre `p_o` = their centroid;
+/// - `J_o` (3p x 6), rows `[I  −[r_i − p_o]×]` (`v_i = v + ω × (r_i − p_o)`),
+///   and `pinv(J_o)` by SVD with a rank threshold.
+///
+/// Per sample ([`IntentEstimator::step`], no allocation): validate, `q̇'` =
+/// encoder difference / dt (dt from the time stamps), `$_HG = J_HG q̇'`,
+/// `$'_o = pinv(J_o) $_HG = [v; ω]`, then `d += v dt` (unless rotation
+/// only), `θ += ω dt` and `R = Rodrigues(θ)` (paper) or `R ← exp([ω] dt) R`
+/// (SO(3)). The first sample, and the first after a gap longer than
+/// `max_gap_s`, only anchors the differencing.
+#[derive(Clone, Debug)]
+pub struct IntentEstimator {
+    config: EstimatorConfig,
+    lower: [f64; GLOVE_ENCODERS],
+    upper: [f64; GLOVE_ENCODERS],
+    j_hg: DMatrix<f64>,
+    j_o: DMatrix<f64>,
+    pinv_j_o: DMatrix<f64>,
+    contacts: Vec<Vector3<f64>>,
+    centre: Vector3<f64>,
+    qdot: DVector<f64>,
+    s_hg: DVector<f64>,
+    twist: DVector<f64>,
+    last: Option<(u64, [f64; GLOVE_ENCODERS])>,
+    theta: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    displacement: Vector3<f64>,
+    estimate: Estimate,
+    counts: RejectCounts,
+}
+
+impl IntentEstimator {
+    /// The shipped Dexmo-to-Allegro estimator.
+    ///
+    /// ```
+    /// use telehand_intent::{EstimatorConfig, IntentEstimator};
+    /// let est = IntentEstimator::dexmo_allegro(EstimatorConfig::default())?;
+    /// assert_eq!(est.hand_twist_jacobian().shape(), (12, 11));
+    /// # Ok::<(), telehand_intent::IntentError>(())
+    /// ```
+    pub fn dexmo_allegro(config: EstimatorConfig) -> Result<Self> {
+        let glove = Model::from_urdf_str(GLOVE_URDF)?;
+        let hand = Model::from_urdf_str(HAND_URDF)?;
+        Self::new(&Binding::dexmo_to_allegro(), &glove, &hand, config)
+    }
+
+    /// An estimator for a binding between a glove and a hand model.
+    pub fn new(binding: &Binding, glove: &Model, hand: &Model, config: EstimatorConfig) -> Result<Self> {
+        if glove.nv != GLOVE_ENCODERS {
+            return Err(IntentError::Config { what: "glove model", why: format!("{} joints, expected 11", glove.nv) });
+        }
+        if config.hand_reference.len() != hand.nv || config.hand_reference.iter().any(|x| !x.is_finite()) {
+            return Err(IntentError::Config {
+                what: "hand_reference",
+                why: format!("needs {} finite values, got {}", hand.nv, config.hand_reference.len()),
+            });
+        }
+        let pos = [config.rcond, config.max_gap_s];
+        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || !(config.range_margin >= 0.0) {
+            return Err(IntentError::Config {
+                what: "estimator",
+                why: "rcond and max_gap_s must be > 0, range_margin >= 0".into(),
+            });
+        }
+        let resolved = binding.resolve(glove, hand)?;
+        let p = resolved.tips.len();
+        let mut data = Data::new(hand);
+        frames_forward_kinematics(hand, &mut data, &config.hand_reference)?;
+        let mut jac = vec![DMatrix::zeros(6, hand.nv); p];
+        let mut contacts = Vec::with_capacity(p);
+        for (c, &(ht, _)) in resolved.tips.iter().enumerate() {
+            frame_jacobian(hand, &data, ht, ReferenceFrame::LocalWorldAligned, jac[c].as_view_mut())?;
+            contacts.push(data.omf[ht].translation);
+        }
+        let mut j_hg = DMatrix::zeros(3 * p, GLOVE_ENCODERS);
+        for &(c, gi, hv, k) in &resolved.terms {
+            for r in 0..3 {
+                j_hg[(3 * c + r, gi)] += k * jac[c][(r, hv)];
+            }
+        }
+        let centre = contacts.iter().sum::<Vector3<f64>>() / p as f64;
+        let mut j_o = DMatrix::zeros(3 * p, 6);
+        for (c, r) in contacts.iter().enumerate() {
+            let s = -skew(&(r - centre));
+            for a in 0..3 {
+                j_o[(3 * c + a, a)] = 1.0;
+                for b in 0..3 {
+                    j_o[(3 * c + a, 3 + b)] = s[(a, b)];
+                }
+            }
+        }
+        let pinv_j_o = pseudo_inverse(&j_o, config.rcond);
+        let mut lower = [0.0; GLOVE_ENCODERS];
+        let mut upper = [0.0; GLOVE_ENCODERS];
+        for (i, j) in glove.joints[1..].iter().enumerate() {
+            lower[i] = j.limits.lower - config.range_margin;
+            upper[i] = j.limits.upper + config.range_margin;
+        }
+        Ok(Self {
+            config,
+            lower,
+            upper,
+            j_hg,
+            j_o,
+            pinv_j_o,
+            contacts,
+            centre,
+            qdot: DVector::zeros(GLOVE_ENCODERS),
+            s_hg: DVector::zeros(3 * p),
+            twist: DVector::zeros(6),
+            last: None,
+            theta: Vector3::zeros(),
+            rotation: Matrix3::identity(),
+            displacement: Vector3::zeros(),
+            estimate: Estimate::default(),
+            counts: RejectCounts::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EstimatorConfig {
+        &self.config
+    }
+
+    /// `J_HG`: glove joint rates to hypothetical hand fingertip velocities
+    /// (3p x 11).
+    pub fn hand_twist_jacobian(&self) -> &DMatrix<f64> {
+        &self.j_hg
+    }
+
+    /// `J_o`: object twist `[v; ω]` to contact velocities (3p x 6).
+    pub fn object_jacobian(&self) -> &DMatrix<f64> {
+        &self.j_o
+    }
+
+    /// `pinv(J_o)` (6 x 3p).
+    pub fn object_jacobian_pinv(&self) -> &DMatrix<f64> {
+        &self.pinv_j_o
+    }
+
+    /// The contact points `r_i` (hand palm frame, m).
+    pub fn contacts(&self) -> &[Vector3<f64>] {
+        &self.contacts
+    }
+
+    /// The object centre `p_o` (m).
+    pub fn object_centre(&self) -> Vector3<f64> {
+        self.centre
+    }
+
+    /// The counts of accepted and rejected samples.
+    pub fn counts(&self) -> RejectCounts {
+        self.counts
+    }
+
+    /// The latest estimate.
+    pub fn estimate(&self) -> &Estimate {
+        &self.estimate
+    }
+
+    /// Re-zero: the goal pose returns to the identity and the next sample
+    /// re-anchors the differencing; counters are kept.
+    pub fn rezero(&mut self) {
+        self.theta = Vector3::zeros();
+        self.rotation = Matrix3::identity();
+        self.displacement = Vector3::zeros();
+        self.last = None;
+        self.estimate = Estimate::default();
+    }
+
+    /// Re-zero and clear the counters.
+    pub fn reset(&mut self) {
+        self.rezero();
+        self.counts = RejectCounts::default();
+    }
+
+    fn validate(&mut self, s: &GloveSample) -> Result<()> {
+        let seq = s.header.seq;
+        for (i, &x) in s.encoders.iter().enumerate() {
+            if !x.is_finite() {
+                self.counts.non_finite += 1;
+                return Err(IntentError::NonFinite { seq, encoder: i });
+            }
+        }
+        for (i, &x) in s.encoders.iter().enumerate() {
+            if x < self.lower[i] || x > self.upper[i] {
+                self.counts.out_of_range += 1;
+                return Err(IntentError::OutOfRange {
+                    seq,
+                    encoder: i,
+                    value: x,
+                    lower: self.lower[i],
+                    upper: self.upper[i],
+                });
+            }
+        }
+        if let Some((last_ns, _)) = self.last
+            && s.header.stamp_ns <= last_ns
+        {
+            self.counts.time_not_increasing += 1;
+            return Err(IntentError::TimeNotIncreasing { seq, stamp_ns: s.header.stamp_ns, last_ns });
+        }
+        Ok(())
+    }
+
+    /// One glove sample in, the updated estimate out. A rejected sample
+    /// changes nothing but its counter.
+    pub fn step(&mut self, s: &GloveSample) -> Result<&Estimate> {
+        self.validate(s)?;
+        self.counts.accepted += 1;
+        let mut dt = 0.0;
+        let mut omega = Vector3::zeros();
+        let mut velocity = Vector3::zeros();
+        if let Some((last_ns, last_q)) = self.last {
+            let gap = (s.header.stamp_ns - last_ns) as f64 * 1e-9;
+            if gap > self.config.max_gap_s {
+                self.counts.gaps += 1;
+            } else {
+                dt = gap;
+                for i in 0..GLOVE_ENCODERS {
+                    self.qdot[i] = (s.encoders[i] - last_q[i]) / dt;
+                }
+                self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
+                self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
+                omega = Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
+                if !self.config.rotation_only {
+                    velocity = Vector3::new(self.twist[0], self.twist[1], self.twist[2]);
+                    self.displacement += velocity * dt;
+                }
+                match self.config.integration {
+                    Integration::Paper => {
+                        self.theta += omega * dt;
+                        self.rotation = rodrigues(&self.theta);
+                    }
+                    Integration::So3 => {
+                        self.rotation = exp_so3(&(omega * dt)) * self.rotation;
+                        self.theta = log_so3(&self.rotation);
+                    }
+                }
+            }
+        }
+        self.last = Some((s.header.stamp_ns, s.encoders));
+        self.estimate = Estimate {
+            seq: s.header.seq,
+            stamp_ns: s.header.stamp_ns,
+            dt,
+            theta: self.theta,
+            rotation: self.rotation,
+            displacement: self.displacement,
+            omega,
+            velocity,
+        };
+        Ok(&self.estimate)
+    }
+}
