@@ -17,28 +17,36 @@ pub(crate) struct Entry<T> {
     pub(crate) payload: T,
 }
 
-/// Reversed order so that `BinaryHeap` (a max-heap) pops the earliest.
-pub(crate) struct HeapEntry<T>(Entry<T>);
-
-impl<T> PartialEq for HeapEntry<T> {
-    fn eq(&self, o: &Self) -> bool {
-        (self.0.time, self.0.seq) == (o.0.time, o.0.seq)
-    }
+/// Heap key, reversed so that `BinaryHeap` (a max-heap) pops the earliest;
+/// the payload stays put in the slab, only this 24-byte key moves.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Key {
+    time: Nanos,
+    seq: u64,
+    slot: u32,
 }
-impl<T> Eq for HeapEntry<T> {}
-impl<T> PartialOrd for HeapEntry<T> {
+
+impl PartialOrd for Key {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
-impl<T> Ord for HeapEntry<T> {
+impl Ord for Key {
     fn cmp(&self, o: &Self) -> Ordering {
-        (o.0.time, o.0.seq).cmp(&(self.0.time, self.0.seq))
+        (o.time, o.seq).cmp(&(self.time, self.seq))
     }
 }
 
+/// Keys in a heap, entries in a slab with a free list (no allocation once
+/// the slab has grown to the peak number in flight).
+pub(crate) struct Heap<T> {
+    keys: BinaryHeap<Key>,
+    slab: Vec<Option<Entry<T>>>,
+    free: Vec<u32>,
+}
+
 pub(crate) enum InFlight<T> {
-    Heap(BinaryHeap<HeapEntry<T>>),
+    Heap(Heap<T>),
     Fifo(VecDeque<Entry<T>>),
 }
 
@@ -47,13 +55,17 @@ impl<T> InFlight<T> {
         if fifo {
             InFlight::Fifo(VecDeque::with_capacity(capacity))
         } else {
-            InFlight::Heap(BinaryHeap::with_capacity(capacity))
+            InFlight::Heap(Heap {
+                keys: BinaryHeap::with_capacity(capacity),
+                slab: Vec::with_capacity(capacity),
+                free: Vec::with_capacity(capacity),
+            })
         }
     }
 
     pub(crate) fn len(&self) -> usize {
         match self {
-            InFlight::Heap(h) => h.len(),
+            InFlight::Heap(h) => h.keys.len(),
             InFlight::Fifo(q) => q.len(),
         }
     }
@@ -62,7 +74,22 @@ impl<T> InFlight<T> {
     #[inline]
     pub(crate) fn push(&mut self, e: Entry<T>) {
         match self {
-            InFlight::Heap(h) => h.push(HeapEntry(e)),
+            InFlight::Heap(h) => {
+                let key = |slot| Key { time: e.time, seq: e.seq, slot };
+                let k = match h.free.pop() {
+                    Some(slot) => {
+                        let k = key(slot);
+                        h.slab[slot as usize] = Some(e);
+                        k
+                    }
+                    None => {
+                        let k = key(h.slab.len() as u32);
+                        h.slab.push(Some(e));
+                        k
+                    }
+                };
+                h.keys.push(k);
+            }
             InFlight::Fifo(q) => {
                 debug_assert!(q.back().is_none_or(|b| b.time <= e.time));
                 q.push_back(e)
@@ -73,7 +100,7 @@ impl<T> InFlight<T> {
     #[inline]
     pub(crate) fn peek_time(&self) -> Option<Nanos> {
         match self {
-            InFlight::Heap(h) => h.peek().map(|e| e.0.time),
+            InFlight::Heap(h) => h.keys.peek().map(|k| k.time),
             InFlight::Fifo(q) => q.front().map(|e| e.time),
         }
     }
@@ -81,7 +108,11 @@ impl<T> InFlight<T> {
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<Entry<T>> {
         match self {
-            InFlight::Heap(h) => h.pop().map(|e| e.0),
+            InFlight::Heap(h) => {
+                let k = h.keys.pop()?;
+                h.free.push(k.slot);
+                h.slab[k.slot as usize].take()
+            }
             InFlight::Fifo(q) => q.pop_front(),
         }
     }

@@ -54,7 +54,10 @@ fn arb_profile(lossless: bool) -> impl Strategy<Value = Profile> {
 }
 
 /// Send gaps in µs and pop times interleaved; returns deliveries and the channel.
-fn drive(p: &Profile, seed: u64, gaps: &[u64]) -> (Vec<(Nanos, Delivered<Vec<u8>>)>, Channel<Vec<u8>>) {
+/// (time popped at, delivery) pairs.
+type Popped = Vec<(Nanos, Delivered<Vec<u8>>)>;
+
+fn drive(p: &Profile, seed: u64, gaps: &[u64]) -> (Popped, Channel<Vec<u8>>) {
     let mut ch: Channel<Vec<u8>> = Channel::new(p, seed).unwrap();
     let mut t = Nanos::ZERO;
     let mut out = Vec::new();
