@@ -40,7 +40,7 @@ pub struct GraspSpec {
 impl GraspSpec {
     /// The default precision grasp: **thumb, index and middle** (the ring
     /// finger stays at its seed posture, off the object), object centred
-    /// in front of the palm at `(0.095, 0.02, 0.035)` m. Index and middle touch
+    /// in front of the palm at `(0.105, 0.035, 0.02)` m. Index and middle touch
     /// from above (+z, slightly spread in y), the thumb from below. A
     /// cylinder lies with its axis along the palm's y axis (across the
     /// fingers), so the fingertips touch its curved side.
@@ -51,12 +51,12 @@ impl GraspSpec {
         };
         Self {
             object,
-            centre: [0.095, 0.02, 0.035],
+            centre: [0.105, 0.035, 0.02],
             orientation,
             contacts: vec![
                 (Finger::Index, [-0.15, 0.45, 1.0]),
                 (Finger::Middle, [-0.15, -0.45, 1.0]),
-                (Finger::Thumb, [0.1, 0.0, -1.0]),
+                (Finger::Thumb, [-0.3, 0.0, -1.0]),
             ],
             tip_radius: TIP_RADIUS,
             seed: None,

@@ -25,7 +25,7 @@ impl Default for ImpedanceConfig {
         Self {
             rate_hz: 333.0,
             stiffness: [1.5, 1.5, 1.0, 0.6],
-            damping: [0.01, 0.01, 0.006, 0.003],
+            damping: [0.002, 0.002, 0.001, 0.0002],
             feed_forward: true,
             effort_fraction: 1.0,
         }

@@ -141,13 +141,32 @@ impl ResolvedRate {
                 scale = scale.min(self.vmax[i] / a);
             }
         }
-        let mut limited = scale < 1.0;
+        // Position limits: the largest fraction of the step that keeps every
+        // joint inside, applied to all joints so the fingertips still move
+        // as one rigid body with the object (a clamped finger with the
+        // others moving on would squeeze or tear the grasp).
+        let mut alpha: f64 = 1.0;
+        for i in 0..nv {
+            let d = self.qdot[i] * scale * dt;
+            let old = self.out.q_des[i];
+            if d > 0.0 && old + d > self.upper[i] {
+                alpha = alpha.min(((self.upper[i] - old) / d).max(0.0));
+            } else if d < 0.0 && old + d < self.lower[i] {
+                alpha = alpha.min(((self.lower[i] - old) / d).max(0.0));
+            }
+        }
+        let limited = scale < 1.0 || alpha < 1.0;
+        self.out.limiting_joint = None;
+        if alpha < 1.0 {
+            self.out.limiting_joint = (0..nv).find(|&i| {
+                let d = self.qdot[i] * scale * dt;
+                (d > 0.0 && self.out.q_des[i] + d > self.upper[i] - 1e-12)
+                    || (d < 0.0 && self.out.q_des[i] + d < self.lower[i] + 1e-12)
+            });
+        }
         for i in 0..nv {
             let old = self.out.q_des[i];
-            let new = (old + self.qdot[i] * scale * dt).clamp(self.lower[i], self.upper[i]);
-            if (new - old - self.qdot[i] * scale * dt).abs() > 1e-15 {
-                limited = true;
-            }
+            let new = (old + self.qdot[i] * scale * alpha * dt).clamp(self.lower[i], self.upper[i]);
             self.out.q_des[i] = new;
             self.out.qd_des[i] = (new - old) / dt;
         }

@@ -23,6 +23,8 @@ pub struct ResolvedRateOutput {
     pub min_singular_value: f64,
     /// Whether a velocity or position limit cut the command.
     pub limited: bool,
+    /// The first joint (`v` index) whose position limit stopped the step.
+    pub limiting_joint: Option<usize>,
 }
 
 impl ResolvedRateOutput {
@@ -36,6 +38,7 @@ impl ResolvedRateOutput {
             object_twist: [0.0; 6],
             min_singular_value: 0.0,
             limited: false,
+            limiting_joint: None,
         }
     }
 }
