@@ -118,10 +118,16 @@ fn bad_bindings_are_rejected() {
     ));
     // Joint on the wrong chain.
     let t = DEXMO_TO_ALLEGRO_TOML.replace("hand = [\"joint_0\"]", "hand = [\"joint_4\"]");
-    assert!(matches!(Binding::from_toml_str(&t, "t").unwrap().resolve(&glove, &hand), Err(IntentError::Binding { .. })));
+    assert!(matches!(
+        Binding::from_toml_str(&t, "t").unwrap().resolve(&glove, &hand),
+        Err(IntentError::Binding { .. })
+    ));
     // An encoder neither bound nor dropped.
     let t = DEXMO_TO_ALLEGRO_TOML.replace("dropped = [\"little_split\"]", "dropped = []");
-    assert!(matches!(Binding::from_toml_str(&t, "t").unwrap().resolve(&glove, &hand), Err(IntentError::Binding { .. })));
+    assert!(matches!(
+        Binding::from_toml_str(&t, "t").unwrap().resolve(&glove, &hand),
+        Err(IntentError::Binding { .. })
+    ));
     // Gains and joints of different lengths.
     let t = DEXMO_TO_ALLEGRO_TOML.replace("gain = [1.0, 0.8, 0.6]", "gain = [1.0, 0.8]");
     assert!(Binding::from_toml_str(&t, "t").unwrap().resolve(&glove, &hand).is_err());

@@ -1,0 +1,237 @@
+//! The estimator: rotations, integration, timing, bad input.
+
+use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use proptest::prelude::*;
+use telehand_intent::*;
+use telehand_kinematics::linalg::pseudo_inverse;
+use telehand_msgs::{GloveSample, Header};
+
+fn sample(seq: u64, stamp_ns: u64, q: [f64; 11]) -> GloveSample {
+    GloveSample { header: Header { seq, stamp_ns }, encoders: q, ..Default::default() }
+}
+
+/// Glove rates (min norm) that make the estimator see object rotation rate
+/// `w` (rad/s).
+fn rates_for(est: &IntentEstimator, w: Vector3<f64>) -> [f64; 11] {
+    let m = est.object_jacobian_pinv() * est.hand_twist_jacobian(); // 6 x 11
+    let ang: DMatrix<f64> = m.rows(3, 3).into_owned();
+    let q = pseudo_inverse(&ang, 1e-9) * DVector::from_column_slice(w.as_slice());
+    let mut out = [0.0; 11];
+    out.copy_from_slice(q.as_slice());
+    out
+}
+
+proptest! {
+    #[test]
+    fn rodrigues_and_log_agree_with_nalgebra(x in -2.0..2.0f64, y in -2.0..2.0f64, z in -2.0..2.0f64) {
+        let th = Vector3::new(x, y, z);
+        prop_assume!(th.norm() < 3.0);
+        let r = rodrigues(&th);
+        let n = Rotation3::from_scaled_axis(th);
+        prop_assert!((r - n.matrix()).norm() < 1e-12);
+        prop_assert!((rotation_vector(&r) - n.scaled_axis()).norm() < 1e-9);
+        let q = quaternion_xyzw(&r);
+        let nq = nalgebra::UnitQuaternion::from_scaled_axis(th);
+        let s = if q[3] * nq.w < 0.0 { -1.0 } else { 1.0 };
+        prop_assert!((q[0] - s * nq.i).abs() + (q[3] - s * nq.w).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn rodrigues_is_exact_near_zero() {
+    let th = Vector3::new(1e-10, -2e-10, 0.0);
+    assert!((rodrigues(&th) - Rotation3::from_scaled_axis(th).matrix()).norm() < 1e-18);
+}
+
+fn run(est: &mut IntentEstimator, w: Vector3<f64>, seconds: f64, jitter: bool, drop_every: usize) -> Vector3<f64> {
+    let rates = rates_for(est, w);
+    let q0 = GLOVE_NEUTRAL;
+    let mut t = 0.0f64;
+    let mut k = 0u64;
+    let mut last_t = 0.0;
+    while t <= seconds + 1e-12 {
+        let mut q = q0;
+        for i in 0..11 {
+            q[i] += rates[i] * t;
+        }
+        if drop_every == 0 || k % drop_every as u64 != 3 {
+            est.step(&sample(k, (t * 1e9).round() as u64, q)).unwrap();
+            last_t = t;
+        }
+        k += 1;
+        // 10 ms nominal, ±3 ms deterministic jitter.
+        let j = if jitter { 0.003 * ((k as f64 * 1.7).sin()) } else { 0.0 };
+        t += 0.01 + j;
+    }
+    let _ = last_t;
+    est.estimate().theta
+}
+
+#[test]
+fn a_pure_rotation_of_known_rate_is_integrated() {
+    for integration in [Integration::Paper, Integration::So3] {
+        for w in [Vector3::new(0.4, 0.0, 0.0), Vector3::new(0.0, -0.5, 0.0), Vector3::new(0.0, 0.0, 0.3)] {
+            let mut est =
+                IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() }).unwrap();
+            // Rates are exactly representable: the estimated ω is w.
+            let rates = rates_for(&est, w);
+            assert!(rates.iter().all(|r| r.abs() < 2.0), "{rates:?}");
+            let mut q = GLOVE_NEUTRAL;
+            est.step(&sample(0, 0, q)).unwrap();
+            for i in 0..11 {
+                q[i] += rates[i] * 0.01;
+            }
+            let e = est.step(&sample(1, 10_000_000, q)).unwrap();
+            assert!((e.omega - w).norm() < 1e-9, "{integration:?}: ω {:?} vs {w:?}", e.omega);
+        }
+    }
+}
+
+#[test]
+fn dt_jitter_and_dropped_samples_are_handled() {
+    let w = Vector3::new(0.04, 0.15, -0.02);
+    let seconds = 1.0;
+    for integration in [Integration::Paper, Integration::So3] {
+        let cfg = EstimatorConfig { integration, ..Default::default() };
+        let mut a = IntentEstimator::dexmo_allegro(cfg.clone()).unwrap();
+        let ideal = run(&mut a, w, seconds, false, 0);
+        let mut b = IntentEstimator::dexmo_allegro(cfg.clone()).unwrap();
+        let jittered = run(&mut b, w, seconds, true, 0);
+        let mut c = IntentEstimator::dexmo_allegro(cfg).unwrap();
+        let dropped = run(&mut c, w, seconds, true, 5);
+        // The samples end at slightly different times: compare θ / t.
+        let t_a = a.estimate().stamp_ns as f64 * 1e-9;
+        let t_b = b.estimate().stamp_ns as f64 * 1e-9;
+        let t_c = c.estimate().stamp_ns as f64 * 1e-9;
+        assert!((ideal / t_a - w).norm() < 1e-6, "{integration:?} ideal {ideal:?}");
+        assert!((jittered / t_b - w).norm() < 1e-6, "{integration:?} jitter {jittered:?}");
+        assert!((dropped / t_c - w).norm() < 1e-6, "{integration:?} dropped {dropped:?}");
+        assert_eq!(c.counts().gaps, 0);
+    }
+}
+
+#[test]
+fn long_gaps_re_anchor_and_are_counted() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    est.step(&sample(0, 0, q)).unwrap();
+    q[1] += 0.3; // a big jump after a 2 s silence
+    let e = est.step(&sample(1, 2_000_000_000, q)).unwrap();
+    assert_eq!(e.theta, Vector3::zeros());
+    assert_eq!(est.counts().gaps, 1);
+    q[1] += 0.01;
+    let e = est.step(&sample(2, 2_010_000_000, q)).unwrap();
+    assert!(e.theta.norm() > 0.0);
+}
+
+#[test]
+fn rezero_and_reset() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    for k in 0..20u64 {
+        q[1] += 0.01;
+        est.step(&sample(k, k * 10_000_000, q)).unwrap();
+    }
+    assert!(est.estimate().theta.norm() > 0.0);
+    est.rezero();
+    assert_eq!(est.estimate().theta, Vector3::zeros());
+    assert_eq!(est.counts().accepted, 20);
+    // After re-zero even an older time stamp anchors afresh.
+    est.step(&sample(0, 0, q)).unwrap();
+    est.reset();
+    assert_eq!(est.counts(), RejectCounts::default());
+}
+
+#[test]
+fn nan_and_inf_are_rejected_and_counted() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    q[4] = f64::NAN;
+    let e = est.step(&sample(0, 0, q)).unwrap_err();
+    assert!(matches!(e, IntentError::NonFinite { encoder: 4, .. }), "{e}");
+    q[4] = f64::INFINITY;
+    assert!(est.step(&sample(1, 1, q)).is_err());
+    assert_eq!(est.counts().non_finite, 2);
+    assert_eq!(est.counts().accepted, 0);
+    assert!(e.to_string().contains("encoder 4"));
+}
+
+#[test]
+fn out_of_range_encoders_are_rejected_and_counted() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    q[1] = 1.57 + 0.049; // inside the 0.05 margin
+    est.step(&sample(0, 0, q)).unwrap();
+    q[1] = 1.57 + 0.06;
+    let e = est.step(&sample(1, 10, q)).unwrap_err();
+    assert!(matches!(e, IntentError::OutOfRange { encoder: 1, .. }), "{e}");
+    q[1] = 0.7;
+    q[8] = -3.0;
+    assert!(est.step(&sample(2, 20, q)).is_err());
+    assert_eq!(est.counts().out_of_range, 2);
+    assert_eq!(est.counts().accepted, 1);
+}
+
+#[test]
+fn time_going_backwards_or_standing_still_is_rejected_and_counted() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let q = GLOVE_NEUTRAL;
+    est.step(&sample(0, 1_000, q)).unwrap();
+    let e = est.step(&sample(1, 999, q)).unwrap_err();
+    assert!(matches!(e, IntentError::TimeNotIncreasing { stamp_ns: 999, last_ns: 1_000, .. }), "{e}");
+    assert!(est.step(&sample(2, 1_000, q)).is_err());
+    assert_eq!(est.counts().time_not_increasing, 2);
+    // A rejected sample changes nothing.
+    let before = *est.estimate();
+    est.step(&sample(3, 2_000, q)).unwrap();
+    assert_eq!(est.estimate().theta, before.theta);
+    assert_eq!(est.counts().rejected(), 2);
+}
+
+#[test]
+fn rotation_only_keeps_d_zero_and_full_mode_integrates_v() {
+    let mut a = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut b = IntentEstimator::dexmo_allegro(EstimatorConfig { rotation_only: false, ..Default::default() }).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    for k in 0..30u64 {
+        q[1] += 0.01;
+        q[3] += 0.01;
+        a.step(&sample(k, k * 10_000_000, q)).unwrap();
+        b.step(&sample(k, k * 10_000_000, q)).unwrap();
+    }
+    assert_eq!(a.estimate().displacement, Vector3::zeros());
+    assert!(b.estimate().displacement.norm() > 1e-4);
+    // Contacts are centred on p_o: ω is the same with and without v.
+    assert!((a.estimate().theta - b.estimate().theta).norm() < 1e-12);
+}
+
+#[test]
+fn intent_message_carries_the_estimate() {
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let mut q = GLOVE_NEUTRAL;
+    for k in 0..10u64 {
+        q[9] += 0.01;
+        est.step(&sample(k + 100, k * 10_000_000, q)).unwrap();
+    }
+    let e = *est.estimate();
+    let m = e.to_intent(5);
+    assert_eq!(m.header.seq, 5);
+    assert_eq!(m.glove_seq, 109);
+    assert_eq!(m.theta, <[f64; 3]>::from(e.theta));
+    let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        m.estimated.orientation[3],
+        m.estimated.orientation[0],
+        m.estimated.orientation[1],
+        m.estimated.orientation[2],
+    ));
+    assert!((r.to_rotation_matrix().matrix() - e.rotation).norm() < 1e-12);
+}
+
+#[test]
+fn reference_grasp_surrounds_an_object_in_front_of_the_palm() {
+    let est = IntentEstimator::dexmo_allegro(EstimatorConfig::default()).unwrap();
+    let c = est.object_centre();
+    assert!(c.x > 0.02, "{c:?}");
+    let s = telehand_kinematics::linalg::singular_values(est.object_jacobian());
+    assert!(s[5] > 1e-3, "J_o has full rank: {s:?}");
+}
