@@ -193,6 +193,12 @@ pub struct HandState {
     pub tau: [f64; HAND_JOINTS],
     /// The held object's pose `T` (the paper's camera measurement).
     pub object: PoseMsg,
+    /// The object's rotation since the reference grasp, as a rotation
+    /// vector (rad) in the palm frame: the quantity an intent commands.
+    pub object_rotation: [f64; 3],
+    /// Glove-sample time (`header.stamp_ns`) of the intent last applied; the
+    /// master derives the round trip from it.
+    pub intent_stamp_ns: u64,
 }
 
 impl HandState {
