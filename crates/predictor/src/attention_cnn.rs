@@ -1,0 +1,268 @@
+//! The paper's attention-based CNN encoder, run in pure Rust.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::history::History;
+use crate::model_meta::read_file;
+use crate::nn::{attention, conv1d_same, conv_layout, layer_norm, linear, relu, transpose};
+use crate::predictor::check_finite;
+use crate::weights::Weights;
+use crate::{ModelMeta, Predictor, PredictorError, Result};
+
+/// Hyper-parameters (the `config` metadata entry).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AttentionCnnConfig {
+    pub r: usize,
+    pub m: usize,
+    pub channels: usize,
+    pub d_model: usize,
+    pub heads: usize,
+    pub ff: usize,
+    pub kernel: usize,
+    pub blocks: usize,
+    pub hidden: usize,
+}
+
+#[derive(Clone, Debug)]
+struct Block {
+    ln1_g: Vec<f32>,
+    ln1_b: Vec<f32>,
+    in_proj_t: Vec<f32>,
+    in_proj_b: Vec<f32>,
+    out_proj_t: Vec<f32>,
+    out_proj_b: Vec<f32>,
+    ln2_g: Vec<f32>,
+    ln2_b: Vec<f32>,
+    conv1: Vec<f32>,
+    conv1_b: Vec<f32>,
+    conv2: Vec<f32>,
+    conv2_b: Vec<f32>,
+}
+
+/// Preallocated activations.
+#[derive(Clone, Debug)]
+struct Scratch {
+    window: Vec<f64>,
+    x: Vec<f32>,
+    h: Vec<f32>,
+    a: Vec<f32>,
+    qkv: Vec<f32>,
+    ctx: Vec<f32>,
+    scores: Vec<f32>,
+    c: Vec<f32>,
+    z: Vec<f32>,
+    y: Vec<f32>,
+}
+
+/// The attention-CNN predictor (architecture `"attention_cnn"`):
+///
+/// ```text
+/// x = (window - θ(t)) / scale                      r x 1
+/// h = Linear(1 -> d)(x)                            no positional embedding
+/// N x { h += MHA(LN1(h));  h += Conv(ff->d)(ReLU(Conv(d->ff)(LN2(h)))) }
+/// y = Linear(hidden -> m)(ReLU(Linear(r*d -> hidden)(flatten(LN_f(h)))))
+/// θ̂(t+k) = θ(t) + scale * y[k-1]
+/// ```
+///
+/// Identical to `python/telehand_train/models.py`; `tests/golden.rs` checks
+/// it against PyTorch to 1e-5. One forward pass per pushed sample computes
+/// all m lookaheads; `predict` of any m then reads the cached vector.
+#[derive(Clone, Debug)]
+pub struct AttentionCnn {
+    meta: ModelMeta,
+    cfg: AttentionCnnConfig,
+    inp_t: Vec<f32>,
+    inp_b: Vec<f32>,
+    blocks: Vec<Block>,
+    lnf_g: Vec<f32>,
+    lnf_b: Vec<f32>,
+    fc1_t: Vec<f32>,
+    fc1_b: Vec<f32>,
+    fc2_t: Vec<f32>,
+    fc2_b: Vec<f32>,
+    s: Scratch,
+    history: History,
+    pred: Vec<f64>,
+    fresh: bool,
+}
+
+impl AttentionCnn {
+    /// The architecture name in the metadata.
+    pub const ARCHITECTURE: &'static str = "attention_cnn";
+
+    /// Loads a model file (e.g. `models/attention_cnn.safetensors`).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        Self::from_bytes(path, &read_file(path)?)
+    }
+
+    /// Loads a model from safetensors bytes; `path` names them in errors.
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self> {
+        let meta = ModelMeta::from_bytes(path, bytes)?;
+        if meta.architecture != Self::ARCHITECTURE {
+            return Err(PredictorError::Architecture {
+                path: path.into(),
+                found: meta.architecture,
+                expected: Self::ARCHITECTURE,
+            });
+        }
+        let cfg: AttentionCnnConfig = meta.typed_config(path)?;
+        let bad = |reason: &str| PredictorError::Metadata { path: path.into(), key: "config".into(), reason: reason.into() };
+        if cfg.channels != 1 {
+            return Err(bad("only single-channel (per-axis) models run as a Predictor"));
+        }
+        if cfg.heads == 0 || cfg.d_model % cfg.heads != 0 || cfg.kernel % 2 == 0 || cfg.blocks == 0 {
+            return Err(bad("d_model must be a multiple of heads, kernel odd, blocks >= 1"));
+        }
+        let (r, m, c, d, ff, k, hid) = (cfg.r, cfg.m, cfg.channels, cfg.d_model, cfg.ff, cfg.kernel, cfg.hidden);
+        let mut w = Weights::new(path, bytes)?;
+        let inp_t = transpose(&w.take("inp.weight", &[d, c])?, d, c);
+        let inp_b = w.take("inp.bias", &[d])?;
+        let mut blocks = Vec::with_capacity(cfg.blocks);
+        for i in 0..cfg.blocks {
+            let mut t = |n: &str, s: &[usize]| w.take(&format!("blocks.{i}.{n}"), s);
+            blocks.push(Block {
+                ln1_g: t("ln1.weight", &[d])?,
+                ln1_b: t("ln1.bias", &[d])?,
+                in_proj_t: transpose(&t("attn.in_proj_weight", &[3 * d, d])?, 3 * d, d),
+                in_proj_b: t("attn.in_proj_bias", &[3 * d])?,
+                out_proj_t: transpose(&t("attn.out_proj.weight", &[d, d])?, d, d),
+                out_proj_b: t("attn.out_proj.bias", &[d])?,
+                ln2_g: t("ln2.weight", &[d])?,
+                ln2_b: t("ln2.bias", &[d])?,
+                conv1: conv_layout(&t("conv1.weight", &[ff, d, k])?, ff, d, k),
+                conv1_b: t("conv1.bias", &[ff])?,
+                conv2: conv_layout(&t("conv2.weight", &[d, ff, k])?, d, ff, k),
+                conv2_b: t("conv2.bias", &[d])?,
+            });
+        }
+        let lnf_g = w.take("ln_f.weight", &[d])?;
+        let lnf_b = w.take("ln_f.bias", &[d])?;
+        let fc1_t = transpose(&w.take("fc1.weight", &[hid, r * d])?, hid, r * d);
+        let fc1_b = w.take("fc1.bias", &[hid])?;
+        let fc2_t = transpose(&w.take("fc2.weight", &[m * c, hid])?, m * c, hid);
+        let fc2_b = w.take("fc2.bias", &[m * c])?;
+        w.finish()?;
+        let s = Scratch {
+            window: vec![0.0; r],
+            x: vec![0.0; r * c],
+            h: vec![0.0; r * d],
+            a: vec![0.0; r * d],
+            qkv: vec![0.0; r * 3 * d],
+            ctx: vec![0.0; r * d],
+            scores: vec![0.0; r],
+            c: vec![0.0; r * ff],
+            z: vec![0.0; hid],
+            y: vec![0.0; m * c],
+        };
+        Ok(Self {
+            meta,
+            cfg,
+            inp_t,
+            inp_b,
+            blocks,
+            lnf_g,
+            lnf_b,
+            fc1_t,
+            fc1_b,
+            fc2_t,
+            fc2_b,
+            s,
+            history: History::new(r),
+            pred: vec![0.0; m],
+            fresh: false,
+        })
+    }
+
+    /// The file's metadata.
+    pub fn meta(&self) -> &ModelMeta {
+        &self.meta
+    }
+
+    /// Runs the network on a raw window `θ(t-r+1..=t)` (length r), writing
+    /// θ̂(t+1..=t+m) into `out` (length m). Allocates nothing. This is the
+    /// function the golden-vector test checks.
+    ///
+    /// # Panics
+    /// If the lengths are not r and m.
+    pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
+        let AttentionCnnConfig { r, m, d_model: d, heads, ff, kernel, .. } = self.cfg;
+        assert_eq!(window.len(), r, "window length");
+        assert_eq!(out.len(), m, "output length");
+        let scale = self.meta.scale;
+        let last = window[r - 1];
+        let s = &mut self.s;
+        for (x, &w) in s.x.iter_mut().zip(window) {
+            *x = ((w - last) / scale) as f32;
+        }
+        linear(&s.x, r, &self.inp_t, &self.inp_b, &mut s.h);
+        for b in &self.blocks {
+            layer_norm(&s.h, d, &b.ln1_g, &b.ln1_b, &mut s.a);
+            linear(&s.a, r, &b.in_proj_t, &b.in_proj_b, &mut s.qkv);
+            attention(&s.qkv, r, d, heads, &mut s.scores, &mut s.ctx);
+            linear(&s.ctx, r, &b.out_proj_t, &b.out_proj_b, &mut s.a);
+            for (h, a) in s.h.iter_mut().zip(&s.a) {
+                *h += *a;
+            }
+            layer_norm(&s.h, d, &b.ln2_g, &b.ln2_b, &mut s.a);
+            conv1d_same(&s.a, r, d, &b.conv1, &b.conv1_b, kernel, &mut s.c);
+            relu(&mut s.c);
+            conv1d_same(&s.c, r, ff, &b.conv2, &b.conv2_b, kernel, &mut s.a);
+            for (h, a) in s.h.iter_mut().zip(&s.a) {
+                *h += *a;
+            }
+        }
+        layer_norm(&s.h, d, &self.lnf_g, &self.lnf_b, &mut s.a);
+        linear(&s.a, 1, &self.fc1_t, &self.fc1_b, &mut s.z);
+        relu(&mut s.z);
+        linear(&s.z, 1, &self.fc2_t, &self.fc2_b, &mut s.y);
+        for (o, &y) in out.iter_mut().zip(&s.y) {
+            *o = last + scale * y as f64;
+        }
+    }
+}
+
+impl Predictor for AttentionCnn {
+    fn name(&self) -> &'static str {
+        "attention-cnn"
+    }
+
+    fn max_lookahead(&self) -> usize {
+        self.cfg.m
+    }
+
+    fn min_samples(&self) -> usize {
+        self.cfg.r
+    }
+
+    fn push(&mut self, _t_ns: u64, theta: f64) -> Result<()> {
+        check_finite(theta)?;
+        self.history.push(theta);
+        self.fresh = false;
+        Ok(())
+    }
+
+    fn predict(&mut self, m: usize) -> Option<f64> {
+        if m == 0 || m > self.cfg.m || !self.history.is_full() {
+            return None;
+        }
+        if !self.fresh {
+            let mut window = std::mem::take(&mut self.s.window);
+            let mut pred = std::mem::take(&mut self.pred);
+            self.history.copy_to(&mut window);
+            self.forward(&window, &mut pred);
+            self.s.window = window;
+            self.pred = pred;
+            self.fresh = true;
+        }
+        Some(self.pred[m - 1])
+    }
+
+    fn reset(&mut self) {
+        self.history.clear();
+        self.fresh = false;
+    }
+}

@@ -1,0 +1,219 @@
+//! The LSTM benchmark, run in pure Rust.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::history::History;
+use crate::model_meta::read_file;
+use crate::nn::{linear, sigmoid, transpose};
+use crate::predictor::check_finite;
+use crate::weights::Weights;
+use crate::{ModelMeta, Predictor, PredictorError, Result};
+
+/// Hyper-parameters (the `config` metadata entry).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LstmConfig {
+    pub r: usize,
+    pub m: usize,
+    pub channels: usize,
+    pub hidden: usize,
+    pub layers: usize,
+}
+
+#[derive(Clone, Debug)]
+struct Layer {
+    /// `W_ih^T`, `[in][4H]`.
+    wih_t: Vec<f32>,
+    /// `W_hh^T`, `[H][4H]`.
+    whh_t: Vec<f32>,
+    /// `b_ih + b_hh`.
+    bias: Vec<f32>,
+}
+
+/// The LSTM predictor (architecture `"lstm"`): PyTorch `nn.LSTM` (gate
+/// order i, f, g, o) over the normalised window, the last hidden state of the
+/// top layer, then `Linear(hidden -> m)`; same normalisation as
+/// [`AttentionCnn`](crate::AttentionCnn).
+#[derive(Clone, Debug)]
+pub struct Lstm {
+    meta: ModelMeta,
+    cfg: LstmConfig,
+    layers: Vec<Layer>,
+    fc_t: Vec<f32>,
+    fc_b: Vec<f32>,
+    window: Vec<f64>,
+    seq_a: Vec<f32>,
+    seq_b: Vec<f32>,
+    gates: Vec<f32>,
+    c: Vec<f32>,
+    y: Vec<f32>,
+    history: History,
+    pred: Vec<f64>,
+    fresh: bool,
+}
+
+impl Lstm {
+    /// The architecture name in the metadata.
+    pub const ARCHITECTURE: &'static str = "lstm";
+
+    /// Loads a model file (e.g. `models/lstm.safetensors`).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        Self::from_bytes(path, &read_file(path)?)
+    }
+
+    /// Loads a model from safetensors bytes; `path` names them in errors.
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self> {
+        let meta = ModelMeta::from_bytes(path, bytes)?;
+        if meta.architecture != Self::ARCHITECTURE {
+            return Err(PredictorError::Architecture {
+                path: path.into(),
+                found: meta.architecture,
+                expected: Self::ARCHITECTURE,
+            });
+        }
+        let cfg: LstmConfig = meta.typed_config(path)?;
+        if cfg.channels != 1 || cfg.layers == 0 || cfg.hidden == 0 {
+            return Err(PredictorError::Metadata {
+                path: path.into(),
+                key: "config".into(),
+                reason: "need channels = 1, layers >= 1, hidden >= 1".into(),
+            });
+        }
+        let (r, m, c, h) = (cfg.r, cfg.m, cfg.channels, cfg.hidden);
+        let mut w = Weights::new(path, bytes)?;
+        let mut layers = Vec::with_capacity(cfg.layers);
+        for l in 0..cfg.layers {
+            let inp = if l == 0 { c } else { h };
+            let wih = w.take(&format!("lstm.weight_ih_l{l}"), &[4 * h, inp])?;
+            let whh = w.take(&format!("lstm.weight_hh_l{l}"), &[4 * h, h])?;
+            let bih = w.take(&format!("lstm.bias_ih_l{l}"), &[4 * h])?;
+            let bhh = w.take(&format!("lstm.bias_hh_l{l}"), &[4 * h])?;
+            layers.push(Layer {
+                wih_t: transpose(&wih, 4 * h, inp),
+                whh_t: transpose(&whh, 4 * h, h),
+                bias: bih.iter().zip(&bhh).map(|(a, b)| a + b).collect(),
+            });
+        }
+        let fc_t = transpose(&w.take("fc.weight", &[m * c, h])?, m * c, h);
+        let fc_b = w.take("fc.bias", &[m * c])?;
+        w.finish()?;
+        let wide = h.max(c);
+        Ok(Self {
+            meta,
+            cfg,
+            layers,
+            fc_t,
+            fc_b,
+            window: vec![0.0; r],
+            seq_a: vec![0.0; r * wide],
+            seq_b: vec![0.0; r * wide],
+            gates: vec![0.0; 4 * h],
+            c: vec![0.0; h],
+            y: vec![0.0; m * c],
+            history: History::new(r),
+            pred: vec![0.0; m],
+            fresh: false,
+        })
+    }
+
+    /// The file's metadata.
+    pub fn meta(&self) -> &ModelMeta {
+        &self.meta
+    }
+
+    /// Runs the network on a raw window `θ(t-r+1..=t)` (length r), writing
+    /// θ̂(t+1..=t+m) into `out` (length m). Allocates nothing.
+    ///
+    /// # Panics
+    /// If the lengths are not r and m.
+    pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
+        let LstmConfig { r, m, channels: c, hidden: h, .. } = self.cfg;
+        assert_eq!(window.len(), r, "window length");
+        assert_eq!(out.len(), m, "output length");
+        let scale = self.meta.scale;
+        let last = window[r - 1];
+        for (x, &w) in self.seq_a.iter_mut().zip(window) {
+            *x = ((w - last) / scale) as f32;
+        }
+        let mut inp = c;
+        for layer in &self.layers {
+            // seq_a: input sequence [r][inp]; seq_b: output hidden states [r][h]
+            self.c.fill(0.0);
+            for t in 0..r {
+                let x = &self.seq_a[t * inp..(t + 1) * inp];
+                linear(x, 1, &layer.wih_t, &layer.bias, &mut self.gates);
+                if t > 0 {
+                    let (prev, _) = self.seq_b.split_at(t * h);
+                    let hp = &prev[(t - 1) * h..];
+                    for (i, &hi) in hp.iter().enumerate() {
+                        let wrow = &layer.whh_t[i * 4 * h..(i + 1) * 4 * h];
+                        for (g, w) in self.gates.iter_mut().zip(wrow) {
+                            *g += hi * *w;
+                        }
+                    }
+                }
+                let ht = &mut self.seq_b[t * h..(t + 1) * h];
+                for j in 0..h {
+                    let ig = sigmoid(self.gates[j]);
+                    let fg = sigmoid(self.gates[h + j]);
+                    let gg = self.gates[2 * h + j].tanh();
+                    let og = sigmoid(self.gates[3 * h + j]);
+                    self.c[j] = fg * self.c[j] + ig * gg;
+                    ht[j] = og * self.c[j].tanh();
+                }
+            }
+            std::mem::swap(&mut self.seq_a, &mut self.seq_b);
+            inp = h;
+        }
+        // after the swap, seq_a holds the top layer's hidden states
+        linear(&self.seq_a[(r - 1) * h..r * h], 1, &self.fc_t, &self.fc_b, &mut self.y);
+        for (o, &y) in out.iter_mut().zip(&self.y) {
+            *o = last + scale * y as f64;
+        }
+    }
+}
+
+impl Predictor for Lstm {
+    fn name(&self) -> &'static str {
+        "lstm"
+    }
+
+    fn max_lookahead(&self) -> usize {
+        self.cfg.m
+    }
+
+    fn min_samples(&self) -> usize {
+        self.cfg.r
+    }
+
+    fn push(&mut self, _t_ns: u64, theta: f64) -> Result<()> {
+        check_finite(theta)?;
+        self.history.push(theta);
+        self.fresh = false;
+        Ok(())
+    }
+
+    fn predict(&mut self, m: usize) -> Option<f64> {
+        if m == 0 || m > self.cfg.m || !self.history.is_full() {
+            return None;
+        }
+        if !self.fresh {
+            let mut window = std::mem::take(&mut self.window);
+            let mut pred = std::mem::take(&mut self.pred);
+            self.history.copy_to(&mut window);
+            self.forward(&window, &mut pred);
+            self.window = window;
+            self.pred = pred;
+            self.fresh = true;
+        }
+        Some(self.pred[m - 1])
+    }
+
+    fn reset(&mut self) {
+        self.history.clear();
+        self.fresh = false;
+    }
+}

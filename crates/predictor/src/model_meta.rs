@@ -1,0 +1,110 @@
+//! The metadata of a model file.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use safetensors::SafeTensors;
+
+use crate::{PredictorError, Result};
+
+/// What a model file's safetensors `__metadata__` says (written by
+/// `python/telehand_train/export.py`; see `docs/predictor.md`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelMeta {
+    /// `"attention_cnn"` or `"lstm"`.
+    pub architecture: String,
+    /// Format version (only [`ModelMeta::VERSION`] is read).
+    pub version: String,
+    /// Input window length r.
+    pub r: usize,
+    /// Output length m (predictions θ̂(t+1..=t+m)).
+    pub m: usize,
+    /// Input channels (1: one axis).
+    pub channels: usize,
+    /// Normalisation name (only `"relative_last"`).
+    pub normalisation: String,
+    /// Normalisation scale (rad).
+    pub scale: f64,
+    /// Hash of the training data.
+    pub data_hash: String,
+    /// The architecture's hyper-parameters (JSON object).
+    pub config: serde_json::Value,
+    /// Every metadata entry, verbatim.
+    pub raw: BTreeMap<String, String>,
+}
+
+impl ModelMeta {
+    /// The `format` entry of every model file.
+    pub const FORMAT: &'static str = "telehand-predictor";
+    /// The format version this crate reads.
+    pub const VERSION: &'static str = "1";
+    /// The one normalisation this crate implements: the window relative to
+    /// its last sample, divided by `scale`; outputs scaled back and added to
+    /// the last sample.
+    pub const NORMALISATION: &'static str = "relative_last";
+
+    /// Reads and checks the metadata of the safetensors bytes `bytes` (`path` names them in errors).
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self> {
+        let p = || path.to_path_buf();
+        let (_, md) = SafeTensors::read_metadata(bytes)
+            .map_err(|e| PredictorError::Format { path: p(), reason: e.to_string() })?;
+        let raw: BTreeMap<String, String> =
+            md.metadata().clone().unwrap_or_default().into_iter().collect();
+        let get = |key: &str| -> Result<&String> {
+            raw.get(key).ok_or_else(|| PredictorError::Metadata { path: p(), key: key.into(), reason: "missing".into() })
+        };
+        let bad = |key: &str, reason: String| PredictorError::Metadata { path: p(), key: key.into(), reason };
+        if get("format")? != Self::FORMAT {
+            return Err(bad("format", format!("{:?}, expected {:?}", raw["format"], Self::FORMAT)));
+        }
+        let version = get("version")?.clone();
+        if version != Self::VERSION {
+            return Err(PredictorError::UnsupportedVersion { path: p(), found: version, supported: Self::VERSION });
+        }
+        let int = |key: &str| -> Result<usize> {
+            let v = get(key)?;
+            v.parse::<usize>().ok().filter(|&n| n > 0).ok_or_else(|| bad(key, format!("{v:?} is not a positive integer")))
+        };
+        let (r, m, channels) = (int("r")?, int("m")?, int("channels")?);
+        let normalisation = get("normalisation")?.clone();
+        if normalisation != Self::NORMALISATION {
+            return Err(bad("normalisation", format!("{normalisation:?} is not {:?}", Self::NORMALISATION)));
+        }
+        let s = get("scale")?;
+        let scale = s.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
+        let scale = scale.ok_or_else(|| bad("scale", format!("{s:?} is not a positive number")))?;
+        let config: serde_json::Value =
+            serde_json::from_str(get("config")?).map_err(|e| bad("config", e.to_string()))?;
+        for (key, val) in [("r", r), ("m", m), ("channels", channels)] {
+            if config.get(key).and_then(|v| v.as_u64()) != Some(val as u64) {
+                return Err(bad("config", format!("`{key}` disagrees with the `{key}` entry ({val})")));
+            }
+        }
+        Ok(Self {
+            architecture: get("architecture")?.clone(),
+            version,
+            r,
+            m,
+            channels,
+            normalisation,
+            scale,
+            data_hash: get("data_hash")?.clone(),
+            config,
+            raw,
+        })
+    }
+
+    /// The hyper-parameters as a typed config.
+    pub(crate) fn typed_config<T: serde::de::DeserializeOwned>(&self, path: &Path) -> Result<T> {
+        serde_json::from_value(self.config.clone()).map_err(|e| PredictorError::Metadata {
+            path: path.to_path_buf(),
+            key: "config".into(),
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// Reads a whole file, with the path in the error.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| PredictorError::Io { path: PathBuf::from(path), source })
+}

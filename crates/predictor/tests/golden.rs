@@ -1,0 +1,75 @@
+//! Rust inference equals PyTorch's forward pass on the golden vectors
+//! (`models/golden_*.json`, written by `python -m telehand_train.export`).
+
+use std::path::PathBuf;
+
+use telehand_predictor::{AttentionCnn, Lstm, Predictor};
+
+const TOL: f64 = 1e-5;
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+}
+
+struct Golden {
+    windows: Vec<Vec<f64>>,
+    predictions: Vec<Vec<f64>>,
+}
+
+fn golden(name: &str) -> Golden {
+    let text = std::fs::read_to_string(models().join(name)).expect("golden file");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let rows = |k: &str| -> Vec<Vec<f64>> {
+        v[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+            .collect()
+    };
+    Golden { windows: rows("windows"), predictions: rows("predictions") }
+}
+
+fn check(forward: &mut dyn FnMut(&[f64], &mut [f64]), g: &Golden) -> f64 {
+    let mut worst = 0.0f64;
+    for (w, p) in g.windows.iter().zip(&g.predictions) {
+        let mut out = vec![0.0; p.len()];
+        forward(w, &mut out);
+        for (a, b) in out.iter().zip(p) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn attention_cnn_matches_pytorch() {
+    let g = golden("golden_attention_cnn.json");
+    assert!(g.windows.len() >= 8);
+    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    let worst = check(&mut |w, o| m.forward(w, o), &g);
+    assert!(worst < TOL, "max |rust - torch| = {worst:e}");
+}
+
+#[test]
+fn lstm_matches_pytorch() {
+    let g = golden("golden_lstm.json");
+    let mut m = Lstm::from_file(models().join("lstm.safetensors")).unwrap();
+    let worst = check(&mut |w, o| m.forward(w, o), &g);
+    assert!(worst < TOL, "max |rust - torch| = {worst:e}");
+}
+
+/// The streaming path (push + predict) gives the same numbers as `forward`.
+#[test]
+fn streaming_equals_forward() {
+    let g = golden("golden_attention_cnn.json");
+    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    for (w, p) in g.windows.iter().zip(&g.predictions).take(4) {
+        m.reset();
+        for (i, &x) in w.iter().enumerate() {
+            m.push(i as u64, x).unwrap();
+        }
+        for k in 1..=p.len() {
+            assert!((m.predict(k).unwrap() - p[k - 1]).abs() < TOL);
+        }
+    }
+}
