@@ -1,0 +1,144 @@
+//! The daemon's monotonic clock and fixed-rate loops with deadline counting.
+//!
+//! Every process on one host reads the same CLOCK_MONOTONIC, so a stamp taken
+//! in the master is comparable with the slave's clock: the latencies the
+//! stages report are differences of such stamps.
+
+use std::time::Duration;
+
+/// Nanoseconds of CLOCK_MONOTONIC.
+pub fn now_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes into the timespec we own; CLOCK_MONOTONIC
+    // is always available on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// A loop at a fixed period on the monotonic clock. Each tick has a deadline
+/// (its start plus one period); a tick that begins after its deadline counts
+/// as a miss, and the schedule skips ahead rather than bursting to catch up.
+#[derive(Debug)]
+pub struct RateLoop {
+    period_ns: u64,
+    next_ns: u64,
+    /// Ticks so far.
+    pub ticks: u64,
+    /// Ticks that began after their deadline.
+    pub misses: u64,
+}
+
+impl RateLoop {
+    /// A loop at `rate_hz` starting now.
+    pub fn new(rate_hz: f64) -> Self {
+        let period_ns = (1e9 / rate_hz).round().max(1.0) as u64;
+        Self { period_ns, next_ns: now_ns(), ticks: 0, misses: 0 }
+    }
+
+    /// The period (ns).
+    pub fn period_ns(&self) -> u64 {
+        self.period_ns
+    }
+
+    /// Sleeps until the next tick and returns its scheduled time.
+    pub fn wait(&mut self) -> u64 {
+        let now = now_ns();
+        if now < self.next_ns {
+            std::thread::sleep(Duration::from_nanos(self.next_ns - now));
+        } else if now > self.next_ns + self.period_ns {
+            self.misses += 1;
+            // Skip the missed ticks.
+            let behind = (now - self.next_ns) / self.period_ns;
+            self.next_ns += behind * self.period_ns;
+        }
+        let tick = self.next_ns;
+        self.next_ns += self.period_ns;
+        self.ticks += 1;
+        tick
+    }
+}
+
+/// Streaming percentiles over a bounded window of recent values (the live
+/// figures), kept in a ring buffer; `percentile` sorts a scratch copy.
+#[derive(Debug, Clone)]
+pub struct Window {
+    values: Vec<f64>,
+    scratch: Vec<f64>,
+    next: usize,
+    filled: bool,
+}
+
+impl Window {
+    /// A window of the last `capacity` values.
+    pub fn new(capacity: usize) -> Self {
+        Self { values: vec![0.0; capacity], scratch: Vec::with_capacity(capacity), next: 0, filled: false }
+    }
+
+    /// Adds a value.
+    pub fn push(&mut self, v: f64) {
+        self.values[self.next] = v;
+        self.next = (self.next + 1) % self.values.len();
+        if self.next == 0 {
+            self.filled = true;
+        }
+    }
+
+    /// How many values it holds.
+    pub fn len(&self) -> usize {
+        if self.filled { self.values.len() } else { self.next }
+    }
+
+    /// Whether it holds nothing.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The p-th percentile (0..=100) by nearest rank; NaN when empty.
+    pub fn percentile(&mut self, p: f64) -> f64 {
+        let n = self.len();
+        if n == 0 {
+            return f64::NAN;
+        }
+        self.scratch.clear();
+        self.scratch.extend_from_slice(&self.values[..n]);
+        self.scratch.sort_by(|a, b| a.total_cmp(b));
+        let rank = ((p / 100.0) * n as f64).ceil().max(1.0) as usize;
+        self.scratch[rank.min(n) - 1]
+    }
+
+    /// Root mean square; NaN when empty.
+    pub fn rms(&self) -> f64 {
+        let n = self.len();
+        if n == 0 {
+            return f64::NAN;
+        }
+        (self.values[..n].iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_percentiles() {
+        let mut w = Window::new(100);
+        assert!(w.percentile(50.0).is_nan());
+        for i in 1..=100 {
+            w.push(i as f64);
+        }
+        assert_eq!(w.percentile(50.0), 50.0);
+        assert_eq!(w.percentile(99.0), 99.0);
+        assert_eq!(w.percentile(100.0), 100.0);
+        w.push(1000.0); // overwrites 1
+        assert_eq!(w.len(), 100);
+        assert_eq!(w.percentile(100.0), 1000.0);
+    }
+
+    #[test]
+    fn monotonic() {
+        let a = now_ns();
+        let b = now_ns();
+        assert!(b >= a);
+    }
+}

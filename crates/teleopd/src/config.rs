@@ -1,0 +1,278 @@
+//! The daemon's configuration: one TOML file with an embedded default.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+/// The embedded default (config/teleopd.toml).
+pub const DEFAULT_TOML: &str = include_str!("../../../config/teleopd.toml");
+
+/// Everything `teleopd` reads.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Supervisor settings.
+    pub run: RunConfig,
+    /// Operator site.
+    pub master: MasterConfig,
+    /// Channel model.
+    pub link: LinkConfig,
+    /// Robot site.
+    pub slave: SlaveConfig,
+}
+
+/// `[run]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Run length (s); 0 = until a signal.
+    pub duration_s: f64,
+    /// Seed of the operator and the link.
+    pub seed: u64,
+    /// Stages to start.
+    pub stages: Vec<Stage>,
+    /// Output folder.
+    pub out_dir: String,
+    /// Heartbeat timeout (ms).
+    pub heartbeat_timeout_ms: u64,
+    /// Start-up handshake timeout (ms).
+    pub handshake_timeout_ms: u64,
+}
+
+/// A stage process.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// Glove, estimator, predictor.
+    Master,
+    /// Channel model.
+    Link,
+    /// Controller and plant.
+    Slave,
+    /// MCAP recorder.
+    Record,
+}
+
+impl Stage {
+    /// The subcommand name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Master => "master",
+            Stage::Link => "link",
+            Stage::Slave => "slave",
+            Stage::Record => "record",
+        }
+    }
+
+    /// The wire id.
+    pub fn id(self) -> telehand_msgs::StageId {
+        match self {
+            Stage::Master => telehand_msgs::StageId::Master,
+            Stage::Link => telehand_msgs::StageId::Link,
+            Stage::Slave => telehand_msgs::StageId::Slave,
+            Stage::Record => telehand_msgs::StageId::Record,
+        }
+    }
+}
+
+/// One rotation task of the synthetic operator.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TaskConfig {
+    /// "x", "y" or "z".
+    pub axis: String,
+    /// "cube", "cylinder" or "sphere".
+    pub shape: String,
+    /// Object size (m).
+    pub size_m: f64,
+    /// Task length (s).
+    pub duration_s: f64,
+}
+
+/// `[master]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MasterConfig {
+    /// Glove rate (Hz).
+    pub glove_rate_hz: f64,
+    /// Operator profile name.
+    pub operator: String,
+    /// Tasks in order.
+    pub tasks: Vec<TaskConfig>,
+    /// "paper" or "so3".
+    pub integration: String,
+    /// Predictor kind.
+    pub predictor: String,
+    /// Model weights.
+    pub model: String,
+    /// "auto" or a number of samples.
+    pub lookahead: toml::Value,
+    /// Robot response lag for the automatic lookahead (ms).
+    pub response_lag_ms: f64,
+    /// Cap on the lookahead (samples).
+    pub max_lookahead: usize,
+}
+
+/// `[link]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinkConfig {
+    /// Profile operator → robot.
+    pub to_robot: String,
+    /// Profile robot → operator.
+    pub to_operator: String,
+}
+
+/// `[slave]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SlaveConfig {
+    /// Resolved-rate loop (Hz).
+    pub resolved_rate_hz: f64,
+    /// Impedance loop (Hz).
+    pub impedance_hz: f64,
+    /// Plant integration (Hz).
+    pub plant_hz: f64,
+    /// Hand-state publication (Hz).
+    pub state_rate_hz: f64,
+    /// Goal freshness timeout (ms).
+    pub goal_timeout_ms: f64,
+    /// Held object shape.
+    pub shape: String,
+    /// Held object size (m).
+    pub size_m: f64,
+}
+
+/// How the lookahead is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lookahead {
+    /// From the measured delay.
+    Auto,
+    /// Fixed number of samples.
+    Fixed(usize),
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config::from_toml_str(DEFAULT_TOML, "<embedded default>").expect("the embedded default configuration is valid")
+    }
+}
+
+impl Config {
+    /// Parses and validates a configuration; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        let config: Config = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        config.validate().with_context(|| origin.to_string())?;
+        Ok(config)
+    }
+
+    /// Reads a configuration file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The lookahead setting.
+    pub fn lookahead(&self) -> Result<Lookahead> {
+        match &self.master.lookahead {
+            toml::Value::String(s) if s == "auto" => Ok(Lookahead::Auto),
+            toml::Value::Integer(n) if *n >= 0 => Ok(Lookahead::Fixed(*n as usize)),
+            other => bail!("master.lookahead must be \"auto\" or a non-negative integer, not {other}"),
+        }
+    }
+
+    /// Checks ranges and names.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &str, v: f64| -> Result<()> {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("{name} must be a positive number, not {v}");
+            }
+            Ok(())
+        };
+        if !(self.run.duration_s.is_finite() && self.run.duration_s >= 0.0) {
+            bail!("run.duration_s must be >= 0, not {}", self.run.duration_s);
+        }
+        if self.run.stages.is_empty() {
+            bail!("run.stages is empty");
+        }
+        positive("master.glove_rate_hz", self.master.glove_rate_hz)?;
+        positive("master.response_lag_ms", self.master.response_lag_ms + 1.0)?;
+        positive("slave.resolved_rate_hz", self.slave.resolved_rate_hz)?;
+        positive("slave.impedance_hz", self.slave.impedance_hz)?;
+        positive("slave.plant_hz", self.slave.plant_hz)?;
+        positive("slave.state_rate_hz", self.slave.state_rate_hz)?;
+        positive("slave.goal_timeout_ms", self.slave.goal_timeout_ms)?;
+        positive("slave.size_m", self.slave.size_m)?;
+        if self.slave.plant_hz < self.slave.impedance_hz {
+            bail!(
+                "slave.plant_hz ({}) must be at least slave.impedance_hz ({})",
+                self.slave.plant_hz,
+                self.slave.impedance_hz
+            );
+        }
+        if self.master.tasks.is_empty() {
+            bail!("master.tasks is empty");
+        }
+        for (i, t) in self.master.tasks.iter().enumerate() {
+            if !["x", "y", "z"].contains(&t.axis.as_str()) {
+                bail!("master.tasks[{i}].axis must be x, y or z, not {:?}", t.axis);
+            }
+            check_shape(&format!("master.tasks[{i}].shape"), &t.shape)?;
+            positive(&format!("master.tasks[{i}].size_m"), t.size_m)?;
+            positive(&format!("master.tasks[{i}].duration_s"), t.duration_s)?;
+        }
+        check_shape("slave.shape", &self.slave.shape)?;
+        if !["paper", "so3"].contains(&self.master.integration.as_str()) {
+            bail!("master.integration must be \"paper\" or \"so3\", not {:?}", self.master.integration);
+        }
+        const PREDICTORS: [&str; 5] = ["attention-cnn", "lstm", "constant-velocity", "kalman", "hold"];
+        if !PREDICTORS.contains(&self.master.predictor.as_str()) {
+            bail!("master.predictor must be one of {PREDICTORS:?}, not {:?}", self.master.predictor);
+        }
+        if telehand_glove::OperatorProfile::by_name(&self.master.operator).is_none() {
+            let names: Vec<String> = telehand_glove::OperatorProfile::named().into_iter().map(|p| p.name).collect();
+            bail!("master.operator {:?} is not a known profile ({})", self.master.operator, names.join(", "));
+        }
+        for (key, name) in [("link.to_robot", &self.link.to_robot), ("link.to_operator", &self.link.to_operator)] {
+            telehand_link_emulator::Profile::builtin(name).map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
+        }
+        self.lookahead()?;
+        Ok(())
+    }
+}
+
+fn check_shape(key: &str, shape: &str) -> Result<()> {
+    if !["cube", "cylinder", "sphere"].contains(&shape) {
+        bail!("{key} must be cube, cylinder or sphere, not {shape:?}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_round_trips() {
+        let c = Config::default();
+        let text = toml::to_string(&c).unwrap();
+        assert_eq!(Config::from_toml_str(&text, "x").unwrap(), c);
+        assert_eq!(c.lookahead().unwrap(), Lookahead::Auto);
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_errors() {
+        let bad = DEFAULT_TOML.replace("[link]", "[link]\nfoo = 1");
+        let e = Config::from_toml_str(&bad, "cfg.toml").unwrap_err();
+        assert!(format!("{e:#}").contains("unknown field `foo`"), "{e:#}");
+        assert!(format!("{e:#}").contains("cfg.toml"));
+        let bad = DEFAULT_TOML.replace("to_robot = \"5g\"", "to_robot = \"6g\"");
+        let e = Config::from_toml_str(&bad, "cfg.toml").unwrap_err();
+        assert!(format!("{e:#}").contains("link.to_robot"), "{e:#}");
+        let bad = DEFAULT_TOML.replace("glove_rate_hz = 100.0", "glove_rate_hz = -1.0");
+        assert!(Config::from_toml_str(&bad, "c").is_err());
+        let bad = DEFAULT_TOML.replace("predictor = \"constant-velocity\"", "predictor = \"oracle\"");
+        assert!(format!("{:#}", Config::from_toml_str(&bad, "c").unwrap_err()).contains("master.predictor"));
+    }
+}

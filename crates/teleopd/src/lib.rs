@@ -1,0 +1,12 @@
+//! teleopd: the telehand daemon. Stage processes (master, link, slave,
+//! record) linked by iceoryx2 zero-copy shared memory, a supervisor that
+//! starts and watches them, MCAP recording and replay.
+//!
+//! The binary is thin (`main.rs`); everything is here so the integration
+//! tests can drive the same code.
+
+pub mod cli;
+pub mod clock;
+pub mod config;
+pub mod pipeline;
+pub mod transport;

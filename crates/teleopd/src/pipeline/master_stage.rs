@@ -1,0 +1,252 @@
+//! The master stage's logic: glove source → intent estimator (Algorithm 2)
+//! → predictor, and the figures the operator side can measure.
+
+use std::collections::VecDeque;
+
+use anyhow::{Context, Result, bail};
+use nalgebra::{Matrix3, Vector3};
+use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, Shape, TaskSpec};
+use telehand_intent::{EstimatorConfig, Integration, IntentEstimator, quaternion_xyzw, rodrigues};
+use telehand_kinematics::spatial::{exp_so3, log_so3};
+use telehand_msgs::{GloveSample, HandState, Intent};
+use telehand_predictor::{ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor};
+
+use crate::clock::Window;
+use crate::config::{Config, Lookahead, TaskConfig};
+
+/// Where glove samples come from.
+pub enum GloveInput {
+    /// The synthetic operator running the configured tasks in a loop.
+    Synthetic,
+    /// A recorded glove stream (replay), played once.
+    Recorded(Box<dyn GloveSource + Send>),
+}
+
+/// Operator-side pipeline.
+pub struct MasterStage {
+    config: Config,
+    input: GloveInput,
+    operator: Option<Operator>,
+    task_index: usize,
+    estimator: IntentEstimator,
+    predictors: [Box<dyn Predictor + Send>; 3],
+    lookahead: Lookahead,
+    /// Lookahead in samples used for the last intent.
+    pub current_lookahead: usize,
+    rtt_ns_ewma: f64,
+    glove_seq: u64,
+    intent_seq: u64,
+    /// (stamp, estimated θ) of recent samples, for tracking error.
+    history: VecDeque<(u64, Vector3<f64>)>,
+    /// (glove seq the prediction is for, predicted θ).
+    pending: VecDeque<(u64, Vector3<f64>)>,
+    /// Glove samples the estimator rejected.
+    pub rejected: u64,
+    /// |θ̂(t+m) − θ(t+m)| (rad) over recent samples.
+    pub prediction_error: Window,
+    /// Angle between the robot's object and the operator's intent at the
+    /// same instant (rad).
+    pub tracking_error: Window,
+    /// Round trip from glove sample to hand state back (ms).
+    pub round_trip_ms: Window,
+}
+
+fn axis_of(name: &str) -> Result<Axis> {
+    Ok(match name {
+        "x" => Axis::X,
+        "y" => Axis::Y,
+        "z" => Axis::Z,
+        other => bail!("unknown axis {other:?}"),
+    })
+}
+
+fn shape_of(name: &str) -> Result<Shape> {
+    Ok(match name {
+        "cube" => Shape::Cube,
+        "cylinder" => Shape::Cylinder,
+        "sphere" => Shape::Sphere,
+        other => bail!("unknown shape {other:?}"),
+    })
+}
+
+/// The configured predictor for one axis.
+pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
+    let max = config.master.max_lookahead;
+    Ok(match config.master.predictor.as_str() {
+        "hold" => Box::new(Hold::new(max)),
+        "constant-velocity" => Box::new(ConstantVelocity::new(2, max)?),
+        "kalman" => Box::new(Kalman::new(KalmanConfig { max_lookahead: max, ..KalmanConfig::default() })?),
+        "attention-cnn" | "lstm" => telehand_predictor::load_predictor(&config.master.model)
+            .with_context(|| format!("master.model {}", config.master.model))?,
+        other => bail!("unknown predictor {other:?}"),
+    })
+}
+
+impl MasterStage {
+    /// The stage for a configuration and a glove input.
+    pub fn new(config: &Config, input: GloveInput) -> Result<Self> {
+        let estimator_config = EstimatorConfig {
+            integration: if config.master.integration == "so3" { Integration::So3 } else { Integration::Paper },
+            ..EstimatorConfig::default()
+        };
+        let estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
+        let predictors = [make_predictor(config)?, make_predictor(config)?, make_predictor(config)?];
+        Ok(Self {
+            lookahead: config.lookahead()?,
+            config: config.clone(),
+            input,
+            operator: None,
+            task_index: 0,
+            estimator,
+            predictors,
+            current_lookahead: 0,
+            rtt_ns_ewma: 0.0,
+            glove_seq: 0,
+            intent_seq: 0,
+            history: VecDeque::with_capacity(512),
+            pending: VecDeque::with_capacity(64),
+            rejected: 0,
+            prediction_error: Window::new(1000),
+            tracking_error: Window::new(1000),
+            round_trip_ms: Window::new(1000),
+        })
+    }
+
+    fn start_task(&mut self, now: u64) -> Result<()> {
+        let tasks = &self.config.master.tasks;
+        let t: &TaskConfig = &tasks[self.task_index % tasks.len()];
+        let profile = OperatorProfile::by_name(&self.config.master.operator)
+            .with_context(|| format!("operator {}", self.config.master.operator))?;
+        let mut spec = TaskSpec::new(axis_of(&t.axis)?)
+            .with_duration(t.duration_s)
+            .with_rate(self.config.master.glove_rate_hz)
+            .with_task_id(self.task_index as u32);
+        spec.start_ns = now;
+        let seed = self.config.run.seed.wrapping_mul(1_000_003).wrapping_add(self.task_index as u64);
+        self.operator = Some(Operator::new(profile, ObjectSpec::new(shape_of(&t.shape)?, t.size_m), spec, seed)?);
+        self.task_index += 1;
+        // A new grasp: the operator's intent starts again from zero.
+        self.estimator.reset();
+        self.predictors.iter_mut().for_each(|p| p.reset());
+        self.pending.clear();
+        Ok(())
+    }
+
+    /// Whether a recorded input has run out.
+    pub fn is_finished(&self) -> bool {
+        matches!(&self.input, GloveInput::Recorded(src) if src.is_exhausted())
+    }
+
+    fn next_glove(&mut self, now: u64) -> Result<Option<GloveSample>> {
+        if let GloveInput::Recorded(src) = &mut self.input {
+            return Ok(src.next_sample()?);
+        }
+        loop {
+            if self.operator.is_none() {
+                self.start_task(now)?;
+            }
+            if let Some(s) = self.operator.as_mut().expect("started").next_sample()? {
+                return Ok(Some(s));
+            }
+            self.operator = None;
+        }
+    }
+
+    /// One glove period at `now`: the glove sample (restamped at `now` for
+    /// the synthetic operator) and, unless the estimator rejected it, the
+    /// intent to send.
+    pub fn tick(&mut self, now: u64) -> Result<Option<(GloveSample, Option<Intent>)>> {
+        let Some(mut sample) = self.next_glove(now)? else { return Ok(None) };
+        if matches!(self.input, GloveInput::Synthetic) {
+            sample.header = telehand_msgs::Header { seq: self.glove_seq, stamp_ns: now };
+        }
+        self.glove_seq += 1;
+        let estimate = match self.estimator.step(&sample) {
+            Ok(e) => *e,
+            Err(_) => {
+                self.rejected += 1;
+                return Ok(Some((sample, None)));
+            }
+        };
+        let theta = estimate.theta;
+        // Prediction error of the predictions made for this sample.
+        while let Some(&(seq, predicted)) = self.pending.front() {
+            if seq > estimate.seq {
+                break;
+            }
+            self.pending.pop_front();
+            if seq == estimate.seq {
+                self.prediction_error.push((predicted - theta).norm());
+            }
+        }
+        if self.history.len() == self.history.capacity() {
+            self.history.pop_front();
+        }
+        self.history.push_back((estimate.stamp_ns, theta));
+
+        let m = self.choose_lookahead();
+        let mut predicted = theta;
+        let mut any = false;
+        for (k, p) in self.predictors.iter_mut().enumerate() {
+            p.push(estimate.stamp_ns, theta[k])?;
+            if m > 0 {
+                if let Some(v) = p.predict(m.min(p.max_lookahead())) {
+                    predicted[k] = v;
+                    any = true;
+                }
+            }
+        }
+        let mut intent = estimate.to_intent(self.intent_seq);
+        self.intent_seq += 1;
+        if any {
+            let r: Matrix3<f64> = rodrigues(&predicted);
+            intent.predicted.orientation = quaternion_xyzw(&r);
+            intent.theta_predicted = predicted.into();
+            intent.lookahead_steps = m as u32;
+            intent.lookahead_ns = (m as f64 * 1e9 / self.config.master.glove_rate_hz) as u64;
+            intent.is_predicted = 1;
+            if self.pending.len() == self.pending.capacity() {
+                self.pending.pop_front();
+            }
+            self.pending.push_back((estimate.seq + m as u64, predicted));
+        }
+        self.current_lookahead = m;
+        Ok(Some((sample, Some(intent))))
+    }
+
+    /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`
+    /// from the measured round trip (the one-way delay the intent suffers
+    /// plus the robot's response lag), capped at `max_lookahead`.
+    fn choose_lookahead(&self) -> usize {
+        let max = self.config.master.max_lookahead;
+        match self.lookahead {
+            Lookahead::Fixed(m) => m.min(max),
+            Lookahead::Auto => {
+                if self.rtt_ns_ewma <= 0.0 {
+                    return 0;
+                }
+                let seconds = self.rtt_ns_ewma * 0.5e-9 + self.config.master.response_lag_ms * 1e-3;
+                ((seconds * self.config.master.glove_rate_hz).ceil() as usize).min(max)
+            }
+        }
+    }
+
+    /// A hand state came back over the link at `now`.
+    pub fn on_hand_state(&mut self, state: &HandState, now: u64) {
+        if state.validate().is_err() {
+            self.rejected += 1;
+            return;
+        }
+        if state.intent_stamp_ns > 0 && now > state.intent_stamp_ns {
+            let rtt = (now - state.intent_stamp_ns) as f64;
+            self.rtt_ns_ewma = if self.rtt_ns_ewma == 0.0 { rtt } else { 0.9 * self.rtt_ns_ewma + 0.1 * rtt };
+            self.round_trip_ms.push(rtt * 1e-6);
+        }
+        // The operator's intent at the instant the robot measured its object.
+        let t = state.header.stamp_ns;
+        let Some(&(_, theta)) = self.history.iter().rev().find(|(s, _)| *s <= t) else { return };
+        let r_intent = rodrigues(&theta);
+        let r_object = exp_so3(&Vector3::from(state.object_rotation));
+        self.tracking_error.push(log_so3(&(r_intent.transpose() * r_object)).norm());
+    }
+}

@@ -1,0 +1,13 @@
+//! The stages' logic as plain structs driven by a time argument: the stage
+//! processes run them on the monotonic clock, [`crate::lockstep`] runs them
+//! in one thread on a simulated clock.
+
+mod framed;
+mod link_stage;
+mod master_stage;
+mod slave_stage;
+
+pub use framed::Framed;
+pub use link_stage::LinkStage;
+pub use master_stage::{GloveInput, MasterStage, make_predictor};
+pub use slave_stage::{SlaveStage, object_model};

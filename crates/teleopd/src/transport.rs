@@ -1,0 +1,195 @@
+//! iceoryx2 wiring: the shipped configuration, one node per stage process,
+//! per-stream buffer sizes, and the explicit start-up handshake.
+//!
+//! iceoryx2's defaults are lossy (subscriber buffer 2, safe overflow), and a
+//! publisher connects to subscribers lazily, so samples sent before a
+//! subscriber is known are lost. Every stage therefore creates its
+//! subscribers first, then its publishers, then waits until each publisher
+//! sees the subscribers the configuration says it has, and only then calls
+//! `update_connections()` and starts its loop.
+
+use std::fmt::Debug;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::PortFactory as _;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+
+use telehand_msgs::services;
+
+/// The shipped iceoryx2 configuration (config/iceoryx2.toml).
+pub const ICEORYX2_CONFIG: &str = include_str!("../../../config/iceoryx2.toml");
+
+/// Buffering of one stream.
+#[derive(Clone, Copy, Debug)]
+pub struct StreamSpec {
+    /// Samples a subscriber can queue.
+    pub buffer: usize,
+    /// Whether a full queue overwrites its oldest sample (true) or the
+    /// publisher's send fails for that subscriber (false).
+    pub safe_overflow: bool,
+    /// Publishers allowed on the service.
+    pub max_publishers: usize,
+    /// Subscribers allowed on the service.
+    pub max_subscribers: usize,
+}
+
+/// The buffering of every telehand service, in one place. Control streams
+/// (intent, hand state) keep 64 samples, far more than the slowest consumer
+/// can fall behind between two of its 1 kHz polls; the recorder reads the
+/// same buffers.
+pub fn spec_of(service: &str) -> StreamSpec {
+    let control = StreamSpec { buffer: 64, safe_overflow: true, max_publishers: 2, max_subscribers: 4 };
+    match service {
+        services::HEARTBEAT | services::STAGE_STATS => {
+            StreamSpec { buffer: 256, safe_overflow: true, max_publishers: 8, max_subscribers: 4 }
+        }
+        services::HAND_COMMAND => StreamSpec { buffer: 128, ..control },
+        _ => control,
+    }
+}
+
+/// Writes the shipped configuration where iceoryx2 can read it and makes
+/// it the process's global configuration. Returns its path.
+pub fn setup_iceoryx2() -> Result<PathBuf> {
+    let dir = std::env::temp_dir().join("telehand");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join(format!("iceoryx2-{}.toml", std::process::id()));
+    std::fs::write(&path, ICEORYX2_CONFIG).with_context(|| format!("writing {}", path.display()))?;
+    let file = iceoryx2::prelude::FilePath::new(path.to_string_lossy().as_bytes())
+        .map_err(|e| anyhow::anyhow!("iceoryx2 config path {}: {e:?}", path.display()))?;
+    iceoryx2::config::Config::setup_global_config_from_file(&file)
+        .map_err(|e| anyhow::anyhow!("iceoryx2 config {}: {e:?}", path.display()))?;
+    let _ = std::fs::remove_file(&path);
+    Ok(path)
+}
+
+/// One stage's iceoryx2 node.
+pub struct Transport {
+    node: Node<ipc::Service>,
+}
+
+/// A publisher with its service, for the handshake.
+pub struct Pub<T: Debug + ZeroCopySend + Copy + 'static> {
+    service: PortFactory<ipc::Service, T, ()>,
+    publisher: Publisher<ipc::Service, T, ()>,
+    name: &'static str,
+}
+
+/// A subscriber.
+pub struct Sub<T: Debug + ZeroCopySend + Copy + 'static> {
+    subscriber: Subscriber<ipc::Service, T, ()>,
+    _service: PortFactory<ipc::Service, T, ()>,
+}
+
+impl Transport {
+    /// A node named after the stage; removes what dead nodes of a crashed
+    /// earlier run left behind.
+    pub fn new(stage: &str) -> Result<Self> {
+        setup_iceoryx2()?;
+        let name = NodeName::new(&format!("telehand-{stage}")).map_err(|e| anyhow::anyhow!("node name: {e:?}"))?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(|e| anyhow::anyhow!("creating iceoryx2 node for {stage}: {e:?}"))?;
+        let _ = Node::<ipc::Service>::list(node.config(), |state| {
+            if let NodeState::Dead(dead) = state {
+                let _ = dead.try_remove_stale_resources();
+            }
+            CallbackProgression::Continue
+        });
+        Ok(Self { node })
+    }
+
+    fn service<T: Debug + ZeroCopySend + Copy + 'static>(
+        &self,
+        name: &str,
+    ) -> Result<PortFactory<ipc::Service, T, ()>> {
+        let spec = spec_of(name);
+        let service_name: ServiceName = name.try_into().map_err(|e| anyhow::anyhow!("service name {name}: {e:?}"))?;
+        self.node
+            .service_builder(&service_name)
+            .publish_subscribe::<T>()
+            .subscriber_max_buffer_size(spec.buffer)
+            .enable_safe_overflow(spec.safe_overflow)
+            .max_publishers(spec.max_publishers)
+            .max_subscribers(spec.max_subscribers)
+            .history_size(0)
+            .open_or_create()
+            .map_err(|e| anyhow::anyhow!("opening service {name}: {e:?}"))
+    }
+
+    /// A publisher on `name`.
+    pub fn publisher<T: Debug + ZeroCopySend + Copy + 'static>(&self, name: &'static str) -> Result<Pub<T>> {
+        let service = self.service::<T>(name)?;
+        let publisher = service
+            .publisher_builder()
+            .max_loaned_samples(4)
+            .create()
+            .map_err(|e| anyhow::anyhow!("publisher on {name}: {e:?}"))?;
+        Ok(Pub { service, publisher, name })
+    }
+
+    /// A subscriber on `name`, with the stream's buffer.
+    pub fn subscriber<T: Debug + ZeroCopySend + Copy + 'static>(&self, name: &'static str) -> Result<Sub<T>> {
+        let service = self.service::<T>(name)?;
+        let subscriber = service
+            .subscriber_builder()
+            .buffer_size(spec_of(name).buffer)
+            .create()
+            .map_err(|e| anyhow::anyhow!("subscriber on {name}: {e:?}"))?;
+        Ok(Sub { subscriber, _service: service })
+    }
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Pub<T> {
+    /// Waits until at least `n` subscribers are on the service (or `timeout`
+    /// passes: an error naming the stream), then connects to them.
+    pub fn handshake(&self, n: usize, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<()> {
+        let start = Instant::now();
+        loop {
+            let have = self.service.dynamic_config().number_of_subscribers();
+            if have >= n {
+                break;
+            }
+            if stop() {
+                bail!("stopped while waiting for subscribers on {}", self.name);
+            }
+            if start.elapsed() > timeout {
+                bail!("{}: {have} of {n} subscribers after {:?}", self.name, timeout);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        self.publisher.update_connections().map_err(|e| anyhow::anyhow!("{}: connecting: {e:?}", self.name))?;
+        Ok(())
+    }
+
+    /// Subscribers on the service now.
+    pub fn subscribers(&self) -> usize {
+        self.service.dynamic_config().number_of_subscribers()
+    }
+
+    /// Sends a copy of `value`.
+    pub fn send(&self, value: T) -> Result<()> {
+        self.publisher.send_copy(value).map_err(|e| anyhow::anyhow!("{}: send: {e:?}", self.name))?;
+        Ok(())
+    }
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Sub<T> {
+    /// Calls `f` on every queued sample, oldest first.
+    pub fn drain(&self, mut f: impl FnMut(T)) -> Result<usize> {
+        let mut n = 0;
+        while let Some(sample) = self.subscriber.receive().map_err(|e| anyhow::anyhow!("receive: {e:?}"))? {
+            f(*sample);
+            n += 1;
+        }
+        Ok(n)
+    }
+}
