@@ -1,0 +1,112 @@
+mod common;
+
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use telehand_controller::{
+    ControllerConfig, HandController, HandPlant, ImpedanceConfig, PlantConfig, RotationTrial,
+};
+use telehand_kinematics::spatial::{Se3, so3::exp_so3};
+
+#[test]
+fn closed_loop_reaches_a_z_rotation_of_0_2_rad() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let mut trial = RotationTrial::new(Vector3::z(), 0.2);
+    trial.duration = 2.0;
+    let r = trial.run(&model, &grasp).unwrap();
+    assert!(r.final_error < 0.02, "{r:?}");
+    assert!(r.settling_time.is_some());
+    assert!(!r.limits_violated);
+    assert!(r.peak_torque_ratio <= 1.0 + 1e-12);
+}
+
+#[test]
+fn impedance_defaults_are_stable_at_333_hz_and_1_khz() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    for rate in [333.0, 1000.0] {
+        let mut trial = RotationTrial::new(Vector3::new(1.0, 1.0, 0.0), 0.2);
+        trial.duration = 2.0;
+        trial.controller.impedance = ImpedanceConfig { rate_hz: rate, ..Default::default() };
+        let r = trial.run(&model, &grasp).unwrap();
+        assert!(r.final_error < 0.02, "{rate} Hz: {r:?}");
+    }
+}
+
+/// Random goals, random disturbance torques, long run: q never leaves the
+/// URDF limits, q_des never leaves them, the torque never exceeds the
+/// effort limits and nothing is NaN.
+#[test]
+fn joint_limits_never_violated_over_a_long_randomised_run() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut plant = HandPlant::with_grasp(model.clone(), &grasp, PlantConfig::default()).unwrap();
+    let mut ctrl = HandController::new(model.clone(), grasp.clone(), ControllerConfig::default()).unwrap();
+    let lo = model.lower_limits();
+    let up = model.upper_limits();
+    let effort: Vec<f64> = model.joints[1..].iter().map(|j| j.limits.effort).collect();
+    let start = grasp.reference_pose;
+    let mut goal = start;
+    for n in 0..20_000 {
+        let t = n as f64 * 1e-3;
+        if n % 700 == 0 {
+            // Large random goals, some far beyond reach.
+            let w = Vector3::new(rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5));
+            let d = Vector3::new(rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03));
+            goal = Se3::new(exp_so3(&w) * start.rotation, start.translation + d);
+        }
+        if rng.random_bool(0.9) {
+            ctrl.set_goal(&goal, t);
+        }
+        let pose = plant.object_pose().unwrap();
+        let mut tau = ctrl.step(t, plant.q(), plant.v(), &pose).unwrap().to_vec();
+        for (i, x) in tau.iter().enumerate() {
+            assert!(x.is_finite() && x.abs() <= effort[i] + 1e-12);
+        }
+        for (i, x) in tau.iter_mut().enumerate() {
+            *x += rng.random_range(-0.5..0.5) * effort[i]; // disturbance; the plant clamps
+        }
+        plant.step(&tau, 1e-3).unwrap();
+        for i in 0..model.nv {
+            let (q, qd) = (plant.q()[i], ctrl.resolved_rate_output().q_des[i]);
+            assert!(q >= lo[i] && q <= up[i], "t {t}: joint {i} at {q} outside [{}, {}]", lo[i], up[i]);
+            assert!(qd >= lo[i] && qd <= up[i]);
+            assert!(plant.v()[i].is_finite());
+        }
+    }
+}
+
+#[test]
+fn plant_is_deterministic_bit_for_bit() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let run = || {
+        let mut trial = RotationTrial::new(Vector3::y(), 0.2);
+        trial.duration = 0.5;
+        trial.run(&model, &grasp).unwrap().trace.iter().map(|(_, e)| e.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn rigid_fit_recovers_a_transform() {
+    let a: Vec<Vector3<f64>> =
+        vec![Vector3::new(0.01, 0.02, 0.0), Vector3::new(-0.03, 0.0, 0.01), Vector3::new(0.0, -0.02, -0.02)];
+    let t = Se3::new(exp_so3(&Vector3::new(0.3, -1.0, 2.5)), Vector3::new(0.1, 0.0, -0.05));
+    let b: Vec<_> = a.iter().map(|p| t.transform_point(p)).collect();
+    let fit = telehand_controller::rigid_fit(&a, &b);
+    assert!((fit.rotation - t.rotation).norm() < 1e-9);
+    assert!((fit.translation - t.translation).norm() < 1e-9);
+}
+
+#[test]
+fn config_round_trips_through_toml_and_rejects_unknown_keys() {
+    let c = ControllerConfig::default();
+    let text = c.to_toml_string();
+    assert_eq!(ControllerConfig::from_toml_str(&text).unwrap(), c);
+    assert!(ControllerConfig::from_toml_str("[impedance]\nbogus = 1\n").is_err());
+    let c2 = ControllerConfig::from_toml_str("[impedance]\nrate_hz = 1000.0\n").unwrap();
+    assert_eq!(c2.impedance.rate_hz, 1000.0);
+}

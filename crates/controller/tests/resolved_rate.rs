@@ -1,0 +1,131 @@
+mod common;
+
+use nalgebra::{DMatrix, Vector3};
+use proptest::prelude::*;
+use telehand_controller::{Finger, FingerChain, ResolvedRate, ResolvedRateConfig};
+use telehand_kinematics::linalg::{damped_pseudo_inverse, singular_values};
+use telehand_kinematics::spatial::{Se3, so3::exp_so3, so3::log_so3};
+use telehand_kinematics::{Data, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
+
+fn rr_error(axis: Vector3<f64>, angle: f64, base: Vector3<f64>) -> Vector3<f64> {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let mut rr = ResolvedRate::new(&model, &grasp, ResolvedRateConfig::default()).unwrap();
+    let r = exp_so3(&base);
+    let object = Se3::new(r, grasp.reference_pose.translation);
+    let goal = Se3::new(r * exp_so3(&(axis * angle)), object.translation);
+    rr.step(&model, &grasp.q_ref, &object, &goal, 0.05).unwrap().orientation_error_body
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The controller's error log(Rᵀ R_o) recovers the body rotation that
+    /// separates goal from object, up to and near π.
+    #[test]
+    fn so3_log_round_trip_through_the_controller(
+        ax in -1.0f64..1.0, ay in -1.0f64..1.0, az in -1.0f64..1.0,
+        angle in 0.0f64..(std::f64::consts::PI - 1e-7),
+        bx in -2.0f64..2.0, by in -2.0f64..2.0, bz in -2.0f64..2.0,
+    ) {
+        let axis = Vector3::new(ax, ay, az);
+        prop_assume!(axis.norm() > 0.1);
+        let axis = axis.normalize();
+        let e = rr_error(axis, angle, Vector3::new(bx, by, bz));
+        prop_assert!((e - axis * angle).norm() < 1e-6, "{e:?} vs {:?}", axis * angle);
+    }
+}
+
+#[test]
+fn so3_log_near_pi() {
+    for eps in [1e-3, 1e-6, 1e-9, 0.0] {
+        let angle = std::f64::consts::PI - eps;
+        for axis in [Vector3::x(), Vector3::new(1.0, 2.0, -0.5).normalize(), Vector3::new(0.0, -1.0, 1.0).normalize()] {
+            let e = rr_error(axis, angle, Vector3::new(0.3, -0.2, 0.1));
+            // At exactly π the axis sign is ambiguous; the rotation is not.
+            assert!((e.norm() - angle).abs() < 1e-6, "{eps}: {}", e.norm());
+            assert!((exp_so3(&e) - exp_so3(&(axis * angle))).norm() < 1e-6);
+            let r = exp_so3(&(axis * angle));
+            assert!((exp_so3(&log_so3(&r)) - r).norm() < 1e-9);
+        }
+    }
+}
+
+/// At fully extended fingers (q = 0) every finger Jacobian is rank 1 (all
+/// flexion axes parallel, the tip on the abduction axis): the damped
+/// pseudo-inverse stays bounded by 1/(2λ_max) and the controller's joint
+/// rates stay finite and within the velocity limits.
+#[test]
+fn damped_pinv_bounded_at_singular_configuration() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let q = vec![0.0; model.nv];
+    let mut data = Data::new(&model);
+    frames_forward_kinematics(&model, &mut data, &q).unwrap();
+    let cfg = ResolvedRateConfig::default();
+    for finger in [Finger::Index, Finger::Middle, Finger::Ring] {
+        let chain = FingerChain::new(&model, finger).unwrap();
+        let mut j = DMatrix::zeros(6, model.nv);
+        frame_jacobian(&model, &data, chain.tip, ReferenceFrame::LocalWorldAligned, j.as_view_mut()).unwrap();
+        let jp = j.rows(0, 3).into_owned();
+        let s = singular_values(&jp);
+        assert!(s[2] < 1e-9, "{finger:?}: not singular: {s:?}");
+        let p = damped_pseudo_inverse(&jp, cfg.lambda_max);
+        assert!(singular_values(&p)[0] <= 1.0 / (2.0 * cfg.lambda_max) + 1e-9);
+    }
+    // The controller at q = 0 with a large error.
+    let mut rr = ResolvedRate::new(&model, &grasp, cfg.clone()).unwrap();
+    rr.reset(&q).unwrap();
+    let object = grasp.reference_pose;
+    let goal = Se3::new(exp_so3(&Vector3::new(0.0, 1.5, 0.0)) * object.rotation, object.translation);
+    let out = rr.step(&model, &q, &object, &goal, 0.05).unwrap();
+    assert!(out.min_singular_value < 1e-9);
+    for (i, v) in out.qd_des.iter().enumerate() {
+        assert!(v.is_finite() && v.abs() <= model.joints[i + 1].limits.velocity + 1e-9, "joint {i}: {v}");
+    }
+    // Each finger's rate is bounded by |v_tip| / (2 λ) with v_tip ≤ v + ω r.
+    let vmax = cfg.max_linear_speed + cfg.max_angular_speed * 0.2;
+    let bound = vmax / (2.0 * cfg.lambda_max);
+    for finger in Finger::ALL {
+        let chain = FingerChain::new(&model, finger).unwrap();
+        let n: f64 = chain.idx.iter().map(|&i| out.qd_des[i].powi(2)).sum::<f64>().sqrt();
+        assert!(n <= bound, "{finger:?}: {n} > {bound}");
+    }
+}
+
+/// The block-diagonal per-finger solve equals the whole-hand damped
+/// pseudo-inverse of the stacked 3k x 16 Jacobian when the damping is zero
+/// (away from singularities).
+#[test]
+fn per_finger_solve_matches_stacked_pinv() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let mut cfg = ResolvedRateConfig::default();
+    cfg.singular_epsilon = 1e-9; // no damping
+    cfg.eta = 1.0;
+    cfg.max_angular_speed = 10.0;
+    cfg.max_linear_speed = 10.0;
+    let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
+    let object = grasp.reference_pose;
+    let w = Vector3::new(0.02, -0.03, 0.05);
+    let goal = Se3::new(exp_so3(&w) * object.rotation, object.translation);
+    let q0 = rr.output().q_des.clone();
+    let out = rr.step(&model, &grasp.q_ref, &object, &goal, 1.0).unwrap().clone();
+    let mut data = Data::new(&model);
+    frames_forward_kinematics(&model, &mut data, &grasp.q_ref).unwrap();
+    let k = grasp.contacts.len();
+    let mut jrh = DMatrix::zeros(3 * k, model.nv);
+    let mut srh = nalgebra::DVector::zeros(3 * k);
+    let wv = out.orientation_error_world;
+    for (i, c) in grasp.contacts.iter().enumerate() {
+        let chain = FingerChain::new(&model, c.finger).unwrap();
+        let mut j = DMatrix::zeros(6, model.nv);
+        frame_jacobian(&model, &data, chain.tip, ReferenceFrame::LocalWorldAligned, j.as_view_mut()).unwrap();
+        jrh.rows_mut(3 * i, 3).copy_from(&j.rows(0, 3));
+        let p = data.omf[chain.tip].translation;
+        srh.rows_mut(3 * i, 3).copy_from(&wv.cross(&(p - object.translation)));
+    }
+    let qd = telehand_kinematics::linalg::pseudo_inverse(&jrh, 1e-12) * srh;
+    for i in 0..model.nv {
+        assert!((out.q_des[i] - q0[i] - qd[i]).abs() < 1e-6, "joint {i}: {} vs {}", out.q_des[i] - q0[i], qd[i]);
+    }
+}
