@@ -44,7 +44,7 @@ mod split;
 mod task;
 mod udp;
 
-pub use datagram::{DATAGRAM_LEN, DatagramError, decode_datagram, encode_datagram};
+pub use datagram::{DATAGRAM_LEN, DatagramError, crc32, decode_datagram, encode_datagram};
 pub use dataset::DatasetSpec;
 pub use error::{GloveError, Result};
 pub use object::{ObjectSpec, Shape};
