@@ -41,7 +41,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          ratio above 1 means a real object would slip there (the plant's sticking contacts cannot). \
          `limit` names the joint whose position limit stopped the motion, if one did.\n"
     )?;
-    writeln!(md, "| object | μ | mass kg | axis | goal rad | final err rad | settle s | peak τ/τmax | min f_n N | max f_t/μf_n | limit |")?;
+    writeln!(
+        md,
+        "| object | μ | mass kg | axis | goal rad | final err rad | settle s | peak τ/τmax | min f_n N | max f_t/μf_n | limit |"
+    )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut curves: Vec<(String, usize, f64, RotationResult)> = Vec::new();
     let (mut ok, mut total) = (0, 0);
@@ -125,7 +128,8 @@ fn svg(curves: &[(String, usize, f64, RotationResult)]) -> String {
             let x = x0 + t / tmax * pw;
             let _ = writeln!(s, r#"<text x="{x}" y="{}" text-anchor="middle">{t:.1}</text>"#, mt + ph + 14.0);
         }
-        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">time (s)</text>"#, x0 + pw / 2.0, mt + ph + 30.0);
+        let _ =
+            writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">time (s)</text>"#, x0 + pw / 2.0, mt + ph + 30.0);
         for k in 0..=7 {
             let e = k as f64 * 0.05;
             let y = mt + ph - e / emax * ph;
@@ -133,7 +137,11 @@ fn svg(curves: &[(String, usize, f64, RotationResult)]) -> String {
             let _ = writeln!(s, r##"<line x1="{x0}" y1="{y}" x2="{}" y2="{y}" stroke="#ddd"/>"##, x0 + pw);
         }
         let ytol = mt + ph - TOLERANCE / emax * ph;
-        let _ = writeln!(s, r#"<line x1="{x0}" y1="{ytol}" x2="{}" y2="{ytol}" stroke="black" stroke-dasharray="2,2"/>"#, x0 + pw);
+        let _ = writeln!(
+            s,
+            r#"<line x1="{x0}" y1="{ytol}" x2="{}" y2="{ytol}" stroke="black" stroke-dasharray="2,2"/>"#,
+            x0 + pw
+        );
         for (label, ai, sign, r) in curves {
             if *ai != p {
                 continue;
@@ -145,14 +153,28 @@ fn svg(curves: &[(String, usize, f64, RotationResult)]) -> String {
                 .map(|(t, e)| format!("{:.1},{:.1}", x0 + t / tmax * pw, mt + ph - e.min(emax) / emax * ph))
                 .collect();
             let dash = if *sign < 0.0 { r#" stroke-dasharray="5,3""# } else { "" };
-            let _ = writeln!(s, r#"<polyline fill="none" stroke="{c}" stroke-width="1.2"{dash} points="{}"/>"#, pts.join(" "));
+            let _ = writeln!(
+                s,
+                r#"<polyline fill="none" stroke="{c}" stroke-width="1.2"{dash} points="{}"/>"#,
+                pts.join(" ")
+            );
         }
     }
-    let _ = writeln!(s, r#"<text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">orientation error (rad)</text>"#, mt + ph / 2.0, mt + ph / 2.0);
+    let _ = writeln!(
+        s,
+        r#"<text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">orientation error (rad)</text>"#,
+        mt + ph / 2.0,
+        mt + ph / 2.0
+    );
     let lx = ml + 3.0 * (pw + gap);
     for (i, l) in labels.iter().enumerate() {
         let y = mt + 10.0 + i as f64 * 18.0;
-        let _ = writeln!(s, r#"<line x1="{lx}" y1="{y}" x2="{}" y2="{y}" stroke="{}" stroke-width="2"/>"#, lx + 20.0, colours[i % colours.len()]);
+        let _ = writeln!(
+            s,
+            r#"<line x1="{lx}" y1="{y}" x2="{}" y2="{y}" stroke="{}" stroke-width="2"/>"#,
+            lx + 20.0,
+            colours[i % colours.len()]
+        );
         let _ = writeln!(s, r#"<text x="{}" y="{}">{l}</text>"#, lx + 25.0, y + 4.0);
     }
     let y = mt + 10.0 + labels.len() as f64 * 18.0 + 10.0;

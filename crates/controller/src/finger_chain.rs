@@ -39,15 +39,8 @@ impl FingerChain {
                 support.len()
             )));
         }
-        let mut c = Self {
-            finger,
-            tip,
-            idx: [0; 4],
-            effort: [0.0; 4],
-            lower: [0.0; 4],
-            upper: [0.0; 4],
-            velocity: [0.0; 4],
-        };
+        let mut c =
+            Self { finger, tip, idx: [0; 4], effort: [0.0; 4], lower: [0.0; 4], upper: [0.0; 4], velocity: [0.0; 4] };
         for (k, &j) in support.iter().enumerate() {
             let joint = &model.joints[j];
             c.idx[k] = joint.idx_v;

@@ -41,6 +41,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
+// Numeric kernels index several parallel arrays by joint; iterators would obscure them.
+#![allow(clippy::needless_range_loop)]
 
 mod contact;
 mod contact_state;

@@ -62,6 +62,10 @@ impl ObjectModel {
 
     /// Whether the values are usable.
     pub fn is_valid(&self) -> bool {
-        self.shape.is_valid() && self.mass.is_finite() && self.mass >= 0.0 && self.friction.is_finite() && self.friction >= 0.0
+        self.shape.is_valid()
+            && self.mass.is_finite()
+            && self.mass >= 0.0
+            && self.friction.is_finite()
+            && self.friction >= 0.0
     }
 }

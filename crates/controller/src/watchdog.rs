@@ -47,10 +47,15 @@ impl Watchdog {
             Some(_) => WatchdogState::Tracking,
         };
         let target = if self.state == WatchdogState::Holding { self.config.safe_grip } else { 1.0 };
-        let rate = if self.config.ramp_time > 0.0 { (1.0 - self.config.safe_grip) / self.config.ramp_time } else { f64::INFINITY };
+        let rate = if self.config.ramp_time > 0.0 {
+            (1.0 - self.config.safe_grip) / self.config.ramp_time
+        } else {
+            f64::INFINITY
+        };
         let max_step = rate * dt;
         let d = target - self.grip;
-        self.grip = if d.abs() <= max_step || !max_step.is_finite() { target } else { self.grip + max_step * d.signum() };
+        self.grip =
+            if d.abs() <= max_step || !max_step.is_finite() { target } else { self.grip + max_step * d.signum() };
         self.state
     }
 

@@ -3,9 +3,7 @@ mod common;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use telehand_controller::{
-    ControllerConfig, HandController, HandPlant, ImpedanceConfig, PlantConfig, RotationTrial,
-};
+use telehand_controller::{ControllerConfig, HandController, HandPlant, ImpedanceConfig, PlantConfig, RotationTrial};
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 
 #[test]
@@ -54,7 +52,11 @@ fn joint_limits_never_violated_over_a_long_randomised_run() {
         if n % 700 == 0 {
             // Large random goals, some far beyond reach.
             let w = Vector3::new(rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5));
-            let d = Vector3::new(rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03));
+            let d = Vector3::new(
+                rng.random_range(-0.03..0.03),
+                rng.random_range(-0.03..0.03),
+                rng.random_range(-0.03..0.03),
+            );
             goal = Se3::new(exp_so3(&w) * start.rotation, start.translation + d);
         }
         if rng.random_bool(0.9) {

@@ -55,7 +55,11 @@ fn check(grasp: &Grasp, cs: &[ContactState], f: &[Vector3<f64>], w: &Vector6<f64
 #[test]
 fn socp_satisfies_wrench_and_cones_for_every_shape() {
     let model = common::model();
-    for shape in [ObjectShape::Cube { side: 0.05 }, ObjectShape::Cylinder { radius: 0.03, height: 0.08 }, ObjectShape::Sphere { radius: 0.025 }] {
+    for shape in [
+        ObjectShape::Cube { side: 0.05 },
+        ObjectShape::Cylinder { radius: 0.03, height: 0.08 },
+        ObjectShape::Sphere { radius: 0.025 },
+    ] {
         for (mu, mass) in [(0.4, 0.1), (0.9, 0.05), (0.6, 0.2)] {
             let grasp = Grasp::tripod(&model, ObjectModel::new(shape, mass, mu)).unwrap();
             let cs = contacts(&model, &grasp);

@@ -99,11 +99,13 @@ fn damped_pinv_bounded_at_singular_configuration() {
 fn per_finger_solve_matches_stacked_pinv() {
     let model = common::model();
     let grasp = common::sphere_grasp(&model);
-    let mut cfg = ResolvedRateConfig::default();
-    cfg.singular_epsilon = 1e-9; // no damping
-    cfg.eta = 1.0;
-    cfg.max_angular_speed = 10.0;
-    cfg.max_linear_speed = 10.0;
+    let cfg = ResolvedRateConfig {
+        singular_epsilon: 1e-9, // no damping
+        eta: 1.0,
+        max_angular_speed: 10.0,
+        max_linear_speed: 10.0,
+        ..Default::default()
+    };
     let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
     let object = grasp.reference_pose;
     let w = Vector3::new(0.02, -0.03, 0.05);

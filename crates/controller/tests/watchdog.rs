@@ -1,7 +1,9 @@
 mod common;
 
 use nalgebra::Vector3;
-use telehand_controller::{ControllerConfig, HandController, HandPlant, PlantConfig, Watchdog, WatchdogConfig, WatchdogState};
+use telehand_controller::{
+    ControllerConfig, HandController, HandPlant, PlantConfig, Watchdog, WatchdogConfig, WatchdogState,
+};
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 
 #[test]
