@@ -256,7 +256,8 @@ pub struct Heartbeat {
     pub pid: u32,
 }
 
-/// A stage's loop statistics since it started.
+/// A stage's loop statistics since it started, and its live figures over
+/// a recent window (about the last thousand samples).
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct StageStats {
@@ -266,19 +267,29 @@ pub struct StageStats {
     pub iterations: u64,
     /// Iterations that started after their deadline.
     pub deadline_misses: u64,
-    /// Input samples rejected (NaN, out of range, stale, time going back).
+    /// Input samples rejected (NaN, out of range, stale, time going back,
+    /// corrupted on the link).
     pub rejected: u64,
     /// Mean time spent in one iteration (ns).
     pub mean_step_ns: f64,
     /// Longest iteration (ns).
     pub max_step_ns: f64,
-    /// Stage-specific figure: prediction error (master), delay (link),
-    /// tracking error (slave), in the stage's documented unit.
-    pub figure: f64,
+    /// Median latency (ms): master, glove sample to hand state back (round
+    /// trip); link, one-way delay of intents; slave, glove sample to intent
+    /// applied.
+    pub latency_p50_ms: f64,
+    /// 99th percentile of the same latency (ms).
+    pub latency_p99_ms: f64,
+    /// RMS error (rad): master, prediction error |θ̂(t+m) − θ(t+m)|; slave,
+    /// object-to-goal angle.
+    pub error_rms_rad: f64,
+    /// Master only: RMS angle between the robot's object and the operator's
+    /// intent at the same instant (rad).
+    pub tracking_rms_rad: f64,
+    /// Master only: the lookahead in use (samples).
+    pub lookahead: u32,
     /// [`StageId`] as a number.
     pub stage: u32,
-    /// Padding, always 0.
-    pub reserved: u32,
 }
 
 zeroed_default!(GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);

@@ -1,1 +1,55 @@
-//! CLI.
+//! Command line.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// telehand's teleoperation daemon.
+#[derive(Parser, Debug)]
+#[command(name = "teleopd", version, about)]
+pub struct Cli {
+    /// Configuration file (TOML); the embedded default when absent.
+    #[arg(long, global = true)]
+    pub config: Option<PathBuf>,
+    /// Override run.duration_s (seconds; 0 = until SIGINT).
+    #[arg(long, global = true)]
+    pub duration: Option<f64>,
+    /// Override run.out_dir.
+    #[arg(long, global = true)]
+    pub out: Option<PathBuf>,
+    /// What to do (default: run).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug, Clone)]
+pub enum Command {
+    /// Supervisor: start the stage processes, watch them, report.
+    Run,
+    /// Operator site: glove source, intent estimator, predictor.
+    Master,
+    /// The channel model in both directions.
+    Link,
+    /// Robot site: controller and the Rust hand plant.
+    Slave,
+    /// Record every stream to MCAP.
+    Record,
+    /// Run the pipeline on a simulated clock in one process (deterministic).
+    Sim {
+        /// Record to this MCAP file.
+        #[arg(long)]
+        record: Option<PathBuf>,
+    },
+    /// Feed a recorded glove stream back through the pipeline (simulated
+    /// clock), recording the outputs.
+    Replay {
+        /// The MCAP file recorded by `teleopd run` or `teleopd sim`.
+        input: PathBuf,
+        /// Where to record the replay's outputs.
+        #[arg(long)]
+        record: Option<PathBuf>,
+    },
+    /// Print the default configuration.
+    Config,
+}

@@ -8,5 +8,10 @@
 pub mod cli;
 pub mod clock;
 pub mod config;
+pub mod lockstep;
 pub mod pipeline;
+pub mod recorder;
+pub mod report;
+pub mod stages;
+pub mod supervisor;
 pub mod transport;

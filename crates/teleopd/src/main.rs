@@ -1,1 +1,72 @@
-fn main() {}
+//! `teleopd`: see `teleopd --help` and crates/teleopd/src/lib.rs.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+use teleopd::cli::{Cli, Command};
+use teleopd::config::{Config, DEFAULT_TOML};
+use teleopd::pipeline::GloveInput;
+use teleopd::{lockstep, stages, supervisor};
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("teleopd: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    let mut config = match &cli.config {
+        Some(path) => Config::from_file(path)?,
+        None => Config::default(),
+    };
+    if let Some(d) = cli.duration {
+        config.run.duration_s = d;
+    }
+    if let Some(out) = &cli.out {
+        config.run.out_dir = out.display().to_string();
+    }
+    config.validate().context("configuration")?;
+    let command = cli.command.unwrap_or(Command::Run);
+    let stop = stages::stop_flag()?;
+    let standalone_end = || stages::end_after(if cli.duration.is_some() { config.run.duration_s } else { 0.0 });
+    match command {
+        Command::Config => {
+            print!("{DEFAULT_TOML}");
+        }
+        Command::Run => {
+            let (outcome, report) = supervisor::run(&config, stop)?;
+            eprintln!("report: {}", report.display());
+            return Ok(ExitCode::from(outcome as u8));
+        }
+        Command::Master => stages::run_master(&config, stop, standalone_end())?,
+        Command::Link => stages::run_link(&config, stop, standalone_end())?,
+        Command::Slave => stages::run_slave(&config, stop, standalone_end())?,
+        Command::Record => {
+            let path = PathBuf::from(&config.run.out_dir).join("teleopd.mcap");
+            stages::run_record(stop, &path)?;
+        }
+        Command::Sim { record } => {
+            let s = lockstep::run(&config, GloveInput::Synthetic, config.run.duration_s, record.as_deref())?;
+            print!("{}", s.to_markdown("teleopd sim (simulated clock)"));
+        }
+        Command::Replay { input, record } => {
+            let replay = telehand_glove::McapReplay::open(&input).with_context(|| format!("{}", input.display()))?;
+            let s = lockstep::run(&config, GloveInput::Recorded(Box::new(replay)), f64::INFINITY, record.as_deref())?;
+            print!("{}", s.to_markdown(&format!("teleopd replay of {}", input.display())));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,134 @@
+//! MCAP recording: every stream as JSON messages with a JSON Schema, which
+//! Foxglove opens; chunked (LZ4) and indexed.
+//!
+//! Chunks close every 64 KiB or every second, whichever comes first, so a
+//! crash loses at most the chunk being written. `finish` writes the
+//! summary and indexes.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use serde_json::{Map, Value, json};
+use telehand_msgs::{GloveSample, HandCommand, HandState, Intent, MCAP_MESSAGE_ENCODING, StageStats, Wire, services};
+
+/// Chunk size (bytes).
+pub const CHUNK_SIZE: u64 = 64 * 1024;
+/// Longest time a chunk stays open (ns of log time).
+pub const CHUNK_MAX_AGE_NS: u64 = 1_000_000_000;
+
+/// An MCAP file being written.
+pub struct Recorder {
+    writer: mcap::Writer<BufWriter<File>>,
+    path: PathBuf,
+    channels: BTreeMap<&'static str, (u16, u32)>,
+    last_flush_ns: u64,
+    /// Messages written.
+    pub messages: u64,
+}
+
+/// The JSON Schema of a message type, from its default value's shape.
+pub fn json_schema<T: Serialize + Default + Wire>() -> Value {
+    fn of(v: &Value) -> Value {
+        match v {
+            Value::Object(m) => {
+                let props: Map<String, Value> = m.iter().map(|(k, v)| (k.clone(), of(v))).collect();
+                json!({"type": "object", "properties": props})
+            }
+            Value::Array(a) => {
+                json!({"type": "array", "items": a.first().map(of).unwrap_or(json!({})), "minItems": a.len(), "maxItems": a.len()})
+            }
+            Value::Number(n) if n.is_f64() => json!({"type": "number"}),
+            Value::Number(_) => json!({"type": "integer"}),
+            Value::Bool(_) => json!({"type": "boolean"}),
+            _ => json!({}),
+        }
+    }
+    let mut schema = of(&serde_json::to_value(T::default()).expect("wire types serialise"));
+    schema["title"] = json!(T::NAME);
+    schema
+}
+
+impl Recorder {
+    /// Creates `path` with a channel for every telehand stream.
+    pub fn create(path: &Path) -> Result<Self> {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let file = File::create(path).with_context(|| format!("{}: cannot create", path.display()))?;
+        let writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Lz4))
+            .chunk_size(Some(CHUNK_SIZE))
+            .profile("telehand")
+            .create(BufWriter::new(file))
+            .with_context(|| format!("{}: starting MCAP", path.display()))?;
+        let mut r = Self { writer, path: path.to_path_buf(), channels: BTreeMap::new(), last_flush_ns: 0, messages: 0 };
+        r.add::<GloveSample>(services::GLOVE)?;
+        r.add::<Intent>(services::INTENT_TX)?;
+        r.add::<Intent>(services::INTENT_RX)?;
+        r.add::<HandCommand>(services::HAND_COMMAND)?;
+        r.add::<HandState>(services::HAND_STATE_TX)?;
+        r.add::<HandState>(services::HAND_STATE_RX)?;
+        r.add::<StageStats>(services::STAGE_STATS)?;
+        Ok(r)
+    }
+
+    fn add<T: Serialize + Default + Wire>(&mut self, topic: &'static str) -> Result<()> {
+        let schema = serde_json::to_vec(&json_schema::<T>())?;
+        let schema_id = self.writer.add_schema(T::NAME, "jsonschema", &schema).context("MCAP schema")?;
+        let channel = self
+            .writer
+            .add_channel(schema_id, topic, MCAP_MESSAGE_ENCODING, &BTreeMap::new())
+            .context("MCAP channel")?;
+        self.channels.insert(topic, (channel, 0));
+        Ok(())
+    }
+
+    /// Writes `msg` on `topic` at `log_time` (ns); `publish_time` is the
+    /// message's own stamp.
+    pub fn write<T: Serialize>(
+        &mut self,
+        topic: &'static str,
+        log_time: u64,
+        publish_time: u64,
+        msg: &T,
+    ) -> Result<()> {
+        let (channel_id, seq) = self.channels.get_mut(topic).with_context(|| format!("no MCAP channel {topic}"))?;
+        let data = serde_json::to_vec(msg)?;
+        let header = mcap::records::MessageHeader { channel_id: *channel_id, sequence: *seq, log_time, publish_time };
+        *seq = seq.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .with_context(|| format!("{}: write", self.path.display()))?;
+        self.messages += 1;
+        if log_time.saturating_sub(self.last_flush_ns) >= CHUNK_MAX_AGE_NS {
+            self.writer.flush().with_context(|| format!("{}: flush", self.path.display()))?;
+            self.last_flush_ns = log_time;
+        }
+        Ok(())
+    }
+
+    /// Writes the summary and indexes and closes the file.
+    pub fn finish(mut self) -> Result<PathBuf> {
+        self.writer.finish().with_context(|| format!("{}: finishing MCAP", self.path.display()))?;
+        Ok(self.path)
+    }
+}
+
+/// Reads every message of `topic` from an MCAP file, decoded.
+pub fn read_topic<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Result<Vec<(u64, T)>> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let mut out = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).with_context(|| format!("{}: not an MCAP file", path.display()))? {
+        let m = m.with_context(|| format!("{}: corrupt MCAP record", path.display()))?;
+        if m.channel.topic == topic {
+            let v: T =
+                serde_json::from_slice(&m.data).with_context(|| format!("{}: bad {topic} message", path.display()))?;
+            out.push((m.log_time, v));
+        }
+    }
+    Ok(out)
+}

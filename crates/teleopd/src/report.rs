@@ -1,0 +1,98 @@
+//! The end-of-run summary: a table printed and written to report.md.
+
+use std::fmt::Write as _;
+
+use crate::pipeline::{LinkStage, MasterStage, SlaveStage};
+
+/// What a run achieved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Seconds run.
+    pub seconds: f64,
+    /// Master: intents sent, glove samples rejected.
+    pub intents_sent: u64,
+    /// Glove samples or hand states rejected at the master.
+    pub master_rejected: u64,
+    /// RMS prediction error (rad).
+    pub prediction_rms_rad: f64,
+    /// RMS tracking error: robot object vs operator intent at the same instant (rad).
+    pub tracking_rms_rad: f64,
+    /// 99th percentile of the same (rad).
+    pub tracking_p99_rad: f64,
+    /// Round trip glove → hand state back, p50 / p99 (ms).
+    pub round_trip_ms: (f64, f64),
+    /// Lookahead used at the end (samples).
+    pub lookahead: usize,
+    /// Link: one-way intent delay p50 / p99 (ms).
+    pub link_delay_ms: (f64, f64),
+    /// Link: lost toward the robot / toward the operator.
+    pub link_lost: (u64, u64),
+    /// Link: frames dropped for corruption.
+    pub link_corrupted: u64,
+    /// Slave: intents applied / rejected.
+    pub slave_applied: u64,
+    /// Intents the slave rejected (stale, duplicate, non-finite).
+    pub slave_rejected: u64,
+    /// Glove → applied latency p50 / p99 (ms).
+    pub slave_latency_ms: (f64, f64),
+    /// RMS object-to-goal angle at the slave (rad).
+    pub goal_error_rms_rad: f64,
+}
+
+impl Summary {
+    /// From the stages' state at the end of a run.
+    pub fn from_stages(master: &mut MasterStage, link: &LinkStage, slave: &mut SlaveStage, seconds: f64) -> Self {
+        let mut delay = link.intent_delay_ms.clone();
+        Summary {
+            seconds,
+            intents_sent: link.stats_to_robot().sent,
+            master_rejected: master.rejected,
+            prediction_rms_rad: master.prediction_error.rms(),
+            tracking_rms_rad: master.tracking_error.rms(),
+            tracking_p99_rad: master.tracking_error.percentile(99.0),
+            round_trip_ms: (master.round_trip_ms.percentile(50.0), master.round_trip_ms.percentile(99.0)),
+            lookahead: master.current_lookahead,
+            link_delay_ms: (delay.percentile(50.0), delay.percentile(99.0)),
+            link_lost: (link.stats_to_robot().lost(), link.stats_to_operator().lost()),
+            link_corrupted: link.corrupted_dropped,
+            slave_applied: slave.applied,
+            slave_rejected: slave.rejected,
+            slave_latency_ms: (slave.latency_ms.percentile(50.0), slave.latency_ms.percentile(99.0)),
+            goal_error_rms_rad: slave.goal_error.rms(),
+        }
+    }
+
+    /// A Markdown table.
+    pub fn to_markdown(&self, title: &str) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# {title}\n");
+        let _ = writeln!(s, "| figure | value |\n|---|---|");
+        let mut row = |k: &str, v: String| {
+            let _ = writeln!(s, "| {k} | {v} |");
+        };
+        row("run length", format!("{:.1} s", self.seconds));
+        row("intents sent", self.intents_sent.to_string());
+        row("master rejected (glove samples, hand states)", self.master_rejected.to_string());
+        row("lookahead at the end", format!("{} samples", self.lookahead));
+        row("prediction error RMS", format!("{:.4} rad", self.prediction_rms_rad));
+        row("tracking error RMS (object vs intent, same instant)", format!("{:.4} rad", self.tracking_rms_rad));
+        row("tracking error p99", format!("{:.4} rad", self.tracking_p99_rad));
+        row(
+            "round trip glove → hand state, p50 / p99",
+            format!("{:.1} / {:.1} ms", self.round_trip_ms.0, self.round_trip_ms.1),
+        );
+        row(
+            "link one-way intent delay, p50 / p99",
+            format!("{:.1} / {:.1} ms", self.link_delay_ms.0, self.link_delay_ms.1),
+        );
+        row("link lost (to robot, to operator)", format!("{} / {}", self.link_lost.0, self.link_lost.1));
+        row("link frames dropped as corrupted", self.link_corrupted.to_string());
+        row("slave intents applied / rejected", format!("{} / {}", self.slave_applied, self.slave_rejected));
+        row(
+            "glove → applied latency, p50 / p99",
+            format!("{:.1} / {:.1} ms", self.slave_latency_ms.0, self.slave_latency_ms.1),
+        );
+        row("object-to-goal error RMS (slave)", format!("{:.4} rad", self.goal_error_rms_rad));
+        s
+    }
+}

@@ -1,0 +1,285 @@
+//! The stage processes: each runs its stage's logic on the monotonic clock
+//! over iceoryx2, publishes heartbeats and statistics, and exits cleanly
+//! when `stop` turns true (SIGINT/SIGTERM).
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use telehand_msgs::{GloveSample, HandCommand, HandState, Header, Heartbeat, Intent, StageStats, services};
+
+use crate::clock::{RateLoop, now_ns};
+use crate::config::{Config, Stage};
+use crate::pipeline::{GloveInput, LinkStage, MasterStage, SlaveStage};
+use crate::recorder::Recorder;
+use crate::transport::{Pub, Transport};
+
+/// Subscribers each publisher waits for before its first sample, given the
+/// stages configured.
+pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
+    let has = |s| stages.contains(&s) as usize;
+    let record = has(Stage::Record);
+    match service {
+        services::GLOVE | services::HAND_COMMAND => record,
+        services::INTENT_TX | services::HAND_STATE_TX => has(Stage::Link) + record,
+        services::INTENT_RX => has(Stage::Slave) + record,
+        services::HAND_STATE_RX => has(Stage::Master) + record,
+        _ => 0,
+    }
+}
+
+/// Heartbeats and statistics of one stage.
+struct Vitals {
+    stage: Stage,
+    heartbeat: Pub<Heartbeat>,
+    stats: Pub<StageStats>,
+    seq: u64,
+    last_ns: u64,
+    step_ns_sum: f64,
+    step_ns_max: f64,
+    steps: u64,
+}
+
+impl Vitals {
+    fn new(t: &Transport, stage: Stage) -> Result<Self> {
+        Ok(Self {
+            stage,
+            heartbeat: t.publisher(services::HEARTBEAT)?,
+            stats: t.publisher(services::STAGE_STATS)?,
+            seq: 0,
+            last_ns: 0,
+            step_ns_sum: 0.0,
+            step_ns_max: 0.0,
+            steps: 0,
+        })
+    }
+
+    fn step_took(&mut self, ns: u64) {
+        self.step_ns_sum += ns as f64;
+        self.step_ns_max = self.step_ns_max.max(ns as f64);
+        self.steps += 1;
+    }
+
+    /// Every 100 ms: a heartbeat and the statistics `fill` completes.
+    fn maybe_send(&mut self, now: u64, rate: &RateLoop, fill: impl FnOnce(&mut StageStats)) -> Result<()> {
+        if now < self.last_ns + 100_000_000 {
+            return Ok(());
+        }
+        self.last_ns = now;
+        let header = Header { seq: self.seq, stamp_ns: now };
+        self.seq += 1;
+        self.heartbeat.send(Heartbeat { header, stage: self.stage.id() as u32, pid: std::process::id() })?;
+        let mut s = StageStats {
+            header,
+            iterations: rate.ticks,
+            deadline_misses: rate.misses,
+            mean_step_ns: if self.steps > 0 { self.step_ns_sum / self.steps as f64 } else { 0.0 },
+            max_step_ns: self.step_ns_max,
+            stage: self.stage.id() as u32,
+            ..StageStats::default()
+        };
+        fill(&mut s);
+        self.stats.send(s)
+    }
+}
+
+fn handshake_all(
+    config: &Config,
+    stop: &AtomicBool,
+    pubs: &[(&dyn Fn(usize, Duration, &dyn Fn() -> bool) -> Result<()>, &str)],
+) -> Result<()> {
+    let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
+    for (f, service) in pubs {
+        f(expected_subscribers(service, &config.run.stages), timeout, &|| stop.load(Ordering::Relaxed))?;
+    }
+    Ok(())
+}
+
+/// `teleopd master`.
+pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    let t = Transport::new("master")?;
+    let states = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
+    let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
+    let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
+    let mut vitals = Vitals::new(&t, Stage::Master)?;
+    handshake_all(
+        config,
+        &stop,
+        &[
+            (&|n, d, s| glove_pub.handshake(n, d, s), services::GLOVE),
+            (&|n, d, s| intent_pub.handshake(n, d, s), services::INTENT_TX),
+        ],
+    )?;
+    let mut master = MasterStage::new(config, GloveInput::Synthetic)?;
+    let mut rate = RateLoop::new(config.master.glove_rate_hz);
+    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
+        rate.wait();
+        let now = now_ns();
+        states.drain(|s| master.on_hand_state(&s, now))?;
+        if let Some((glove, intent)) = master.tick(now)? {
+            glove_pub.send(glove)?;
+            if let Some(i) = intent {
+                intent_pub.send(i)?;
+            }
+        }
+        vitals.step_took(now_ns() - now);
+        let (pe, te, la, rej) =
+            (master.prediction_error.rms(), master.tracking_error.rms(), master.current_lookahead, master.rejected);
+        let (p50, p99) = (master.round_trip_ms.percentile(50.0), master.round_trip_ms.percentile(99.0));
+        vitals.maybe_send(now, &rate, |s| {
+            s.error_rms_rad = pe;
+            s.tracking_rms_rad = te;
+            s.lookahead = la as u32;
+            s.rejected = rej;
+            s.latency_p50_ms = p50;
+            s.latency_p99_ms = p99;
+        })?;
+    }
+    Ok(())
+}
+
+/// `teleopd link`.
+pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    let t = Transport::new("link")?;
+    let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
+    let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
+    let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
+    let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
+    let mut vitals = Vitals::new(&t, Stage::Link)?;
+    handshake_all(
+        config,
+        &stop,
+        &[
+            (&|n, d, s| intents_out.handshake(n, d, s), services::INTENT_RX),
+            (&|n, d, s| states_out.handshake(n, d, s), services::HAND_STATE_RX),
+        ],
+    )?;
+    let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
+    // 2 kHz: delivery times are honoured to within half a millisecond.
+    let mut rate = RateLoop::new(2000.0);
+    let mut out_i = Vec::new();
+    let mut out_s = Vec::new();
+    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
+        rate.wait();
+        let now = now_ns();
+        intents_in.drain(|i| link.push_intent(i, now))?;
+        states_in.drain(|s| link.push_state(s, now))?;
+        link.pop(now, |i| out_i.push(i), |s| out_s.push(s));
+        for i in out_i.drain(..) {
+            intents_out.send(i)?;
+        }
+        for s in out_s.drain(..) {
+            states_out.send(s)?;
+        }
+        vitals.step_took(now_ns() - now);
+        let (p50, p99) = (link.intent_delay_ms.percentile(50.0), link.intent_delay_ms.percentile(99.0));
+        let rejected = link.corrupted_dropped;
+        vitals.maybe_send(now, &rate, |s| {
+            s.latency_p50_ms = p50;
+            s.latency_p99_ms = p99;
+            s.rejected = rejected;
+        })?;
+    }
+    Ok(())
+}
+
+/// `teleopd slave`.
+pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    let t = Transport::new("slave")?;
+    let intents = t.subscriber::<Intent>(services::INTENT_RX)?;
+    let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
+    let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
+    let mut vitals = Vitals::new(&t, Stage::Slave)?;
+    handshake_all(
+        config,
+        &stop,
+        &[
+            (&|n, d, s| command_pub.handshake(n, d, s), services::HAND_COMMAND),
+            (&|n, d, s| state_pub.handshake(n, d, s), services::HAND_STATE_TX),
+        ],
+    )?;
+    let mut slave = SlaveStage::new(config)?;
+    let mut rate = RateLoop::new(config.slave.plant_hz);
+    let command_every = (config.slave.plant_hz / config.slave.impedance_hz).round().max(1.0) as u64;
+    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
+        rate.wait();
+        let now = now_ns();
+        intents.drain(|i| {
+            slave.on_intent(&i, now);
+        })?;
+        let (command, state) = slave.tick(now)?;
+        if command.header.seq % command_every == 0 {
+            command_pub.send(command)?;
+        }
+        if let Some(s) = state {
+            state_pub.send(s)?;
+        }
+        vitals.step_took(now_ns() - now);
+        let (p50, p99) = (slave.latency_ms.percentile(50.0), slave.latency_ms.percentile(99.0));
+        let (err, rej) = (slave.goal_error.rms(), slave.rejected);
+        vitals.maybe_send(now, &rate, |s| {
+            s.latency_p50_ms = p50;
+            s.latency_p99_ms = p99;
+            s.error_rms_rad = err;
+            s.rejected = rej;
+        })?;
+    }
+    Ok(())
+}
+
+/// `teleopd record`: every stream to `path` until stopped, then the MCAP
+/// summary is written.
+pub fn run_record(stop: Arc<AtomicBool>, path: &Path) -> Result<()> {
+    let t = Transport::new("record")?;
+    let glove = t.subscriber::<GloveSample>(services::GLOVE)?;
+    let intent_tx = t.subscriber::<Intent>(services::INTENT_TX)?;
+    let intent_rx = t.subscriber::<Intent>(services::INTENT_RX)?;
+    let command = t.subscriber::<HandCommand>(services::HAND_COMMAND)?;
+    let state_tx = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
+    let state_rx = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
+    let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
+    let mut vitals = Vitals::new(&t, Stage::Record)?;
+    let mut rec = Recorder::create(path)?;
+    // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
+    let mut rate = RateLoop::new(200.0);
+    let mut result = Ok(());
+    while !stop.load(Ordering::Relaxed) {
+        rate.wait();
+        let now = now_ns();
+        let mut step = || -> Result<()> {
+            glove.drain(|m| result = rec.write(services::GLOVE, now, m.header.stamp_ns, &m))?;
+            intent_tx.drain(|m| result = rec.write(services::INTENT_TX, now, m.header.stamp_ns, &m))?;
+            intent_rx.drain(|m| result = rec.write(services::INTENT_RX, now, m.header.stamp_ns, &m))?;
+            command.drain(|m| result = rec.write(services::HAND_COMMAND, now, m.header.stamp_ns, &m))?;
+            state_tx.drain(|m| result = rec.write(services::HAND_STATE_TX, now, m.header.stamp_ns, &m))?;
+            state_rx.drain(|m| result = rec.write(services::HAND_STATE_RX, now, m.header.stamp_ns, &m))?;
+            stats.drain(|m| result = rec.write(services::STAGE_STATS, now, m.header.stamp_ns, &m))?;
+            std::mem::replace(&mut result, Ok(()))
+        };
+        if let Err(e) = step() {
+            // Keep what is recorded: finish the file before reporting.
+            rec.finish().context("finishing the recording after an error")?;
+            return Err(e);
+        }
+        vitals.step_took(now_ns() - now);
+        vitals.maybe_send(now, &rate, |_| {})?;
+    }
+    rec.finish()?;
+    Ok(())
+}
+
+/// Installs SIGINT/SIGTERM handlers that set the returned flag.
+pub fn stop_flag() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&stop)).context("installing signal handler")?;
+    }
+    Ok(stop)
+}
+
+/// Deadline for a stage run standalone with `--duration`.
+pub fn end_after(seconds: f64) -> Option<u64> {
+    (seconds > 0.0).then(|| now_ns() + (seconds * 1e9) as u64)
+}

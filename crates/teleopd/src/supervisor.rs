@@ -1,0 +1,256 @@
+//! `teleopd run`: starts the stage processes from one configuration,
+//! watches their heartbeats, restarts a stage that dies or stalls, shows
+//! live figures, and on SIGINT/SIGTERM (or at the end of the run) stops
+//! them all, lets the recorder finalise its file, and writes the report.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use telehand_msgs::{Heartbeat, StageId, StageStats, services};
+
+use crate::config::{Config, Stage};
+use crate::transport::Transport;
+
+/// Exit status of `teleopd run`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The configured duration ran out; every stage stopped cleanly.
+    Completed = 0,
+    /// A stage could not be kept running (restarted too often) or failed to stop.
+    StageFailed = 1,
+    /// Stopped by SIGINT or SIGTERM; every stage stopped cleanly.
+    Interrupted = 130,
+}
+
+struct Running {
+    stage: Stage,
+    child: Child,
+    started: Instant,
+    restarts: u32,
+}
+
+/// Most restarts of one stage before the run gives up.
+pub const MAX_RESTARTS: u32 = 5;
+
+fn spawn(stage: Stage, config_path: &Path) -> Result<Child> {
+    let exe = std::env::current_exe().context("locating the teleopd executable")?;
+    Command::new(exe)
+        .arg("--config")
+        .arg(config_path)
+        .arg(stage.name())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .with_context(|| format!("starting the {} stage", stage.name()))
+}
+
+fn signal(child: &Child, sig: i32) {
+    // SAFETY: kill(2) on a pid we spawned and have not reaped.
+    unsafe {
+        libc::kill(child.id() as i32, sig);
+    }
+}
+
+/// Runs the supervisor; returns how the run ended and the report's path.
+pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)> {
+    let out = PathBuf::from(&config.run.out_dir);
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let config_path = out.join("config.toml");
+    std::fs::write(&config_path, toml::to_string(config)?)
+        .with_context(|| format!("writing {}", config_path.display()))?;
+
+    let t = Transport::new("supervisor")?;
+    let heartbeats = t.subscriber::<Heartbeat>(services::HEARTBEAT)?;
+    let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
+
+    // The recorder first, so it is subscribed before anything is published.
+    let mut order = config.run.stages.clone();
+    order.sort_by_key(|s| if *s == Stage::Record { 0 } else { 1 });
+    let mut running = Vec::new();
+    for stage in order {
+        running.push(Running { stage, child: spawn(stage, &config_path)?, started: Instant::now(), restarts: 0 });
+    }
+
+    let start = Instant::now();
+    let timeout = Duration::from_millis(config.run.heartbeat_timeout_ms);
+    let grace = Duration::from_millis(config.run.handshake_timeout_ms) + timeout;
+    let mut last_beat: HashMap<u32, Instant> = HashMap::new();
+    let mut latest: HashMap<u32, StageStats> = HashMap::new();
+    let mut last_print = Instant::now();
+    let mut outcome = Outcome::Completed;
+    let duration = (config.run.duration_s > 0.0).then(|| Duration::from_secs_f64(config.run.duration_s));
+    loop {
+        std::thread::sleep(Duration::from_millis(50));
+        if stop.load(Ordering::Relaxed) {
+            outcome = Outcome::Interrupted;
+            break;
+        }
+        if duration.is_some_and(|d| start.elapsed() >= d) {
+            break;
+        }
+        heartbeats.drain(|h| {
+            last_beat.insert(h.stage, Instant::now());
+        })?;
+        stats.drain(|s| {
+            latest.insert(s.stage, s);
+        })?;
+        for r in running.iter_mut() {
+            let id = r.stage.id() as u32;
+            let exited = r.child.try_wait()?.map(|s| s.to_string());
+            let stalled = r.started.elapsed() > grace
+                && last_beat.get(&id).is_none_or(|t| t.elapsed() > timeout && t.elapsed() < r.started.elapsed());
+            if exited.is_none() && !stalled {
+                continue;
+            }
+            let why = exited.unwrap_or_else(|| "heartbeat lost".into());
+            if r.restarts >= MAX_RESTARTS {
+                tracing::error!("stage {} failed ({why}) {} times; giving up", r.stage.name(), r.restarts + 1);
+                outcome = Outcome::StageFailed;
+                continue;
+            }
+            tracing::warn!("stage {} died ({why}); restarting", r.stage.name());
+            if r.child.try_wait()?.is_none() {
+                let _ = r.child.kill();
+                let _ = r.child.wait();
+            }
+            r.child = spawn(r.stage, &config_path)?;
+            r.started = Instant::now();
+            r.restarts += 1;
+            last_beat.remove(&id);
+        }
+        if outcome == Outcome::StageFailed {
+            break;
+        }
+        if last_print.elapsed() >= Duration::from_secs(1) {
+            last_print = Instant::now();
+            eprintln!("{}", live_line(start.elapsed().as_secs_f64(), &latest));
+        }
+    }
+
+    // Stop every stage; the recorder last, so it sees the final samples.
+    let (recorders, others): (Vec<_>, Vec<_>) = running.iter_mut().partition(|r| r.stage == Stage::Record);
+    let mut clean = true;
+    for group in [others, recorders] {
+        for r in &group {
+            signal(&r.child, libc::SIGTERM);
+        }
+        for r in group {
+            let deadline = Instant::now() + Duration::from_secs(5);
+            loop {
+                if let Some(status) = r.child.try_wait()? {
+                    clean &= status.success();
+                    if !status.success() {
+                        tracing::warn!("stage {} exited with {status}", r.stage.name());
+                    }
+                    break;
+                }
+                if Instant::now() > deadline {
+                    tracing::error!("stage {} did not stop; killing it", r.stage.name());
+                    let _ = r.child.kill();
+                    let _ = r.child.wait();
+                    clean = false;
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        }
+    }
+    stats.drain(|s| {
+        latest.insert(s.stage, s);
+    })?;
+    if !clean && outcome == Outcome::Completed {
+        outcome = Outcome::StageFailed;
+    }
+    let restarts: Vec<(Stage, u32)> = running.iter().map(|r| (r.stage, r.restarts)).collect();
+    let report = report(config, start.elapsed().as_secs_f64(), &latest, &restarts, outcome);
+    let report_path = out.join("report.md");
+    std::fs::write(&report_path, &report).with_context(|| format!("writing {}", report_path.display()))?;
+    let mut stdout = std::io::stdout();
+    let _ = stdout.write_all(report.as_bytes());
+    Ok((outcome, report_path))
+}
+
+fn live_line(t: f64, latest: &HashMap<u32, StageStats>) -> String {
+    let mut s = format!("[{t:6.1} s]");
+    let get = |id: StageId| latest.get(&(id as u32));
+    if let Some(m) = get(StageId::Master) {
+        let _ = write!(
+            s,
+            " master {} it, m={} pred {:.4} track {:.4} rad, rtt p50 {:.0} ms |",
+            m.iterations, m.lookahead, m.error_rms_rad, m.tracking_rms_rad, m.latency_p50_ms
+        );
+    }
+    if let Some(l) = get(StageId::Link) {
+        let _ = write!(s, " link delay p50 {:.1} p99 {:.1} ms |", l.latency_p50_ms, l.latency_p99_ms);
+    }
+    if let Some(v) = get(StageId::Slave) {
+        let _ = write!(
+            s,
+            " slave lat p50 {:.1} p99 {:.1} ms, goal err {:.4} rad, misses {} |",
+            v.latency_p50_ms, v.latency_p99_ms, v.error_rms_rad, v.deadline_misses
+        );
+    }
+    s
+}
+
+fn report(
+    config: &Config,
+    seconds: f64,
+    latest: &HashMap<u32, StageStats>,
+    restarts: &[(Stage, u32)],
+    outcome: Outcome,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# teleopd run report\n");
+    let _ = writeln!(
+        s,
+        "{seconds:.1} s; outcome {outcome:?}; link {} / {}; predictor {}; operator {}\n",
+        config.link.to_robot, config.link.to_operator, config.master.predictor, config.master.operator
+    );
+    let _ = writeln!(
+        s,
+        "| stage | iterations | deadline misses | rejected | mean step | max step | latency p50 / p99 | error RMS | restarts |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for (stage, n) in restarts {
+        let Some(x) = latest.get(&(stage.id() as u32)) else {
+            let _ = writeln!(s, "| {} | no statistics | | | | | | | {n} |", stage.name());
+            continue;
+        };
+        let err = match stage {
+            Stage::Master => {
+                format!("pred {:.4}, track {:.4} rad (m = {})", x.error_rms_rad, x.tracking_rms_rad, x.lookahead)
+            }
+            Stage::Slave => format!("goal {:.4} rad", x.error_rms_rad),
+            _ => String::new(),
+        };
+        let lat = if *stage == Stage::Record {
+            String::new()
+        } else {
+            format!("{:.1} / {:.1} ms", x.latency_p50_ms, x.latency_p99_ms)
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.1} µs | {:.1} µs | {lat} | {err} | {n} |",
+            stage.name(),
+            x.iterations,
+            x.deadline_misses,
+            x.rejected,
+            x.mean_step_ns * 1e-3,
+            x.max_step_ns * 1e-3
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nLatency: master = glove sample to hand state back (round trip); link = one-way intent delay; slave = glove sample to intent applied."
+    );
+    s
+}
