@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{attention, conv1d_same, conv_layout, layer_norm, linear, relu, transpose};
+use crate::nn::{has_avx2, attention, conv1d_same, conv_layout, layer_norm, linear, relu, transpose};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -52,6 +52,8 @@ struct Scratch {
     qkv: Vec<f32>,
     ctx: Vec<f32>,
     scores: Vec<f32>,
+    kt: Vec<f32>,
+    col: Vec<f32>,
     c: Vec<f32>,
     z: Vec<f32>,
     y: Vec<f32>,
@@ -87,6 +89,7 @@ pub struct AttentionCnn {
     history: History,
     pred: Vec<f64>,
     fresh: bool,
+    avx2: bool,
 }
 
 impl AttentionCnn {
@@ -154,6 +157,8 @@ impl AttentionCnn {
             qkv: vec![0.0; r * 3 * d],
             ctx: vec![0.0; r * d],
             scores: vec![0.0; r],
+            kt: vec![0.0; r * d],
+            col: vec![0.0; r * k * d.max(ff)],
             c: vec![0.0; r * ff],
             z: vec![0.0; hid],
             y: vec![0.0; m * c],
@@ -174,6 +179,7 @@ impl AttentionCnn {
             history: History::new(r),
             pred: vec![0.0; m],
             fresh: false,
+            avx2: has_avx2(),
         })
     }
 
@@ -189,6 +195,24 @@ impl AttentionCnn {
     /// # Panics
     /// If the lengths are not r and m.
     pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is true only where the CPU has AVX2 (checked at load).
+            return unsafe { self.forward_avx2(window, out) };
+        }
+        self.forward_impl(window, out)
+    }
+
+    /// The same code compiled for AVX2 (same operations in the same order:
+    /// results are bit-identical to the portable path; only wider vectors).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forward_avx2(&mut self, window: &[f64], out: &mut [f64]) {
+        self.forward_impl(window, out)
+    }
+
+    #[inline(always)]
+    fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
         let AttentionCnnConfig { r, m, d_model: d, heads, ff, kernel, .. } = self.cfg;
         assert_eq!(window.len(), r, "window length");
         assert_eq!(out.len(), m, "output length");
@@ -202,15 +226,15 @@ impl AttentionCnn {
         for b in &self.blocks {
             layer_norm(&s.h, d, &b.ln1_g, &b.ln1_b, &mut s.a);
             linear(&s.a, r, &b.in_proj_t, &b.in_proj_b, &mut s.qkv);
-            attention(&s.qkv, r, d, heads, &mut s.scores, &mut s.ctx);
+            attention(&s.qkv, r, d, heads, &mut s.kt, &mut s.scores, &mut s.ctx);
             linear(&s.ctx, r, &b.out_proj_t, &b.out_proj_b, &mut s.a);
             for (h, a) in s.h.iter_mut().zip(&s.a) {
                 *h += *a;
             }
             layer_norm(&s.h, d, &b.ln2_g, &b.ln2_b, &mut s.a);
-            conv1d_same(&s.a, r, d, &b.conv1, &b.conv1_b, kernel, &mut s.c);
+            conv1d_same(&s.a, r, d, &b.conv1, &b.conv1_b, kernel, &mut s.col, &mut s.c);
             relu(&mut s.c);
-            conv1d_same(&s.c, r, ff, &b.conv2, &b.conv2_b, kernel, &mut s.a);
+            conv1d_same(&s.c, r, ff, &b.conv2, &b.conv2_b, kernel, &mut s.col, &mut s.a);
             for (h, a) in s.h.iter_mut().zip(&s.a) {
                 *h += *a;
             }

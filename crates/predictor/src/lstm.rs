@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{linear, sigmoid, transpose};
+use crate::nn::{has_avx2, linear, sigmoid_in_place, tanh_in_place, transpose};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -52,6 +52,7 @@ pub struct Lstm {
     history: History,
     pred: Vec<f64>,
     fresh: bool,
+    avx2: bool,
 }
 
 impl Lstm {
@@ -116,6 +117,7 @@ impl Lstm {
             history: History::new(r),
             pred: vec![0.0; m],
             fresh: false,
+            avx2: has_avx2(),
         })
     }
 
@@ -130,6 +132,24 @@ impl Lstm {
     /// # Panics
     /// If the lengths are not r and m.
     pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is true only where the CPU has AVX2 (checked at load).
+            return unsafe { self.forward_avx2(window, out) };
+        }
+        self.forward_impl(window, out)
+    }
+
+    /// The same code compiled for AVX2 (same operations in the same order:
+    /// results are bit-identical to the portable path; only wider vectors).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forward_avx2(&mut self, window: &[f64], out: &mut [f64]) {
+        self.forward_impl(window, out)
+    }
+
+    #[inline(always)]
+    fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
         let LstmConfig { r, m, channels: c, hidden: h, .. } = self.cfg;
         assert_eq!(window.len(), r, "window length");
         assert_eq!(out.len(), m, "output length");
@@ -155,14 +175,19 @@ impl Lstm {
                         }
                     }
                 }
-                let ht = &mut self.seq_b[t * h..(t + 1) * h];
+                // gates: i, f, g, o (PyTorch order)
+                sigmoid_in_place(&mut self.gates[..2 * h]);
+                tanh_in_place(&mut self.gates[2 * h..3 * h]);
+                sigmoid_in_place(&mut self.gates[3 * h..]);
+                let (ifg, og) = self.gates.split_at(3 * h);
                 for j in 0..h {
-                    let ig = sigmoid(self.gates[j]);
-                    let fg = sigmoid(self.gates[h + j]);
-                    let gg = self.gates[2 * h + j].tanh();
-                    let og = sigmoid(self.gates[3 * h + j]);
-                    self.c[j] = fg * self.c[j] + ig * gg;
-                    ht[j] = og * self.c[j].tanh();
+                    self.c[j] = ifg[h + j] * self.c[j] + ifg[j] * ifg[2 * h + j];
+                }
+                let ht = &mut self.seq_b[t * h..(t + 1) * h];
+                ht.copy_from_slice(&self.c);
+                tanh_in_place(ht);
+                for (hj, o) in ht.iter_mut().zip(og) {
+                    *hj *= *o;
                 }
             }
             std::mem::swap(&mut self.seq_a, &mut self.seq_b);
