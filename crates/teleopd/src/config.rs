@@ -38,6 +38,8 @@ pub struct RunConfig {
     pub heartbeat_timeout_ms: u64,
     /// Start-up handshake timeout (ms).
     pub handshake_timeout_ms: u64,
+    /// Shared-memory namespace of this daemon's services.
+    pub ipc_namespace: String,
 }
 
 /// A stage process.
@@ -192,6 +194,11 @@ impl Config {
         };
         if !(self.run.duration_s.is_finite() && self.run.duration_s >= 0.0) {
             bail!("run.duration_s must be >= 0, not {}", self.run.duration_s);
+        }
+        if !self.run.ipc_namespace.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || self.run.ipc_namespace.len() > 32
+        {
+            bail!("run.ipc_namespace must be at most 32 letters, digits or '_', not {:?}", self.run.ipc_namespace);
         }
         if self.run.stages.is_empty() {
             bail!("run.stages is empty");

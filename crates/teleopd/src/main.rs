@@ -56,7 +56,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Slave => stages::run_slave(&config, stop, standalone_end())?,
         Command::Record => {
             let path = PathBuf::from(&config.run.out_dir).join("teleopd.mcap");
-            stages::run_record(stop, &path)?;
+            stages::run_record(&config, stop, &path)?;
         }
         Command::Sim { record } => {
             let s = lockstep::run(&config, GloveInput::Synthetic, config.run.duration_s, record.as_deref())?;

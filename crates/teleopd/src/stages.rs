@@ -99,7 +99,7 @@ fn handshake_all(
 
 /// `teleopd master`.
 pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
-    let t = Transport::new("master")?;
+    let t = Transport::new("master", &config.run.ipc_namespace)?;
     let states = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
     let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
     let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
@@ -142,7 +142,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
 
 /// `teleopd link`.
 pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
-    let t = Transport::new("link")?;
+    let t = Transport::new("link", &config.run.ipc_namespace)?;
     let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
     let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
     let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
@@ -187,7 +187,7 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
 
 /// `teleopd slave`.
 pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
-    let t = Transport::new("slave")?;
+    let t = Transport::new("slave", &config.run.ipc_namespace)?;
     let intents = t.subscriber::<Intent>(services::INTENT_RX)?;
     let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
     let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
@@ -231,8 +231,8 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
 
 /// `teleopd record`: every stream to `path` until stopped, then the MCAP
 /// summary is written.
-pub fn run_record(stop: Arc<AtomicBool>, path: &Path) -> Result<()> {
-    let t = Transport::new("record")?;
+pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result<()> {
+    let t = Transport::new("record", &config.run.ipc_namespace)?;
     let glove = t.subscriber::<GloveSample>(services::GLOVE)?;
     let intent_tx = t.subscriber::<Intent>(services::INTENT_TX)?;
     let intent_rx = t.subscriber::<Intent>(services::INTENT_RX)?;

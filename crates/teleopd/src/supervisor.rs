@@ -67,7 +67,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     std::fs::write(&config_path, toml::to_string(config)?)
         .with_context(|| format!("writing {}", config_path.display()))?;
 
-    let t = Transport::new("supervisor")?;
+    let t = Transport::new("supervisor", &config.run.ipc_namespace)?;
     let heartbeats = t.subscriber::<Heartbeat>(services::HEARTBEAT)?;
     let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
 

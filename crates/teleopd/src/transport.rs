@@ -55,12 +55,14 @@ pub fn spec_of(service: &str) -> StreamSpec {
 }
 
 /// Writes the shipped configuration where iceoryx2 can read it and makes
-/// it the process's global configuration. Returns its path.
-pub fn setup_iceoryx2() -> Result<PathBuf> {
+/// it the process's global configuration; `namespace` (run.ipc_namespace)
+/// extends the resource prefix so concurrent daemons do not meet.
+pub fn setup_iceoryx2(namespace: &str) -> Result<PathBuf> {
     let dir = std::env::temp_dir().join("telehand");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = dir.join(format!("iceoryx2-{}.toml", std::process::id()));
-    std::fs::write(&path, ICEORYX2_CONFIG).with_context(|| format!("writing {}", path.display()))?;
+    let text = ICEORYX2_CONFIG.replace("prefix = \"telehand_\"", &format!("prefix = \"telehand_{namespace}\""));
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
     let file = iceoryx2::prelude::FilePath::new(path.to_string_lossy().as_bytes())
         .map_err(|e| anyhow::anyhow!("iceoryx2 config path {}: {e:?}", path.display()))?;
     iceoryx2::config::Config::setup_global_config_from_file(&file)
@@ -90,8 +92,8 @@ pub struct Sub<T: Debug + ZeroCopySend + Copy + 'static> {
 impl Transport {
     /// A node named after the stage; removes what dead nodes of a crashed
     /// earlier run left behind.
-    pub fn new(stage: &str) -> Result<Self> {
-        setup_iceoryx2()?;
+    pub fn new(stage: &str, namespace: &str) -> Result<Self> {
+        setup_iceoryx2(namespace)?;
         let name = NodeName::new(&format!("telehand-{stage}")).map_err(|e| anyhow::anyhow!("node name: {e:?}"))?;
         let node = NodeBuilder::new()
             .name(&name)

@@ -1,0 +1,149 @@
+//! The real multi-process daemon: a run that completes, SIGINT, a stage
+//! that is killed and restarted, and a start-up handshake that loses no
+//! sample. Each test runs its own daemon in its own shared-memory
+//! namespace; the MCAP files are read back with the mcap crate's reader.
+//! A watchdog kills a daemon that does not finish.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use telehand_msgs::{GloveSample, HandState, Intent, services};
+use teleopd::config::{Config, DEFAULT_TOML};
+use teleopd::recorder::read_topic;
+
+fn write_config(dir: &Path, namespace: &str, duration: f64) -> PathBuf {
+    let mut c = Config::default();
+    c.run.duration_s = duration;
+    c.run.ipc_namespace = namespace.into();
+    c.run.out_dir = dir.join("out").display().to_string();
+    let path = dir.join("teleopd.toml");
+    std::fs::write(&path, toml::to_string(&c).unwrap()).unwrap();
+    path
+}
+
+fn start(config: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_teleopd"))
+        .arg("--config")
+        .arg(config)
+        .arg("run")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for the daemon with a watchdog; returns its exit code.
+fn wait(mut child: Child, limit: Duration) -> i32 {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code().unwrap_or(-1);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("daemon did not finish within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn pids_of(stage: &str, config: &Path) -> Vec<i32> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) else { continue };
+        let args: Vec<String> = cmd.split(|b| *b == 0).map(|a| String::from_utf8_lossy(a).into_owned()).collect();
+        if args.iter().any(|a| a == stage)
+            && args.iter().any(|a| a.contains(&*config.parent().unwrap().to_string_lossy()))
+        {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+fn contiguous_from_zero(seqs: &[u64]) -> bool {
+    seqs.iter().enumerate().all(|(i, s)| *s == i as u64)
+}
+
+#[test]
+fn a_run_completes_records_everything_and_loses_no_control_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), "t_complete", 5.0);
+    let code = wait(start(&config), Duration::from_secs(60));
+    assert_eq!(code, 0);
+    let out = dir.path().join("out");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| slave |") && report.contains("Completed"), "{report}");
+    let mcap = out.join("teleopd.mcap");
+    // The summary section is there: the file was finished.
+    let bytes = std::fs::read(&mcap).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("finalised MCAP has a summary");
+    assert!(summary.chunk_indexes.len() > 1, "chunked");
+    // The handshake loses nothing: the recorder has every glove sample and
+    // every intent from the first on, and the slave saw intents.
+    let glove = read_topic::<GloveSample>(&mcap, services::GLOVE).unwrap();
+    let seqs: Vec<u64> = glove.iter().map(|(_, g)| g.header.seq).collect();
+    assert!(seqs.len() > 300, "{} glove samples", seqs.len());
+    assert!(contiguous_from_zero(&seqs), "glove samples lost: {:?}", &seqs[..10.min(seqs.len())]);
+    let intents = read_topic::<Intent>(&mcap, services::INTENT_TX).unwrap();
+    assert!(contiguous_from_zero(&intents.iter().map(|(_, i)| i.header.seq).collect::<Vec<_>>()));
+    let applied = read_topic::<HandState>(&mcap, services::HAND_STATE_TX).unwrap();
+    assert!(applied.iter().any(|(_, s)| s.intent_seq > 0), "the slave applied intents");
+}
+
+#[test]
+fn sigint_stops_every_stage_and_finalises_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), "t_sigint", 0.0);
+    let child = start(&config);
+    std::thread::sleep(Duration::from_secs(4));
+    let pid = child.id() as i32;
+    unsafe { libc::kill(pid, libc::SIGINT) };
+    let code = wait(child, Duration::from_secs(30));
+    assert_eq!(code, 130, "interrupted cleanly");
+    for stage in ["master", "link", "slave", "record"] {
+        assert!(pids_of(stage, &config).is_empty(), "{stage} still running");
+    }
+    let bytes = std::fs::read(dir.path().join("out/teleopd.mcap")).unwrap();
+    assert!(mcap::Summary::read(&bytes).unwrap().is_some(), "MCAP finalised after SIGINT");
+}
+
+#[test]
+fn a_killed_stage_is_restarted() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), "t_restart", 7.0);
+    let child = start(&config);
+    // Wait until the slave runs, then kill it hard.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let victim = loop {
+        if let Some(p) = pids_of("slave", &config).first() {
+            break *p;
+        }
+        assert!(Instant::now() < deadline, "slave never started");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    std::thread::sleep(Duration::from_secs(2));
+    unsafe { libc::kill(victim, libc::SIGKILL) };
+    // Within a second there is a new slave.
+    std::thread::sleep(Duration::from_millis(1000));
+    let now = pids_of("slave", &config);
+    assert!(!now.is_empty() && !now.contains(&victim), "no new slave: {now:?}");
+    let code = wait(child, Duration::from_secs(60));
+    assert_eq!(code, 0);
+    let report = std::fs::read_to_string(dir.path().join("out/report.md")).unwrap();
+    let slave_row = report.lines().find(|l| l.starts_with("| slave |")).unwrap();
+    assert!(slave_row.trim_end().ends_with("| 1 |"), "one restart: {slave_row}");
+}
+
+#[test]
+fn a_bad_configuration_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, DEFAULT_TOML.replace("[slave]", "[slave]\nturbo = true")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_teleopd")).arg("--config").arg(&path).arg("config").output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("turbo"), "{err}");
+}
