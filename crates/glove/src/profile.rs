@@ -65,6 +65,7 @@ impl OperatorProfile {
 
     /// The named profiles: `steady`, `fast`, `hesitant`, `tremor`, `noisy`,
     /// `large-amplitude`, `small-amplitude`, `slow`.
+    #[allow(clippy::vec_init_then_push)]
     pub fn named() -> Vec<OperatorProfile> {
         let mut v = Vec::new();
         v.push(Self::base("steady"));
@@ -94,7 +95,7 @@ impl OperatorProfile {
     /// pauses, onset and tremor scaled by up to ±`spread` (e.g. 0.15),
     /// deterministic in `seed`. The name gets a `#seed` suffix.
     pub fn personalised(&self, seed: u64, spread: f64) -> OperatorProfile {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_0be2a7u64.rotate_left(7));
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f0b_e2a7_u64.rotate_left(7));
         let mut f = || 1.0 + spread * (2.0 * rng.random::<f64>() - 1.0);
         Self {
             name: format!("{}#{seed}", self.name),

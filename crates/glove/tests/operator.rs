@@ -1,4 +1,3 @@
-use telehand_glove::prelude::*;
 use telehand_glove::{ENCODER_NAMES, GLOVE_URDF};
 use telehand_kinematics::Model;
 

@@ -82,7 +82,8 @@ impl IntentEstimator {
             });
         }
         let pos = [config.rcond, config.max_gap_s];
-        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || !(config.range_margin >= 0.0) {
+        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || config.range_margin.is_nan() || config.range_margin < 0.0
+        {
             return Err(IntentError::Config {
                 what: "estimator",
                 why: "rcond and max_gap_s must be > 0, range_margin >= 0".into(),
@@ -231,6 +232,7 @@ impl IntentEstimator {
 
     /// One glove sample in, the updated estimate out. A rejected sample
     /// changes nothing but its counter.
+    #[allow(clippy::needless_range_loop)]
     pub fn step(&mut self, s: &GloveSample) -> Result<&Estimate> {
         self.validate(s)?;
         self.counts.accepted += 1;
