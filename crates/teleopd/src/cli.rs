@@ -34,7 +34,12 @@ pub enum Command {
     /// Robot site: controller and the Rust hand plant.
     Slave,
     /// Record every stream to MCAP.
-    Record,
+    Record {
+        /// The MCAP file (default: <out_dir>/teleopd.mcap). A file that
+        /// exists is never overwritten: a number is added to the name.
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
     /// Run the pipeline on a simulated clock in one process (deterministic).
     Sim {
         /// Record to this MCAP file.

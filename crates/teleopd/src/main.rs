@@ -54,9 +54,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Master => stages::run_master(&config, stop, standalone_end())?,
         Command::Link => stages::run_link(&config, stop, standalone_end())?,
         Command::Slave => stages::run_slave(&config, stop, standalone_end())?,
-        Command::Record => {
-            let path = PathBuf::from(&config.run.out_dir).join("teleopd.mcap");
-            stages::run_record(&config, stop, &path)?;
+        Command::Record { output } => {
+            let path = output.unwrap_or_else(|| PathBuf::from(&config.run.out_dir).join("teleopd.mcap"));
+            stages::run_record(&config, stop, &stages::unused_path(&path))?;
         }
         Command::Sim { record } => {
             let s = lockstep::run(&config, GloveInput::Synthetic, config.run.duration_s, record.as_deref())?;

@@ -270,6 +270,17 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     Ok(())
 }
 
+/// `path`, or if it exists `stem.1.ext`, `stem.2.ext`, …: a restarted
+/// recorder never overwrites what an earlier one recorded.
+pub fn unused_path(path: &Path) -> std::path::PathBuf {
+    if !path.exists() {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mcap".into());
+    (1..).map(|n| path.with_file_name(format!("{stem}.{n}.{ext}"))).find(|p| !p.exists()).expect("unbounded")
+}
+
 /// Installs SIGINT/SIGTERM handlers that set the returned flag.
 pub fn stop_flag() -> Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));

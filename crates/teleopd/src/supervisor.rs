@@ -39,13 +39,22 @@ struct Running {
 /// Most restarts of one stage before the run gives up.
 pub const MAX_RESTARTS: u32 = 5;
 
-fn spawn(stage: Stage, config_path: &Path) -> Result<Child> {
+fn spawn(stage: Stage, config_path: &Path, recordings: &mut Vec<PathBuf>) -> Result<Child> {
     let exe = std::env::current_exe().context("locating the teleopd executable")?;
-    Command::new(exe)
-        .arg("--config")
-        .arg(config_path)
-        .arg(stage.name())
-        .stdin(Stdio::null())
+    let mut cmd = Command::new(exe);
+    cmd.arg("--config").arg(config_path).arg(stage.name());
+    if stage == Stage::Record {
+        // Never overwrite: a restarted recorder (or a new run in the same
+        // folder) writes the next free name.
+        let dir = config_path.parent().unwrap_or(Path::new("."));
+        let mut path = crate::stages::unused_path(&dir.join("teleopd.mcap"));
+        while recordings.contains(&path) {
+            path = crate::stages::unused_path(&path.with_extension("next.mcap"));
+        }
+        cmd.arg("--output").arg(&path);
+        recordings.push(path);
+    }
+    cmd.stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::inherit())
         .spawn()
@@ -63,6 +72,7 @@ fn signal(child: &Child, sig: i32) {
 pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)> {
     let out = PathBuf::from(&config.run.out_dir);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+
     let config_path = out.join("config.toml");
     std::fs::write(&config_path, toml::to_string(config)?)
         .with_context(|| format!("writing {}", config_path.display()))?;
@@ -75,8 +85,9 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     let mut order = config.run.stages.clone();
     order.sort_by_key(|s| if *s == Stage::Record { 0 } else { 1 });
     let mut running = Vec::new();
+    let mut recordings = Vec::new();
     for stage in order {
-        running.push(Running { stage, child: spawn(stage, &config_path)?, started: Instant::now(), restarts: 0 });
+        running.push(Running { stage, child: spawn(stage, &config_path, &mut recordings)?, started: Instant::now(), restarts: 0 });
     }
 
     let start = Instant::now();
@@ -121,7 +132,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
                 let _ = r.child.kill();
                 let _ = r.child.wait();
             }
-            r.child = spawn(r.stage, &config_path)?;
+            r.child = spawn(r.stage, &config_path, &mut recordings)?;
             r.started = Instant::now();
             r.restarts += 1;
             last_beat.remove(&id);
@@ -170,7 +181,10 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
         outcome = Outcome::StageFailed;
     }
     let restarts: Vec<(Stage, u32)> = running.iter().map(|r| (r.stage, r.restarts)).collect();
-    let report = report(config, start.elapsed().as_secs_f64(), &latest, &restarts, outcome);
+    let mut report = report(config, start.elapsed().as_secs_f64(), &latest, &restarts, outcome);
+    for r in &recordings {
+        let _ = writeln!(report, "Recording: {}", r.display());
+    }
     let report_path = out.join("report.md");
     std::fs::write(&report_path, &report).with_context(|| format!("writing {}", report_path.display()))?;
     let mut stdout = std::io::stdout();

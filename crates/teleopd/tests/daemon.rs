@@ -110,31 +110,86 @@ fn sigint_stops_every_stage_and_finalises_the_recording() {
     assert!(mcap::Summary::read(&bytes).unwrap().is_some(), "MCAP finalised after SIGINT");
 }
 
-#[test]
-fn a_killed_stage_is_restarted() {
-    let dir = tempfile::tempdir().unwrap();
-    let config = write_config(dir.path(), "t_restart", 7.0);
-    let child = start(&config);
-    // Wait until the slave runs, then kill it hard.
+fn wait_for_stage(stage: &str, config: &Path, not: Option<i32>) -> i32 {
     let deadline = Instant::now() + Duration::from_secs(20);
-    let victim = loop {
-        if let Some(p) = pids_of("slave", &config).first() {
-            break *p;
+    loop {
+        if let Some(p) = pids_of(stage, config).into_iter().find(|p| Some(*p) != not) {
+            return p;
         }
-        assert!(Instant::now() < deadline, "slave never started");
-        std::thread::sleep(Duration::from_millis(100));
-    };
+        assert!(Instant::now() < deadline, "{stage} never (re)started");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Messages readable from a recording that may have been cut short (its
+/// recorder was killed): everything up to the damaged tail.
+fn readable_messages(path: &Path) -> usize {
+    let bytes = std::fs::read(path).unwrap();
+    match mcap::MessageStream::new(&bytes) {
+        Ok(stream) => stream.take_while(|m| m.is_ok()).count(),
+        Err(_) => 0,
+    }
+}
+
+#[test]
+fn kill_9_of_each_stage_in_turn_is_survived() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), "t_restart", 14.0);
+    let child = start(&config);
     std::thread::sleep(Duration::from_secs(2));
-    unsafe { libc::kill(victim, libc::SIGKILL) };
-    // Within a second there is a new slave.
-    std::thread::sleep(Duration::from_millis(1000));
-    let now = pids_of("slave", &config);
-    assert!(!now.is_empty() && !now.contains(&victim), "no new slave: {now:?}");
+    for stage in ["slave", "link", "master", "record"] {
+        let victim = wait_for_stage(stage, &config, None);
+        std::thread::sleep(Duration::from_millis(1500));
+        unsafe { libc::kill(victim, libc::SIGKILL) };
+        // Restarted within about a second.
+        let start = Instant::now();
+        let new = wait_for_stage(stage, &config, Some(victim));
+        assert!(start.elapsed() < Duration::from_millis(1500), "{stage} took {:?}", start.elapsed());
+        assert_ne!(new, victim);
+    }
     let code = wait(child, Duration::from_secs(60));
     assert_eq!(code, 0);
     let report = std::fs::read_to_string(dir.path().join("out/report.md")).unwrap();
-    let slave_row = report.lines().find(|l| l.starts_with("| slave |")).unwrap();
-    assert!(slave_row.trim_end().ends_with("| 1 |"), "one restart: {slave_row}");
+    for stage in ["master", "link", "slave", "record"] {
+        let row = report.lines().find(|l| l.starts_with(&format!("| {stage} |"))).unwrap();
+        assert!(row.trim_end().ends_with("| 1 |"), "one restart: {row}");
+    }
+    // The killed recorder's file keeps what it had written; the new one is
+    // finalised; the run went on and the hand still got intents.
+    let recordings: Vec<PathBuf> =
+        report.lines().filter_map(|l| l.strip_prefix("Recording: ")).map(PathBuf::from).collect();
+    assert_eq!(recordings.len(), 2, "{report}");
+    assert!(readable_messages(&recordings[0]) > 100);
+    let bytes = std::fs::read(&recordings[1]).unwrap();
+    assert!(mcap::Summary::read(&bytes).unwrap().is_some());
+    let states = read_topic::<HandState>(&recordings[1], services::HAND_STATE_TX).unwrap();
+    assert!(states.iter().any(|(_, s)| s.intent_seq > 0));
+}
+
+#[test]
+fn stale_resources_of_a_crashed_run_are_recovered() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), "t_stale", 0.0);
+    let child = start(&config);
+    for stage in ["master", "link", "slave", "record"] {
+        wait_for_stage(stage, &config, None);
+    }
+    std::thread::sleep(Duration::from_secs(1));
+    // Crash everything at once: no process gets to clean up.
+    let mut all: Vec<i32> = ["master", "link", "slave", "record"].iter().flat_map(|s| pids_of(s, &config)).collect();
+    all.push(child.id() as i32);
+    for pid in all {
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let _ = wait(child, Duration::from_secs(10));
+    std::thread::sleep(Duration::from_millis(200));
+    // A new daemon on the same services starts, runs and finishes cleanly.
+    let config2 = write_config(dir.path(), "t_stale", 4.0);
+    let code = wait(start(&config2), Duration::from_secs(60));
+    assert_eq!(code, 0);
+    let report = std::fs::read_to_string(dir.path().join("out/report.md")).unwrap();
+    let slave = report.lines().find(|l| l.starts_with("| slave |")).unwrap();
+    assert!(!slave.contains("no statistics"), "{report}");
 }
 
 #[test]
