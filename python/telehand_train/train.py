@@ -122,7 +122,7 @@ def main(argv=None) -> None:
     src.add_argument("--dataset", help="glove dataset (.safetensors, crates/glove/DATASET.md)")
     src.add_argument("--standin", action="store_true", help="TEST-ONLY stand-in data (smoke runs)")
     ap.add_argument("--signal", default="theta_est", help="dataset tensor to train on")
-    ap.add_argument("--axes", choices=["all", "motion"], default="all")
+    ap.add_argument("--axes", choices=["all", "motion"], default="motion")
     ap.add_argument("--out", required=True, help="output .safetensors")
     ap.add_argument("--epochs", type=int, default=200)
     ap.add_argument("--patience", type=int, default=10)
@@ -131,6 +131,9 @@ def main(argv=None) -> None:
     ap.add_argument("--stride", type=int, default=1, help="training window stride")
     ap.add_argument("--max-windows", type=int, default=0, help="cap on training windows (0 = none)")
     ap.add_argument("--max-val-windows", type=int, default=20000)
+    ap.add_argument("--max-step-rms", type=float, default=0.05,
+                    help="drop training/validation series whose sample-to-sample RMS step exceeds this (rad); "
+                    "estimator glitches, see docs/predictor.md (0 = keep all)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--r", type=int, default=20)
@@ -157,8 +160,15 @@ def main(argv=None) -> None:
     else:
         ds = load_glove_dataset(a.dataset, a.signal)
         tr_s, va_s = series(ds["train"], a.axes), series(ds["val"], a.axes)
+        if a.max_step_rms:
+            def clean(ss):
+                keep = [s for s in ss if np.sqrt(np.mean(np.diff(s) ** 2)) <= a.max_step_rms]
+                return keep, len(ss) - len(keep)
+            (tr_s, dtr), (va_s, dva) = clean(tr_s), clean(va_s)
+            print(f"dropped {dtr} training and {dva} validation series with RMS step > {a.max_step_rms} rad")
         data_hash, data = file_hash(a.dataset), {"file": Path(a.dataset).name, "signal": a.signal}
-    data.update(axes=a.axes, stride=a.stride, max_windows=a.max_windows)
+    data.update(axes=a.axes, stride=a.stride, max_windows=a.max_windows, max_step_rms=a.max_step_rms,
+                train_series=len(tr_s), val_series=len(va_s))
     xtr, ytr = windows(tr_s, a.r, a.m, a.stride)
     xtr, ytr = subsample(xtr, ytr, a.max_windows, a.seed)
     xva, yva = windows(va_s, a.r, a.m, 1)

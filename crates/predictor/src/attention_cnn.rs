@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{has_avx2, attention, conv1d_same, conv_layout, layer_norm, linear, relu, transpose};
+use crate::nn::{attention, conv_layout, conv1d_same, has_avx2, layer_norm, linear, relu, transpose};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -113,7 +113,8 @@ impl AttentionCnn {
             });
         }
         let cfg: AttentionCnnConfig = meta.typed_config(path)?;
-        let bad = |reason: &str| PredictorError::Metadata { path: path.into(), key: "config".into(), reason: reason.into() };
+        let bad =
+            |reason: &str| PredictorError::Metadata { path: path.into(), key: "config".into(), reason: reason.into() };
         if cfg.channels != 1 {
             return Err(bad("only single-channel (per-axis) models run as a Predictor"));
         }
@@ -156,7 +157,7 @@ impl AttentionCnn {
             a: vec![0.0; r * d],
             qkv: vec![0.0; r * 3 * d],
             ctx: vec![0.0; r * d],
-            scores: vec![0.0; r],
+            scores: vec![0.0; r * r],
             kt: vec![0.0; r * d],
             col: vec![0.0; r * k * d.max(ff)],
             c: vec![0.0; r * ff],

@@ -45,11 +45,7 @@ impl Kalman {
             return Err(PredictorError::Config(format!("Kalman noise parameters must be positive: {cfg:?}")));
         }
         let s = cfg.process_noise;
-        let q = [
-            [s / 20.0, s / 8.0, s / 6.0],
-            [s / 8.0, s / 3.0, s / 2.0],
-            [s / 6.0, s / 2.0, s],
-        ];
+        let q = [[s / 20.0, s / 8.0, s / 6.0], [s / 8.0, s / 3.0, s / 2.0], [s / 6.0, s / 2.0, s]];
         Ok(Self { cfg, x: [0.0; 3], p: [[0.0; 3]; 3], q, n: 0 })
     }
 

@@ -48,10 +48,13 @@ impl ModelMeta {
         let p = || path.to_path_buf();
         let (_, md) = SafeTensors::read_metadata(bytes)
             .map_err(|e| PredictorError::Format { path: p(), reason: e.to_string() })?;
-        let raw: BTreeMap<String, String> =
-            md.metadata().clone().unwrap_or_default().into_iter().collect();
+        let raw: BTreeMap<String, String> = md.metadata().clone().unwrap_or_default().into_iter().collect();
         let get = |key: &str| -> Result<&String> {
-            raw.get(key).ok_or_else(|| PredictorError::Metadata { path: p(), key: key.into(), reason: "missing".into() })
+            raw.get(key).ok_or_else(|| PredictorError::Metadata {
+                path: p(),
+                key: key.into(),
+                reason: "missing".into(),
+            })
         };
         let bad = |key: &str, reason: String| PredictorError::Metadata { path: p(), key: key.into(), reason };
         if get("format")? != Self::FORMAT {
@@ -63,7 +66,10 @@ impl ModelMeta {
         }
         let int = |key: &str| -> Result<usize> {
             let v = get(key)?;
-            v.parse::<usize>().ok().filter(|&n| n > 0).ok_or_else(|| bad(key, format!("{v:?} is not a positive integer")))
+            v.parse::<usize>()
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| bad(key, format!("{v:?} is not a positive integer")))
         };
         let (r, m, channels) = (int("r")?, int("m")?, int("channels")?);
         let normalisation = get("normalisation")?.clone();

@@ -70,7 +70,16 @@ pub(crate) fn layer_norm(x: &[f32], d: usize, g: &[f32], b: &[f32], y: &mut [f32
 /// convolution is one dense layer over `k*cin` inputs.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn conv1d_same(x: &[f32], t: usize, cin: usize, wt: &[f32], b: &[f32], k: usize, col: &mut [f32], y: &mut [f32]) {
+pub(crate) fn conv1d_same(
+    x: &[f32],
+    t: usize,
+    cin: usize,
+    wt: &[f32],
+    b: &[f32],
+    k: usize,
+    col: &mut [f32],
+    y: &mut [f32],
+) {
     let pad = k / 2;
     let w = k * cin;
     for s in 0..t {
@@ -97,9 +106,17 @@ pub(crate) fn relu(x: &mut [f32]) {
 
 /// Multi-head scaled dot-product self-attention. `qkv` is `[t][3d]` (q, k, v
 /// concatenated, as PyTorch's `in_proj`), `kt` has room for `d*t` (keys
-/// transposed per head), `scores` for `t`, `ctx` is `[t][d]` (heads concatenated).
+/// transposed), `scores` for `t*t`, `ctx` is `[t][d]` (heads concatenated).
 #[inline(always)]
-pub(crate) fn attention(qkv: &[f32], t: usize, d: usize, heads: usize, kt: &mut [f32], scores: &mut [f32], ctx: &mut [f32]) {
+pub(crate) fn attention(
+    qkv: &[f32],
+    t: usize,
+    d: usize,
+    heads: usize,
+    kt: &mut [f32],
+    scores: &mut [f32],
+    ctx: &mut [f32],
+) {
     let hd = d / heads;
     let scale = 1.0 / (hd as f32).sqrt();
     let row = 3 * d;
@@ -109,28 +126,51 @@ pub(crate) fn attention(qkv: &[f32], t: usize, d: usize, heads: usize, kt: &mut 
             kt[e * t + j] = qkv[j * row + d + e];
         }
     }
-    let scores = &mut scores[..t];
+    let scores = &mut scores[..t * t];
     for h in 0..heads {
         let off = h * hd;
-        for i in 0..t {
+        // S = (Q K^T) * scale, row i = query i
+        for (i, srow) in scores.chunks_exact_mut(t).enumerate() {
+            srow.fill(0.0);
             let q = &qkv[i * row + off..i * row + off + hd];
-            scores.fill(0.0);
             for (e, &qe) in q.iter().enumerate() {
-                axpy(qe * scale, &kt[(off + e) * t..(off + e + 1) * t], scores);
+                axpy(qe * scale, &kt[(off + e) * t..(off + e + 1) * t], srow);
             }
-            let max = scores.iter().fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a });
-            for sc in scores.iter_mut() {
-                *sc = exp(*sc - max);
+            let max = srow.iter().fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a });
+            for sc in srow.iter_mut() {
+                *sc -= max;
             }
-            let inv = 1.0 / scores.iter().sum::<f32>();
+        }
+        for sc in scores.iter_mut() {
+            *sc = exp(*sc);
+        }
+        for (i, srow) in scores.chunks_exact(t).enumerate() {
+            let inv = 1.0 / srow.iter().sum::<f32>();
             let c = &mut ctx[i * d + off..i * d + off + hd];
-            c.fill(0.0);
-            for (j, &p) in scores.iter().enumerate() {
-                let vj = &qkv[j * row + 2 * d + off..j * row + 2 * d + off + hd];
-                axpy(p * inv, vj, c);
+            if hd == 8 {
+                weighted_rows::<8>(srow, inv, &qkv[2 * d + off..], row, c);
+            } else {
+                c.fill(0.0);
+                for (j, &p) in srow.iter().enumerate() {
+                    axpy(p * inv, &qkv[j * row + 2 * d + off..j * row + 2 * d + off + hd], c);
+                }
             }
         }
     }
+}
+
+/// `c = Σ_j p[j] * inv * v_j` with `v_j = v[j*stride..j*stride+N]`, in registers.
+#[inline(always)]
+fn weighted_rows<const N: usize>(p: &[f32], inv: f32, v: &[f32], stride: usize, c: &mut [f32]) {
+    let mut acc = [0.0f32; N];
+    for (j, &pj) in p.iter().enumerate() {
+        let vj: &[f32; N] = v[j * stride..j * stride + N].try_into().expect("N values");
+        let w = pj * inv;
+        for e in 0..N {
+            acc[e] += w * vj[e];
+        }
+    }
+    c.copy_from_slice(&acc);
 }
 
 /// e^x to about 1 ulp (Cephes `expf` polynomial), branch-free so loops over

@@ -30,7 +30,11 @@ impl<'a> Weights<'a> {
             .tensor(name)
             .map_err(|_| PredictorError::MissingTensor { path: path(), tensor: name.to_string() })?;
         if view.dtype() != Dtype::F32 {
-            return Err(PredictorError::Dtype { path: path(), tensor: name.to_string(), found: format!("{:?}", view.dtype()) });
+            return Err(PredictorError::Dtype {
+                path: path(),
+                tensor: name.to_string(),
+                found: format!("{:?}", view.dtype()),
+            });
         }
         if view.shape() != shape {
             return Err(PredictorError::Shape {

@@ -9,9 +9,7 @@
 
 use std::path::PathBuf;
 
-use telehand_predictor::{
-    AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Lstm, Predictor, PredictorError,
-};
+use telehand_predictor::{AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Lstm, Predictor, PredictorError};
 
 fn models() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")

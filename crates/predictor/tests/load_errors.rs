@@ -102,11 +102,8 @@ fn unexpected_tensor() {
     let st = SafeTensors::deserialize(&g).unwrap();
     let extra = st.tensor("ln_f.bias").unwrap().data().to_vec();
     let (_, md) = SafeTensors::read_metadata(&g).unwrap();
-    let mut names: Vec<(String, (Dtype, Vec<usize>, Vec<u8>))> = st
-        .tensors()
-        .into_iter()
-        .map(|(n, v)| (n, (v.dtype(), v.shape().to_vec(), v.data().to_vec())))
-        .collect();
+    let mut names: Vec<(String, (Dtype, Vec<usize>, Vec<u8>))> =
+        st.tensors().into_iter().map(|(n, v)| (n, (v.dtype(), v.shape().to_vec(), v.data().to_vec()))).collect();
     names.push(("blocks.2.ln1.bias".into(), (Dtype::F32, vec![extra.len() / 4], extra)));
     let views: Vec<_> =
         names.iter().map(|(n, (d, s, b))| (n.clone(), TensorView::new(*d, s.clone(), b).unwrap())).collect();
@@ -154,9 +151,13 @@ fn non_finite_weight() {
 
 #[test]
 fn unsupported_version() {
-    let b = rewrite(&good(), |_, d, s, v| Some((d, s, v)), |m| {
-        m.insert("version".into(), "2".into());
-    });
+    let b = rewrite(
+        &good(),
+        |_, d, s, v| Some((d, s, v)),
+        |m| {
+            m.insert("version".into(), "2".into());
+        },
+    );
     let e = load(&b).unwrap_err();
     assert!(matches!(&e, PredictorError::UnsupportedVersion { found, .. } if found == "2"), "{e}");
 }
@@ -172,14 +173,18 @@ fn bad_metadata() {
         ("config", Some("{not json")),
     ];
     for (key, val) in cases {
-        let b = rewrite(&good(), |_, d, s, v| Some((d, s, v)), |m| match val {
-            Some(v) => {
-                m.insert(key.into(), v.into());
-            }
-            None => {
-                m.remove(key);
-            }
-        });
+        let b = rewrite(
+            &good(),
+            |_, d, s, v| Some((d, s, v)),
+            |m| match val {
+                Some(v) => {
+                    m.insert(key.into(), v.into());
+                }
+                None => {
+                    m.remove(key);
+                }
+            },
+        );
         let e = load(&b).unwrap_err();
         assert!(matches!(e, PredictorError::Metadata { .. }), "{key}={val:?}: {e}");
     }
@@ -189,9 +194,13 @@ fn bad_metadata() {
 fn wrong_architecture() {
     let e = Lstm::from_bytes(Path::new("x"), &good()).unwrap_err();
     assert!(matches!(e, PredictorError::Architecture { .. }), "{e}");
-    let b = rewrite(&good(), |_, d, s, v| Some((d, s, v)), |m| {
-        m.insert("architecture".into(), "transformer_xl".into());
-    });
+    let b = rewrite(
+        &good(),
+        |_, d, s, v| Some((d, s, v)),
+        |m| {
+            m.insert("architecture".into(), "transformer_xl".into());
+        },
+    );
     let dir = std::env::temp_dir().join(format!("telehand-predictor-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("arch.safetensors");

@@ -1,0 +1,103 @@
+"""Predictor training package: golden vectors not stale, normalisation,
+export/load round trip, a tiny training run (test-only stand-in data).
+
+Needs torch, safetensors, matplotlib, tqdm (python/requirements-train.txt);
+skipped without torch.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("safetensors")
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "python"))
+
+from telehand_train import export, normalise  # noqa: E402
+from telehand_train.data import standin_sequences, windows  # noqa: E402
+from telehand_train.models import AttentionCnn, AttentionCnnConfig, Lstm, LstmConfig  # noqa: E402
+
+MODELS = ROOT / "models"
+torch.set_num_threads(1)
+
+
+@pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
+def test_golden_vectors_match_committed_weights(arch):
+    """Regenerates the golden outputs from the committed weights; they must equal the committed file."""
+    doc = json.loads((MODELS / f"golden_{arch}.json").read_text())
+    model, meta = export.load_model(MODELS / f"{arch}.safetensors")
+    w = np.array(doc["windows"])[..., None]
+    assert np.array_equal(w, export.golden_windows(len(w), int(meta["r"]))), "golden windows changed"
+    p = export.predict(model, w, float(meta["scale"]))[..., 0]
+    np.testing.assert_allclose(p, np.array(doc["predictions"]), rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
+def test_shipped_metadata(arch):
+    from safetensors import safe_open
+
+    with safe_open(str(MODELS / f"{arch}.safetensors"), framework="pt") as f:
+        meta = f.metadata()
+        dtypes = {f.get_slice(k).get_dtype() for k in f.keys()}
+    assert meta["format"] == "telehand-predictor" and meta["version"] == "1"
+    assert meta["architecture"] == arch and meta["normalisation"] == "relative_last"
+    assert int(meta["r"]) == 20 and int(meta["m"]) == 20 and float(meta["scale"]) > 0
+    assert meta["data_hash"].startswith("sha256:")
+    assert dtypes == {"F32"}
+
+
+def test_normalisation_is_offset_invariant():
+    rng = np.random.default_rng(0)
+    w = rng.normal(0, 0.1, (5, 20, 1))
+    x0, l0 = normalise.normalise(w, 0.05)
+    x1, l1 = normalise.normalise(w + 2.5, 0.05)
+    np.testing.assert_allclose(x0, x1, atol=1e-6)
+    y = rng.normal(size=(5, 20, 1)).astype(np.float32)
+    np.testing.assert_allclose(normalise.denormalise(y, l1, 0.05) - 2.5, normalise.denormalise(y, l0, 0.05), atol=1e-12)
+    assert np.all(x0[:, -1, :] == 0)
+
+
+def test_windows_align_future():
+    s = [np.arange(50.0)]
+    x, y = windows(s, 20, 5, stride=3)
+    assert x.shape[1:] == (20, 1) and y.shape[1:] == (5, 1)
+    np.testing.assert_array_equal(y[:, 0, 0], x[:, -1, 0] + 1)
+    np.testing.assert_array_equal(y[:, -1, 0], x[:, -1, 0] + 5)
+
+
+@pytest.mark.parametrize("cls,cfg", [(AttentionCnn, AttentionCnnConfig(d_model=8, ff=8, hidden=8, blocks=1)),
+                                     (Lstm, LstmConfig(hidden=8))])
+def test_export_roundtrip(tmp_path, cls, cfg):
+    torch.manual_seed(0)
+    m = cls(cfg).eval()
+    path = tmp_path / "m.safetensors"
+    export.save_model(m, path, 0.05, {"file": "x"}, {"epochs": 0}, "sha256:0")
+    m2, meta = export.load_model(path)
+    w = export.golden_windows(4, 20)
+    np.testing.assert_array_equal(export.predict(m, w, 0.05), export.predict(m2, w, 0.05))
+    assert json.loads(meta["config"]) == cfg.to_dict()
+
+
+def test_tiny_training_run_is_deterministic(tmp_path):
+    from telehand_train import train
+
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}" / "attention_cnn.safetensors"
+        train.main(["--arch", "attention_cnn", "--standin", "--out", str(out), "--epochs", "2", "--stride", "20",
+                    "--d-model", "8", "--ff", "8", "--dense", "8", "--blocks", "1", "--no-progress", "--lr", "1e-3"])
+        outs.append(out.read_bytes())
+        assert out.with_name("attention_cnn_loss.png").exists()
+    assert outs[0] == outs[1]
+
+
+def test_standin_is_test_only_and_smooth():
+    s = standin_sequences(3, seed=5)
+    assert len(s) == 3 and all(np.all(np.isfinite(x)) for x in s)
