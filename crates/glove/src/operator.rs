@@ -32,7 +32,9 @@ const IK_ITERATIONS: usize = 3;
 /// IK iterations to fit the initial grasp.
 const IK_SETTLE: usize = 60;
 /// DLS damping (m): small against fingertip Jacobian entries of about 0.05.
-const IK_LAMBDA: f64 = 0.004;
+const IK_LAMBDA: f64 = 0.01;
+/// Largest joint step of one IK iteration (rad).
+const IK_MAX_STEP: f64 = 0.05;
 
 #[derive(Clone, Copy, Debug)]
 struct Move {
@@ -229,6 +231,14 @@ impl Operator {
                 let n = self.chains[c].len();
                 self.dq.resize(n, 0.0);
                 self.dls[c].solve(self.jac[c].rows(0, 3), e.as_slice(), IK_LAMBDA, &mut self.dq)?;
+                // A 2-DoF finger cannot reach every 3-D target; near such a
+                // configuration the least-squares step can flip between two
+                // branches sample after sample. Bounding the step keeps the
+                // fit on one branch (a trust region).
+                let norm = self.dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if norm > IK_MAX_STEP {
+                    self.dq.iter_mut().for_each(|x| *x *= IK_MAX_STEP / norm);
+                }
                 for (i, &iv) in self.chains[c].iter().enumerate() {
                     self.q[iv] = (self.q[iv] + self.dq[i]).clamp(self.lower[iv], self.upper[iv]);
                 }
