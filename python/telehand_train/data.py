@@ -63,10 +63,13 @@ def load_glove_dataset(path: str | Path, signal: str = "theta_est") -> dict[str,
 
 
 def series(split: Split, axes: str = "all") -> list[np.ndarray]:
-    """1-D series from a split: ``"all"`` three axes of every sequence, ``"motion"`` only the rotation axis."""
+    """Series from a split: ``"all"`` three axes of every sequence (1-D each),
+    ``"motion"`` only the rotation axis (1-D), ``"channels"`` the (T, 3) θ of each sequence."""
     out = []
     for k in range(split.theta.shape[0]):
-        if axes == "motion":
+        if axes == "channels":
+            out.append(split.theta[k])
+        elif axes == "motion":
             out.append(split.theta[k, :, split.axis[k]])
         else:
             out.extend(split.theta[k, :, a] for a in range(split.theta.shape[2]))
@@ -74,24 +77,30 @@ def series(split: Split, axes: str = "all") -> list[np.ndarray]:
 
 
 def windows(seqs: list[np.ndarray], r: int, m: int, stride: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """Sliding windows: inputs (N, r, 1) and futures (N, m, 1), float64.
+    """Sliding windows: inputs (N, r, C) and futures (N, m, C), float64.
 
-    For a series s of length T, a window ends at every t = r-1, r-1+stride, ...
-    with t + m <= T-1: input s[t-r+1..=t], future s[t+1..=t+m].
+    Each series is (T,) (one axis, C = 1) or (T, C) (axes as channels). A
+    window ends at every t = r-1, r-1+stride, ... with t + m <= T-1: input
+    s[t-r+1..=t], future s[t+1..=t+m].
     """
     xs, ys = [], []
+    c = 1
     for s in seqs:
         s = np.asarray(s, dtype=np.float64)
+        if s.ndim == 1:
+            s = s[:, None]
+        c = s.shape[1]
         n = len(s) - r - m + 1
         if n <= 0:
             continue
         idx = np.arange(0, n, stride)
-        full = np.lib.stride_tricks.sliding_window_view(s, r + m)[idx]
+        full = np.lib.stride_tricks.sliding_window_view(s, r + m, axis=0)[idx]  # (n, C, r+m)
+        full = full.transpose(0, 2, 1)
         xs.append(full[:, :r])
         ys.append(full[:, r:])
     if not xs:
-        return np.zeros((0, r, 1)), np.zeros((0, m, 1))
-    return np.concatenate(xs)[..., None], np.concatenate(ys)[..., None]
+        return np.zeros((0, r, c)), np.zeros((0, m, c))
+    return np.concatenate(xs), np.concatenate(ys)
 
 
 def standin_sequences(n: int, length: int = 400, seed: int = 0) -> list[np.ndarray]:

@@ -122,7 +122,10 @@ def main(argv=None) -> None:
     src.add_argument("--dataset", help="glove dataset (.safetensors, crates/glove/DATASET.md)")
     src.add_argument("--standin", action="store_true", help="TEST-ONLY stand-in data (smoke runs)")
     ap.add_argument("--signal", default="theta_est", help="dataset tensor to train on")
-    ap.add_argument("--axes", choices=["all", "motion"], default="motion")
+    ap.add_argument("--axes", choices=["all", "motion", "channels"], default="motion",
+                    help="motion: each sequence's rotation axis (default, as DATASET.md); all: every axis as its own "
+                    "series; channels: the three axes as 3 input/output channels (train-side only: the Rust "
+                    "Predictor runs single-channel models)")
     ap.add_argument("--out", required=True, help="output .safetensors")
     ap.add_argument("--epochs", type=int, default=200)
     ap.add_argument("--patience", type=int, default=10)
@@ -162,7 +165,7 @@ def main(argv=None) -> None:
         tr_s, va_s = series(ds["train"], a.axes), series(ds["val"], a.axes)
         if a.max_step_rms:
             def clean(ss):
-                keep = [s for s in ss if np.sqrt(np.mean(np.diff(s) ** 2)) <= a.max_step_rms]
+                keep = [s for s in ss if np.sqrt(np.mean(np.diff(s, axis=0) ** 2)) <= a.max_step_rms]
                 return keep, len(ss) - len(keep)
             (tr_s, dtr), (va_s, dva) = clean(tr_s), clean(va_s)
             print(f"dropped {dtr} training and {dva} validation series with RMS step > {a.max_step_rms} rad")
@@ -174,7 +177,8 @@ def main(argv=None) -> None:
     xva, yva = windows(va_s, a.r, a.m, 1)
     xva, yva = subsample(xva, yva, a.max_val_windows, a.seed + 1)
     # fixed scale: RMS of θ(t+m) - θ(t) over the training windows (3 significant digits)
-    scale = float(f"{np.sqrt(np.mean((ytr[:, -1, 0] - xtr[:, -1, 0]) ** 2)):.3g}") or 1.0
+    scale = float(f"{np.sqrt(np.mean((ytr[:, -1, :] - xtr[:, -1, :]) ** 2)):.3g}") or 1.0
+    channels = xtr.shape[2]
     xtr_n, last = normalise(xtr, scale)
     ytr_n = normalise_target(ytr, last, scale)
     xva_n, lastv = normalise(xva, scale)
@@ -183,12 +187,12 @@ def main(argv=None) -> None:
 
     if a.arch == "attention_cnn":
         grid = [
-            (AttentionCnnConfig(a.r, a.m, 1, a.d_model, a.heads, a.ff, a.kernel, a.blocks, a.dense).to_dict(), lr)
+            (AttentionCnnConfig(a.r, a.m, channels, a.d_model, a.heads, a.ff, a.kernel, a.blocks, a.dense).to_dict(), lr)
             for lr in (a.lrs or [a.lr])
         ]
     else:
         grid = [
-            (LstmConfig(a.r, a.m, 1, h, n).to_dict(), lr)
+            (LstmConfig(a.r, a.m, channels, h, n).to_dict(), lr)
             for h, n, lr in itertools.product(a.hidden, a.layers, a.lrs or [a.lr])
         ]
     if not a.grid:

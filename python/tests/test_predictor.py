@@ -93,11 +93,27 @@ def test_tiny_training_run_is_deterministic(tmp_path):
         out = tmp_path / f"run{k}" / "attention_cnn.safetensors"
         train.main(["--arch", "attention_cnn", "--standin", "--out", str(out), "--epochs", "2", "--stride", "20",
                     "--d-model", "8", "--ff", "8", "--dense", "8", "--blocks", "1", "--no-progress", "--lr", "1e-3"])
-        outs.append(out.read_bytes())
+        from safetensors.numpy import load_file
+
+        outs.append(load_file(str(out)))
         assert out.with_name("attention_cnn_loss.png").exists()
-    assert outs[0] == outs[1]
+    # weights bit-identical (the metadata differs only in wall-clock seconds)
+    assert outs[0].keys() == outs[1].keys()
+    for k in outs[0]:
+        assert np.array_equal(outs[0][k], outs[1][k]), k
 
 
 def test_standin_is_test_only_and_smooth():
     s = standin_sequences(3, seed=5)
     assert len(s) == 3 and all(np.all(np.isfinite(x)) for x in s)
+
+
+def test_three_channel_option():
+    seq = [np.stack([np.arange(60.0), -np.arange(60.0), np.zeros(60)], axis=1)]
+    x, y = windows(seq, 20, 4, stride=5)
+    assert x.shape[1:] == (20, 3) and y.shape[1:] == (4, 3)
+    np.testing.assert_array_equal(y[:, 0, 1], x[:, -1, 1] - 1)
+    m = AttentionCnn(AttentionCnnConfig(channels=3, m=4, d_model=8, ff=8, hidden=8, blocks=1)).eval()
+    xn, last = normalise.normalise(x, 1.0)
+    with torch.no_grad():
+        assert m(torch.from_numpy(xn)).shape == (len(x), 4, 3)

@@ -76,6 +76,7 @@ impl Predictor for Kalman {
     fn min_samples(&self) -> usize {
         1
     }
+    #[allow(clippy::needless_range_loop)] // 3x3 matrix algebra reads best indexed
     fn push(&mut self, _t_ns: u64, z: f64) -> Result<()> {
         check_finite(z)?;
         if self.n == 0 {

@@ -10,6 +10,9 @@ fn models() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
 }
 
+/// An owned tensor: dtype, shape, bytes.
+type Owned = (Dtype, Vec<usize>, Vec<u8>);
+
 fn good() -> Vec<u8> {
     std::fs::read(models().join("attention_cnn.safetensors")).unwrap()
 }
@@ -102,7 +105,7 @@ fn unexpected_tensor() {
     let st = SafeTensors::deserialize(&g).unwrap();
     let extra = st.tensor("ln_f.bias").unwrap().data().to_vec();
     let (_, md) = SafeTensors::read_metadata(&g).unwrap();
-    let mut names: Vec<(String, (Dtype, Vec<usize>, Vec<u8>))> =
+    let mut names: Vec<(String, Owned)> =
         st.tensors().into_iter().map(|(n, v)| (n, (v.dtype(), v.shape().to_vec(), v.data().to_vec()))).collect();
     names.push(("blocks.2.ln1.bias".into(), (Dtype::F32, vec![extra.len() / 4], extra)));
     let views: Vec<_> =
