@@ -89,8 +89,34 @@ fn a_run_completes_records_everything_and_loses_no_control_sample() {
     assert!(contiguous_from_zero(&seqs), "glove samples lost: {:?}", &seqs[..10.min(seqs.len())]);
     let intents = read_topic::<Intent>(&mcap, services::INTENT_TX).unwrap();
     assert!(contiguous_from_zero(&intents.iter().map(|(_, i)| i.header.seq).collect::<Vec<_>>()));
-    let applied = read_topic::<HandState>(&mcap, services::HAND_STATE_TX).unwrap();
-    assert!(applied.iter().any(|(_, s)| s.intent_seq > 0), "the slave applied intents");
+    let states = read_topic::<HandState>(&mcap, services::HAND_STATE_TX).unwrap();
+    assert!(states.iter().any(|(_, s)| s.intent_seq > 0), "the slave applied intents");
+    // Every stage passed messages on: the link delivered intents to the slave
+    // and hand states back to the master, with no sequence number seen twice.
+    let rx = read_topic::<Intent>(&mcap, services::INTENT_RX).unwrap();
+    assert!(rx.len() > intents.len() * 9 / 10, "{} of {} intents crossed the link", rx.len(), intents.len());
+    let back = read_topic::<HandState>(&mcap, services::HAND_STATE_RX).unwrap();
+    assert!(back.len() > states.len() * 9 / 10);
+    // The hand followed the intent: over all three axes, the object's
+    // rotation correlates with the applied goal angle (the estimator
+    // spreads a z task over several axes, see docs/intent-accuracy.md).
+    let goal: std::collections::HashMap<u64, [f64; 3]> = rx.iter().map(|(_, i)| (i.header.seq, i.theta_predicted)).collect();
+    let pairs: Vec<(f64, f64)> = states
+        .iter()
+        .filter(|(_, s)| s.intent_seq > 0)
+        .filter_map(|(_, s)| goal.get(&s.intent_seq).map(|g| (0..3).map(move |k| (g[k], s.object_rotation[k]))))
+        .flatten()
+        .collect();
+    let n = pairs.len() as f64;
+    let (mg, mo) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
+    let cov: f64 = pairs.iter().map(|(g, o)| (g - mg) * (o - mo)).sum();
+    let vg: f64 = pairs.iter().map(|(g, _)| (g - mg).powi(2)).sum();
+    let vo: f64 = pairs.iter().map(|(_, o)| (o - mo).powi(2)).sum();
+    let corr = cov / (vg * vo).sqrt();
+    let spread = (vg / n).sqrt();
+    eprintln!("goal spread {spread:.3} rad, correlation {corr:.3}");
+    assert!(spread > 0.02, "the operator moved: {spread}");
+    assert!(corr > 0.6, "object rotation follows the goal: correlation {corr}");
 }
 
 #[test]
