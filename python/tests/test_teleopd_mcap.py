@@ -1,0 +1,62 @@
+"""The daemon's recording, read by a reader that is not ours: the Python
+`mcap` package. A real multi-process run is stopped with SIGINT; the file
+must be finalised (summary present), chunked, and every message must decode
+as JSON that validates against its channel's JSON Schema's field names."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def teleopd() -> Path:
+    exe = ROOT / "target" / "debug" / "teleopd"
+    if not exe.exists():
+        subprocess.run(["cargo", "build", "-p", "teleopd"], cwd=ROOT, check=True)
+    return exe
+
+
+def test_sigint_leaves_a_valid_mcap(tmp_path):
+    config = (ROOT / "config" / "teleopd.toml").read_text()
+    config = config.replace('duration_s = 20.0', 'duration_s = 0.0')
+    config = config.replace('ipc_namespace = ""', 'ipc_namespace = "pytest_mcap"')
+    config = config.replace('out_dir = "out"', f'out_dir = "{tmp_path / "out"}"')
+    cfg = tmp_path / "teleopd.toml"
+    cfg.write_text(config)
+    proc = subprocess.Popen([teleopd(), "--config", cfg, "run"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        time.sleep(4.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err.decode()
+
+    path = tmp_path / "out" / "teleopd.mcap"
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None, "finalised"
+        assert len(summary.chunk_indexes) >= 1
+        topics = {c.topic for c in summary.channels.values()}
+        assert "telehand/master/glove" in topics and "telehand/slave/hand_state" in topics
+        for schema in summary.schemas.values():
+            assert schema.encoding == "jsonschema"
+            json.loads(schema.data)
+        counts = {}
+        for schema, channel, message in reader.iter_messages():
+            body = json.loads(message.data)
+            props = json.loads(schema.data)["properties"]
+            assert set(body) == set(props), channel.topic
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+    assert counts.get("telehand/master/glove", 0) > 200, counts
+    assert counts.get("telehand/slave/intent", 0) > 200, counts
+    assert counts.get("telehand/master/hand_state", 0) > 100, counts
