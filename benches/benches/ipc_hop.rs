@@ -1,0 +1,88 @@
+//! One iceoryx2 hop between two processes, p50/p99: a child process
+//! publishes an `Intent` stamped with CLOCK_MONOTONIC every millisecond;
+//! this process busy-polls its subscriber and takes `now − stamp`. For
+//! comparison, the same measurement over a `std::sync::mpsc` channel between
+//! two threads of one process, in the same run.
+//!
+//! `cargo bench -p telehand-benches --bench ipc_hop`
+
+use std::time::Duration;
+
+use telehand_msgs::{Intent, services};
+use teleopd::clock::{Window, now_ns};
+use teleopd::transport::Transport;
+
+const N: usize = 5000;
+const NAMESPACE: &str = "bench_hop";
+
+fn publisher() {
+    let t = Transport::new("bench-pub", NAMESPACE).unwrap();
+    let p = t.publisher::<Intent>(services::INTENT_TX).unwrap();
+    p.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    for seq in 0..N as u64 {
+        std::thread::sleep(Duration::from_millis(1));
+        let mut i = Intent::default();
+        i.header.seq = seq;
+        i.header.stamp_ns = now_ns();
+        p.send(i).unwrap();
+    }
+}
+
+fn report(name: &str, w: &mut Window) {
+    println!(
+        "{name:<28} p50 {:>8.2} µs   p99 {:>8.2} µs   max {:>8.2} µs   (n = {})",
+        w.percentile(50.0) * 1e-3,
+        w.percentile(99.0) * 1e-3,
+        w.percentile(100.0) * 1e-3,
+        w.len()
+    );
+}
+
+fn main() {
+    if std::env::var("TELEHAND_BENCH_ROLE").as_deref() == Ok("publisher") {
+        publisher();
+        return;
+    }
+    // iceoryx2 across processes.
+    let t = Transport::new("bench-sub", NAMESPACE).unwrap();
+    let sub = t.subscriber::<Intent>(services::INTENT_TX).unwrap();
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .env("TELEHAND_BENCH_ROLE", "publisher")
+        .spawn()
+        .unwrap();
+    let mut w = Window::new(N);
+    let mut got = 0;
+    let deadline = now_ns() + 60_000_000_000;
+    while got < N && now_ns() < deadline {
+        sub.drain(|i| {
+            w.push((now_ns() - i.header.stamp_ns) as f64);
+            got += 1;
+        })
+        .unwrap();
+        std::hint::spin_loop();
+    }
+    child.wait().unwrap();
+    report("iceoryx2 hop (processes)", &mut w);
+
+    // mpsc between threads, the same way.
+    let (tx, rx) = std::sync::mpsc::channel::<u64>();
+    let h = std::thread::spawn(move || {
+        for _ in 0..N {
+            std::thread::sleep(Duration::from_millis(1));
+            tx.send(now_ns()).unwrap();
+        }
+    });
+    let mut m = Window::new(N);
+    for _ in 0..N {
+        loop {
+            if let Ok(stamp) = rx.try_recv() {
+                m.push((now_ns() - stamp) as f64);
+                break;
+            }
+            std::hint::spin_loop();
+        }
+    }
+    h.join().unwrap();
+    report("std mpsc hop (threads)", &mut m);
+    println!("ratio p50 iceoryx2 / mpsc: {:.2}", w.percentile(50.0) / m.percentile(50.0));
+}
