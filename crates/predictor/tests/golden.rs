@@ -47,6 +47,7 @@ fn attention_cnn_matches_pytorch() {
     assert!(g.windows.len() >= 8);
     let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
     let worst = check(&mut |w, o| m.forward(w, o), &g);
+    println!("max |rust - torch| = {worst:e}");
     assert!(worst < TOL, "max |rust - torch| = {worst:e}");
 }
 
@@ -55,6 +56,7 @@ fn lstm_matches_pytorch() {
     let g = golden("golden_lstm.json");
     let mut m = Lstm::from_file(models().join("lstm.safetensors")).unwrap();
     let worst = check(&mut |w, o| m.forward(w, o), &g);
+    println!("max |rust - torch| = {worst:e}");
     assert!(worst < TOL, "max |rust - torch| = {worst:e}");
 }
 
