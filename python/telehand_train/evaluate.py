@@ -33,10 +33,11 @@ def plot(csv_path: Path, png: Path) -> None:
     col = {h: i for i, h in enumerate(head)}
     num = np.array([[float(v) if v else np.nan for v in r] for r in data])
     t, truth = num[:, col["t_s"]], num[:, col["truth"]]
-    styles = {"attention-cnn": ("C0", "-"), "lstm": ("C1", "--"), "constant-velocity": ("C2", ":"), "kalman-ca": ("C3", "-.")}
+    # baselines first, learned models on top
+    styles = {"constant-velocity": ("C2", ":"), "kalman-ca": ("C3", "-."), "lstm": ("C1", "--"), "attention-cnn": ("C0", "-")}
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for ax, m in zip(axes, [1, 5, 10, 20]):
-        ax.plot(t, truth, color="k", lw=1.6, label="θ (estimated, true future)")
+        ax.plot(t, truth, color="0.6", lw=2.2, label="θ (estimated; the target)")
         for name, (c, ls) in styles.items():
             key = f"{name}@{m}"
             if key in col:

@@ -135,7 +135,7 @@ fn main() {
     }
     let mut best_q = (f64::INFINITY, KalmanConfig::default());
     for q in [1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4] {
-        for r in [1e-8, 1e-7, 1e-6, 1e-5] {
+        for r in [1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
             let cfg = KalmanConfig { process_noise: q, measurement_noise: r, ..KalmanConfig::default() };
             let e = run(&mut Kalman::new(cfg).unwrap(), &val, None).0.mean_mse();
             if e < best_q.0 {
@@ -167,7 +167,10 @@ fn main() {
     for (name, p) in &mut preds {
         let (acc, traj) = run(&mut **p, &test, Some(show));
         results.push((name.clone(), acc));
-        trajs.push((p.name(), traj));
+        // one trajectory per kind (the tuned constant velocity, not k = 2)
+        if !trajs.iter().any(|(n, _)| *n == p.name()) {
+            trajs.push((p.name(), traj));
+        }
     }
 
     let mut md = String::new();
@@ -181,7 +184,15 @@ fn main() {
          target the same signal m samples (m × 10 ms) ahead; {samples} windows at m = 1.\n"
     )
     .unwrap();
-    writeln!(md, "Made by `python -m telehand_train.evaluate --dataset {}` (which runs `cargo run -p telehand-predictor --release --example evaluate`).\n", dataset.file_name().unwrap().to_string_lossy()).unwrap();
+    writeln!(
+        md,
+        "Made by `PYTHONPATH=python .venv/bin/python -m telehand_train.evaluate --dataset {}` (which runs \
+         `cargo run -p telehand-predictor --release --example evaluate` and draws the plot); dataset from \
+         `cargo run -p telehand-intent --release --example export_dataset -- --out {}` (defaults: 12 operators, seed 2024).\n",
+        dataset.display(),
+        dataset.display()
+    )
+    .unwrap();
     write!(md, "| model |").unwrap();
     MS.iter().for_each(|m| write!(md, " m={m} |").unwrap());
     writeln!(md).unwrap();
@@ -227,7 +238,7 @@ fn main() {
     writeln!(
         md,
         "Baselines tuned on the validation split (mean MSE over the 12 lookaheads): constant-velocity window k ∈ {{2,3,4,6,8,12,16}} → k = {}; \
-         Kalman process noise q ∈ {{1e-10..1e-4}} × measurement noise r ∈ {{1e-8..1e-5}} → q = {:e}, r = {:e}.",
+         Kalman process noise q ∈ {{1e-10..1e-4}} (decades) × measurement noise r ∈ {{1e-8..1e-3}} (decades) → q = {:e}, r = {:e}.",
         best_k.1, best_q.1.process_noise, best_q.1.measurement_noise
     )
     .unwrap();
