@@ -21,20 +21,22 @@ from .export import load_model
 from .normalise import denormalise, normalise
 
 
-def time_model(model, scale: float, r: int, n: int, mode) -> float:
+def time_model(model, scale: float, r: int, n: int, mode) -> tuple[float, float]:
+    """(median wall, median CPU) seconds per prediction."""
     w = np.cumsum(np.random.default_rng(0).normal(0, 0.01, (1, r, 1)), axis=1)
     with mode():
         for _ in range(50):
             x, last = normalise(w, scale)
             denormalise(model(torch.from_numpy(x)).numpy(), last, scale)
-        reps = []
+        reps, cpu = [], []
         for _ in range(7):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             for _ in range(n):
                 x, last = normalise(w, scale)
                 denormalise(model(torch.from_numpy(x)).numpy(), last, scale)
             reps.append((time.perf_counter() - t0) / n)
-    return float(np.median(reps))
+            cpu.append((time.process_time() - c0) / n)
+    return float(np.median(reps)), float(np.median(cpu))
 
 
 def main(argv=None) -> None:
@@ -48,8 +50,8 @@ def main(argv=None) -> None:
         model, meta = load_model(Path(a.models) / f"{arch}.safetensors")
         r, scale = int(meta["r"]), float(meta["scale"])
         for label, mode in (("no_grad", torch.no_grad), ("inference_mode", torch.inference_mode)):
-            t = time_model(model, scale, r, a.n, mode)
-            print(f"{arch:14s} {label:15s} {t * 1e6:8.1f} us/prediction")
+            t, c = time_model(model, scale, r, a.n, mode)
+            print(f"{arch:14s} {label:15s} wall {t * 1e6:8.1f} us/prediction, CPU {c * 1e6:8.1f} us/prediction")
 
 
 if __name__ == "__main__":
