@@ -221,6 +221,17 @@ fn main() {
         (0..MS.len()).for_each(|j| write!(md, " {:.1} |", imp(&results[0].1, acc, j)).unwrap());
         writeln!(md).unwrap();
     }
+    let range = |k: usize| {
+        let v: Vec<f64> = (0..MS.len()).map(|j| imp(&results[0].1, &results[k].1, j)).collect();
+        (v.iter().cloned().fold(f64::INFINITY, f64::min), v.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+    };
+    writeln!(md, "\nHeadline (range over m = 1..10, 15, 20): the attention-CNN's test MSE is").unwrap();
+    for k in 1..results.len() {
+        let (lo, hi) = range(k);
+        writeln!(md, "- {lo:.1} % to {hi:.1} % lower than {};", results[k].0).unwrap();
+    }
+    writeln!(md, "\n(The paper reports 97.3-98.7 % over its LSTM; positive numbers mean the attention-CNN is better.)")
+        .unwrap();
     writeln!(md, "\nTest MSE (rad²) per rotation axis at m = 10:\n\n| model | x | y | z |\n|---|---:|---:|---:|")
         .unwrap();
     let j10 = MS.iter().position(|&m| m == 10).unwrap();
