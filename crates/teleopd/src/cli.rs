@@ -33,6 +33,8 @@ pub enum Command {
     Link,
     /// Robot site: controller and the Rust hand plant.
     Slave,
+    /// ROS 2 bridge: publish telehand's streams on ROS 2 (see docs/ros2.md).
+    Bridge,
     /// Record every stream to MCAP.
     Record {
         /// The MCAP file (default: <out_dir>/teleopd.mcap). A file that

@@ -20,6 +20,13 @@ pub struct Config {
     pub link: LinkConfig,
     /// Robot site.
     pub slave: SlaveConfig,
+    /// ROS 2 bridge (optional section; off by default).
+    #[serde(default)]
+    pub bridge: crate::bridge::BridgeConfig,
+    /// DDS participant and the transport of the master→slave hops
+    /// (optional section; iceoryx2 by default).
+    #[serde(default)]
+    pub dds: crate::bridge::DdsConfig,
 }
 
 /// `[run]`.
@@ -54,6 +61,8 @@ pub enum Stage {
     Slave,
     /// MCAP recorder.
     Record,
+    /// ROS 2 bridge.
+    Bridge,
 }
 
 impl Stage {
@@ -64,6 +73,7 @@ impl Stage {
             Stage::Link => "link",
             Stage::Slave => "slave",
             Stage::Record => "record",
+            Stage::Bridge => "bridge",
         }
     }
 
@@ -74,6 +84,7 @@ impl Stage {
             Stage::Link => telehand_msgs::StageId::Link,
             Stage::Slave => telehand_msgs::StageId::Slave,
             Stage::Record => telehand_msgs::StageId::Record,
+            Stage::Bridge => telehand_msgs::StageId::Bridge,
         }
     }
 }
@@ -245,6 +256,8 @@ impl Config {
             telehand_link_emulator::Profile::builtin(name).map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
         }
         self.lookahead()?;
+        self.bridge.validate()?;
+        self.dds.validate()?;
         Ok(())
     }
 }

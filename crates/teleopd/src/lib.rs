@@ -5,6 +5,7 @@
 //! The binary is thin (`main.rs`); everything is here so the integration
 //! tests can drive the same code.
 
+pub mod bridge;
 pub mod cli;
 pub mod clock;
 pub mod config;

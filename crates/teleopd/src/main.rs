@@ -14,7 +14,8 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+                // rustdds logs discovery chatter at info/warn; keep it to errors.
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,rustdds=error")),
         )
         .with_writer(std::io::stderr)
         .init();
@@ -54,6 +55,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Master => stages::run_master(&config, stop, standalone_end())?,
         Command::Link => stages::run_link(&config, stop, standalone_end())?,
         Command::Slave => stages::run_slave(&config, stop, standalone_end())?,
+        Command::Bridge => teleopd::bridge::run_bridge(&config, stop, standalone_end())?,
         Command::Record { output } => {
             let path = output.unwrap_or_else(|| PathBuf::from(&config.run.out_dir).join("teleopd.mcap"));
             stages::run_record(&config, stop, &stages::unused_path(&path))?;

@@ -31,7 +31,7 @@ pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
 }
 
 /// Heartbeats and statistics of one stage.
-struct Vitals {
+pub(crate) struct Vitals {
     stage: Stage,
     heartbeat: Pub<Heartbeat>,
     stats: Pub<StageStats>,
@@ -43,7 +43,7 @@ struct Vitals {
 }
 
 impl Vitals {
-    fn new(t: &Transport, stage: Stage) -> Result<Self> {
+    pub(crate) fn new(t: &Transport, stage: Stage) -> Result<Self> {
         Ok(Self {
             stage,
             heartbeat: t.publisher(services::HEARTBEAT)?,
@@ -56,14 +56,14 @@ impl Vitals {
         })
     }
 
-    fn step_took(&mut self, ns: u64) {
+    pub(crate) fn step_took(&mut self, ns: u64) {
         self.step_ns_sum += ns as f64;
         self.step_ns_max = self.step_ns_max.max(ns as f64);
         self.steps += 1;
     }
 
     /// Every 100 ms: a heartbeat and the statistics `fill` completes.
-    fn maybe_send(&mut self, now: u64, rate: &RateLoop, fill: impl FnOnce(&mut StageStats)) -> Result<()> {
+    pub(crate) fn maybe_send(&mut self, now: u64, rate: &RateLoop, fill: impl FnOnce(&mut StageStats)) -> Result<()> {
         if now < self.last_ns + 100_000_000 {
             return Ok(());
         }
@@ -112,7 +112,12 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             (&|n, d, s| intent_pub.handshake(n, d, s), services::INTENT_TX),
         ],
     )?;
-    let mut master = MasterStage::new(config, GloveInput::Synthetic)?;
+    let input = if config.bridge.glove_input {
+        GloveInput::Live(Box::new(crate::bridge::RosGlove::open(config)?))
+    } else {
+        GloveInput::Synthetic
+    };
+    let mut master = MasterStage::new(config, input)?;
     let mut rate = RateLoop::new(config.master.glove_rate_hz);
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
         rate.wait();
@@ -142,6 +147,9 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
 
 /// `teleopd link`.
 pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    if config.dds.transport == crate::bridge::HopTransport::Dds {
+        return crate::bridge::run_link_dds(config, stop, end_ns);
+    }
     let t = Transport::new("link", &config.run.ipc_namespace)?;
     let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
     let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
@@ -201,6 +209,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
         ],
     )?;
     let mut slave = SlaveStage::new(config)?;
+    let mut ros_inputs = crate::bridge::RobotInputs::from_config(config)?;
     let mut rate = RateLoop::new(config.slave.plant_hz);
     let command_every = (config.slave.plant_hz / config.slave.impedance_hz).round().max(1.0) as u64;
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
@@ -213,7 +222,11 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
         if command.header.seq % command_every == 0 {
             command_pub.send(command)?;
         }
-        if let Some(s) = state {
+        if let Some(mut s) = state {
+            if let Some(r) = ros_inputs.as_mut() {
+                r.poll();
+                r.apply(&mut s);
+            }
             state_pub.send(s)?;
         }
         vitals.step_took(now_ns() - now);

@@ -83,6 +83,9 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
 
     // The recorder first, so it is subscribed before anything is published.
     let mut order = config.run.stages.clone();
+    if config.bridge.enabled && !order.contains(&Stage::Bridge) {
+        order.push(Stage::Bridge);
+    }
     order.sort_by_key(|s| if *s == Stage::Record { 0 } else { 1 });
     let mut running = Vec::new();
     let mut recordings = Vec::new();

@@ -20,6 +20,8 @@ pub enum GloveInput {
     Synthetic,
     /// A recorded glove stream (replay), played once.
     Recorded(Box<dyn GloveSource + Send>),
+    /// A live glove (e.g. ROS 2, `bridge.glove_input`): samples as they come.
+    Live(Box<dyn GloveSource + Send>),
 }
 
 /// Operator-side pipeline.
@@ -138,7 +140,7 @@ impl MasterStage {
     }
 
     fn next_glove(&mut self, now: u64) -> Result<Option<GloveSample>> {
-        if let GloveInput::Recorded(src) = &mut self.input {
+        if let GloveInput::Recorded(src) | GloveInput::Live(src) = &mut self.input {
             return Ok(src.next_sample()?);
         }
         loop {

@@ -1,0 +1,252 @@
+//! Conversions between telehand's wire types and the ROS 2 messages. Pure
+//! functions: the clock mapping comes in as an argument.
+
+use telehand_msgs::{GLOVE_ENCODERS, GloveSample, HAND_JOINTS, HandCommand, HandState, Header, PoseMsg, StageId, StageStats};
+
+use super::dds::RosClock;
+use super::ros_msgs::{
+    DiagnosticArray, DiagnosticStatus, Float64MultiArray, JointState, KeyValue, Point, Pose, PoseStamped, Quaternion,
+    RosHeader, Time,
+};
+
+/// Frame of the hand's poses: the Allegro URDF's root link.
+pub const HAND_FRAME: &str = "base_link";
+
+fn header(stamp_mono_ns: u64, clock: &RosClock, frame: &str) -> RosHeader {
+    RosHeader { stamp: Time::from_ns(clock.to_ros(stamp_mono_ns)), frame_id: frame.to_string() }
+}
+
+/// Hand state → `sensor_msgs/JointState` (names in telehand's joint order).
+pub fn joint_state(s: &HandState, names: &[String], clock: &RosClock) -> JointState {
+    JointState {
+        header: header(s.header.stamp_ns, clock, ""),
+        name: names.to_vec(),
+        position: s.q.to_vec(),
+        velocity: s.qd.to_vec(),
+        effort: s.tau.to_vec(),
+    }
+}
+
+/// Pose → `geometry_msgs/PoseStamped`.
+pub fn pose_stamped(p: &PoseMsg, stamp_mono_ns: u64, clock: &RosClock, frame: &str) -> PoseStamped {
+    PoseStamped { header: header(stamp_mono_ns, clock, frame), pose: pose(p) }
+}
+
+/// telehand pose → `geometry_msgs/Pose`.
+pub fn pose(p: &PoseMsg) -> Pose {
+    let [x, y, z] = p.position;
+    let [qx, qy, qz, qw] = p.orientation;
+    Pose { position: Point { x, y, z }, orientation: Quaternion { x: qx, y: qy, z: qz, w: qw } }
+}
+
+/// `geometry_msgs/Pose` → telehand pose, `None` unless finite with a
+/// quaternion of non-zero norm (normalised).
+pub fn pose_from_ros(p: &Pose) -> Option<PoseMsg> {
+    let o = p.orientation;
+    let n = (o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w).sqrt();
+    if !(n.is_finite() && n > 1e-9) {
+        return None;
+    }
+    let m = PoseMsg {
+        position: [p.position.x, p.position.y, p.position.z],
+        orientation: [o.x / n, o.y / n, o.z / n, o.w / n],
+    };
+    m.is_finite().then_some(m)
+}
+
+/// Command → `std_msgs/Float64MultiArray` of the 16 desired joint
+/// positions, the form a ros2_control JointGroupPositionController takes.
+pub fn position_command(c: &HandCommand) -> Float64MultiArray {
+    Float64MultiArray { data: c.q_des.to_vec(), ..Float64MultiArray::default() }
+}
+
+/// Stage statistics → one `diagnostic_msgs/DiagnosticStatus`, `stale` when
+/// the stage has not reported recently.
+pub fn diagnostic_status(s: &StageStats, stale: bool) -> DiagnosticStatus {
+    let stage = match StageId::from_u32(s.stage) {
+        Some(StageId::Master) => "master",
+        Some(StageId::Link) => "link",
+        Some(StageId::Slave) => "slave",
+        Some(StageId::Record) => "record",
+        Some(StageId::Bridge) => "bridge",
+        None => "unknown",
+    };
+    let level = if stale {
+        DiagnosticStatus::STALE
+    } else if s.deadline_misses * 100 > s.iterations.max(1) {
+        DiagnosticStatus::WARN
+    } else {
+        DiagnosticStatus::OK
+    };
+    let message = match level {
+        DiagnosticStatus::STALE => "no statistics recently".to_string(),
+        DiagnosticStatus::WARN => "more than 1 % of loop deadlines missed".to_string(),
+        _ => "running".to_string(),
+    };
+    let kv = |key: &str, value: String| KeyValue { key: key.into(), value };
+    DiagnosticStatus {
+        level,
+        name: format!("telehand: {stage}"),
+        message,
+        hardware_id: "telehand".into(),
+        values: vec![
+            kv("iterations", s.iterations.to_string()),
+            kv("deadline_misses", s.deadline_misses.to_string()),
+            kv("rejected", s.rejected.to_string()),
+            kv("mean_step_us", format!("{:.3}", s.mean_step_ns * 1e-3)),
+            kv("max_step_us", format!("{:.3}", s.max_step_ns * 1e-3)),
+            kv("latency_p50_ms", format!("{:.3}", s.latency_p50_ms)),
+            kv("latency_p99_ms", format!("{:.3}", s.latency_p99_ms)),
+            kv("error_rms_rad", format!("{:.6}", s.error_rms_rad)),
+            kv("tracking_rms_rad", format!("{:.6}", s.tracking_rms_rad)),
+            kv("lookahead", s.lookahead.to_string()),
+        ],
+    }
+}
+
+/// Every stage's latest statistics → `diagnostic_msgs/DiagnosticArray`.
+pub fn diagnostics<'a>(
+    latest: impl IntoIterator<Item = (&'a StageStats, bool)>,
+    now_mono_ns: u64,
+    clock: &RosClock,
+) -> DiagnosticArray {
+    DiagnosticArray {
+        header: header(now_mono_ns, clock, ""),
+        status: latest.into_iter().map(|(s, stale)| diagnostic_status(s, stale)).collect(),
+    }
+}
+
+/// Why a JointState was not taken.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum JointStateError {
+    /// A joint the mapping needs is missing.
+    #[error("joint {0:?} is missing")]
+    Missing(String),
+    /// Fewer positions than joints.
+    #[error("{got} positions for {want} joints")]
+    Length {
+        /// Positions in the message.
+        got: usize,
+        /// Joints wanted.
+        want: usize,
+    },
+}
+
+/// `out[i]` = the value of joint `names[i]` in `js` (by name), or by
+/// position when `js` carries no names; missing velocities/efforts are 0.
+fn pick<const N: usize>(
+    js: &JointState,
+    names: &[String],
+    values: &[f64],
+    required: bool,
+) -> Result<[f64; N], JointStateError> {
+    let mut out = [0.0; N];
+    if values.is_empty() && !required {
+        return Ok(out);
+    }
+    if js.name.is_empty() {
+        if values.len() < N {
+            return Err(JointStateError::Length { got: values.len(), want: N });
+        }
+        out.copy_from_slice(&values[..N]);
+        return Ok(out);
+    }
+    for (o, want) in out.iter_mut().zip(names) {
+        let k = js.name.iter().position(|n| n == want).ok_or_else(|| JointStateError::Missing(want.clone()))?;
+        *o = *values.get(k).ok_or(JointStateError::Length { got: values.len(), want: js.name.len() })?;
+    }
+    Ok(out)
+}
+
+/// A glove's `sensor_msgs/JointState` → a glove sample stamped on the
+/// monotonic clock (by `clock`), with sequence number `seq`.
+pub fn glove_sample(
+    js: &JointState,
+    names: &[String],
+    seq: u64,
+    clock: &RosClock,
+) -> Result<GloveSample, JointStateError> {
+    let encoders = pick::<GLOVE_ENCODERS>(js, names, &js.position, true)?;
+    Ok(GloveSample {
+        header: Header { seq, stamp_ns: clock.to_mono(js.header.stamp.to_ns()) },
+        encoders,
+        ..GloveSample::default()
+    })
+}
+
+/// A real hand's `sensor_msgs/JointState` → (q, qd, tau) in telehand's order.
+pub type HandJoints = ([f64; HAND_JOINTS], [f64; HAND_JOINTS], [f64; HAND_JOINTS]);
+
+/// Reads a hand's joint state by name (or position).
+pub fn hand_joints(js: &JointState, names: &[String]) -> Result<HandJoints, JointStateError> {
+    Ok((
+        pick::<HAND_JOINTS>(js, names, &js.position, true)?,
+        pick::<HAND_JOINTS>(js, names, &js.velocity, false)?,
+        pick::<HAND_JOINTS>(js, names, &js.effort, false)?,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bridge::config::BridgeConfig;
+
+    #[test]
+    fn time_and_clock_round_trip() {
+        let c = RosClock::with_offset(1_700_000_000_000_000_000);
+        let t = Time::from_ns(c.to_ros(123_456_789_012));
+        assert_eq!(c.to_mono(t.to_ns()), 123_456_789_012);
+        assert_eq!(t.nanosec, 456_789_012);
+    }
+
+    #[test]
+    fn joint_state_round_trips_by_name_in_any_order() {
+        let names = BridgeConfig::default().hand_joint_names;
+        let mut s = HandState::default();
+        for i in 0..HAND_JOINTS {
+            s.q[i] = i as f64 * 0.1;
+            s.qd[i] = -(i as f64);
+        }
+        let clock = RosClock::with_offset(0);
+        let mut js = joint_state(&s, &names, &clock);
+        assert_eq!(js.name[15], "ah_joint33");
+        // Reversed order: read by name.
+        js.name.reverse();
+        js.position.reverse();
+        js.velocity.reverse();
+        js.effort.reverse();
+        let (q, qd, _) = hand_joints(&js, &names).unwrap();
+        assert_eq!(q, s.q);
+        assert_eq!(qd, s.qd);
+        js.name[0] = "other".into();
+        assert!(matches!(hand_joints(&js, &names), Err(JointStateError::Missing(_))));
+    }
+
+    #[test]
+    fn glove_without_names_is_read_by_position() {
+        let names = BridgeConfig::default().glove_joint_names;
+        let js = JointState {
+            header: RosHeader { stamp: Time { sec: 2, nanosec: 5 }, frame_id: String::new() },
+            position: (0..11).map(|i| i as f64).collect(),
+            ..JointState::default()
+        };
+        let g = glove_sample(&js, &names, 3, &RosClock::with_offset(1_000_000_000)).unwrap();
+        assert_eq!(g.header.stamp_ns, 1_000_000_005);
+        assert_eq!(g.encoders[10], 10.0);
+        let short = JointState { position: vec![0.0; 5], ..js };
+        assert!(glove_sample(&short, &names, 0, &RosClock::with_offset(0)).is_err());
+    }
+
+    #[test]
+    fn bad_poses_are_refused() {
+        let mut p = pose(&PoseMsg::default());
+        assert!(pose_from_ros(&p).is_some());
+        p.orientation = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
+        assert!(pose_from_ros(&p).is_none());
+        p.orientation.w = 2.0;
+        assert_eq!(pose_from_ros(&p).unwrap().orientation[3], 1.0);
+        p.position.x = f64::NAN;
+        assert!(pose_from_ros(&p).is_none());
+    }
+}
