@@ -226,9 +226,9 @@ fn main() {
         (v.iter().cloned().fold(f64::INFINITY, f64::min), v.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
     };
     writeln!(md, "\nHeadline (range over m = 1..10, 15, 20): the attention-CNN's test MSE is").unwrap();
-    for k in 1..results.len() {
+    for (k, (name, _)) in results.iter().enumerate().skip(1) {
         let (lo, hi) = range(k);
-        writeln!(md, "- {lo:.1} % to {hi:.1} % lower than {};", results[k].0).unwrap();
+        writeln!(md, "- {lo:.1} % to {hi:.1} % lower than {name};").unwrap();
     }
     writeln!(md, "\n(The paper reports 97.3-98.7 % over its LSTM; positive numbers mean the attention-CNN is better.)")
         .unwrap();
