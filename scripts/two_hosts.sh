@@ -43,6 +43,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
+echo "two_hosts: namespaces $OPNS $RBNS"
 MODE=netns
 if ! command -v ip >/dev/null 2>&1; then
   echo "two_hosts: iproute2 'ip' not found (apt-get install -y iproute2): running over loopback" >&2
