@@ -1,0 +1,77 @@
+"""Binding-call overhead: frame forward kinematics of the Allegro hand
+through Python vs the Rust criterion figure, measured in the same run.
+
+    python -m telehand.bench [--rust]    # --rust also runs `cargo bench -p telehand-benches --bench kinematics`
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import time
+
+import numpy as np
+
+import telehand as th
+
+
+def per_call(fn, n: int) -> float:
+    for _ in range(min(n, 1000)):
+        fn()
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
+def python_figures(n: int = 20000) -> dict[str, float]:
+    model = th.Model.from_urdf(th.ALLEGRO_URDF)
+    data = th.Data(model)
+    q = model.neutral()
+    fid = model.frame_id("index_tip")
+    z = np.zeros(16)
+    th.frames_forward_kinematics(model, data, q)
+    out = {
+        "frames_forward_kinematics": per_call(lambda: th.frames_forward_kinematics(model, data, q), n),
+        "frame_jacobian": per_call(lambda: th.frame_jacobian(model, data, fid), n),
+        "rnea": per_call(lambda: th.rnea(model, data, q, z, z), n),
+        "crba": per_call(lambda: th.crba(model, data, q), n),
+    }
+    qs = np.tile(q, (n, 1))
+    t0 = time.perf_counter()
+    th.frame_placements_batch(model, fid, qs)
+    out["frame_placements_batch (per row)"] = (time.perf_counter() - t0) / n
+    return out
+
+
+def rust_figures() -> dict[str, float]:
+    r = subprocess.run(
+        ["cargo", "bench", "-p", "telehand-benches", "--bench", "kinematics", "--", "--noplot"],
+        capture_output=True, text=True, cwd=th.REPO_ROOT,
+    )
+    text = r.stdout + r.stderr
+    out = {}
+    unit = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3}
+    for m in re.finditer(r"^(\S+)\s*\n?\s*time:\s*\[\S+ \S+ (\S+) (\S+) ", text, re.M):
+        out[m.group(1)] = float(m.group(2)) * unit[m.group(3)]
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rust", action="store_true")
+    args = ap.parse_args()
+    py = python_figures()
+    for k, v in py.items():
+        print(f"python {k:36s} {v * 1e6:8.3f} µs")
+    if args.rust:
+        for k, v in rust_figures().items():
+            print(f"rust   {k:36s} {v * 1e6:8.3f} µs")
+
+
+if __name__ == "__main__":
+    main()
