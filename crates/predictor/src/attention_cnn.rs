@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{attention, conv_layout, conv1d_same, has_avx2, layer_norm, linear, relu, transpose};
+use crate::nn::{Dense, attention, conv1d_same, has_avx2, layer_norm, relu};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -30,16 +30,12 @@ pub(crate) struct AttentionCnnConfig {
 struct Block {
     ln1_g: Vec<f32>,
     ln1_b: Vec<f32>,
-    in_proj_t: Vec<f32>,
-    in_proj_b: Vec<f32>,
-    out_proj_t: Vec<f32>,
-    out_proj_b: Vec<f32>,
+    in_proj: Dense,
+    out_proj: Dense,
     ln2_g: Vec<f32>,
     ln2_b: Vec<f32>,
-    conv1: Vec<f32>,
-    conv1_b: Vec<f32>,
-    conv2: Vec<f32>,
-    conv2_b: Vec<f32>,
+    conv1: Dense,
+    conv2: Dense,
 }
 
 /// Preallocated activations.
@@ -76,15 +72,12 @@ struct Scratch {
 pub struct AttentionCnn {
     meta: ModelMeta,
     cfg: AttentionCnnConfig,
-    inp_t: Vec<f32>,
-    inp_b: Vec<f32>,
+    inp: Dense,
     blocks: Vec<Block>,
     lnf_g: Vec<f32>,
     lnf_b: Vec<f32>,
-    fc1_t: Vec<f32>,
-    fc1_b: Vec<f32>,
-    fc2_t: Vec<f32>,
-    fc2_b: Vec<f32>,
+    fc1: Dense,
+    fc2: Dense,
     s: Scratch,
     history: History,
     pred: Vec<f64>,
@@ -123,32 +116,29 @@ impl AttentionCnn {
         }
         let (r, m, c, d, ff, k, hid) = (cfg.r, cfg.m, cfg.channels, cfg.d_model, cfg.ff, cfg.kernel, cfg.hidden);
         let mut w = Weights::new(path, bytes)?;
-        let inp_t = transpose(&w.take("inp.weight", &[d, c])?, d, c);
-        let inp_b = w.take("inp.bias", &[d])?;
+        let inp = Dense::from_torch(&w.take("inp.weight", &[d, c])?, w.take("inp.bias", &[d])?, c);
         let mut blocks = Vec::with_capacity(cfg.blocks);
         for i in 0..cfg.blocks {
             let mut t = |n: &str, s: &[usize]| w.take(&format!("blocks.{i}.{n}"), s);
             blocks.push(Block {
                 ln1_g: t("ln1.weight", &[d])?,
                 ln1_b: t("ln1.bias", &[d])?,
-                in_proj_t: transpose(&t("attn.in_proj_weight", &[3 * d, d])?, 3 * d, d),
-                in_proj_b: t("attn.in_proj_bias", &[3 * d])?,
-                out_proj_t: transpose(&t("attn.out_proj.weight", &[d, d])?, d, d),
-                out_proj_b: t("attn.out_proj.bias", &[d])?,
+                in_proj: Dense::from_torch(
+                    &t("attn.in_proj_weight", &[3 * d, d])?,
+                    t("attn.in_proj_bias", &[3 * d])?,
+                    d,
+                ),
+                out_proj: Dense::from_torch(&t("attn.out_proj.weight", &[d, d])?, t("attn.out_proj.bias", &[d])?, d),
                 ln2_g: t("ln2.weight", &[d])?,
                 ln2_b: t("ln2.bias", &[d])?,
-                conv1: conv_layout(&t("conv1.weight", &[ff, d, k])?, ff, d, k),
-                conv1_b: t("conv1.bias", &[ff])?,
-                conv2: conv_layout(&t("conv2.weight", &[d, ff, k])?, d, ff, k),
-                conv2_b: t("conv2.bias", &[d])?,
+                conv1: Dense::from_torch_conv(&t("conv1.weight", &[ff, d, k])?, t("conv1.bias", &[ff])?, d, k),
+                conv2: Dense::from_torch_conv(&t("conv2.weight", &[d, ff, k])?, t("conv2.bias", &[d])?, ff, k),
             });
         }
         let lnf_g = w.take("ln_f.weight", &[d])?;
         let lnf_b = w.take("ln_f.bias", &[d])?;
-        let fc1_t = transpose(&w.take("fc1.weight", &[hid, r * d])?, hid, r * d);
-        let fc1_b = w.take("fc1.bias", &[hid])?;
-        let fc2_t = transpose(&w.take("fc2.weight", &[m * c, hid])?, m * c, hid);
-        let fc2_b = w.take("fc2.bias", &[m * c])?;
+        let fc1 = Dense::from_torch(&w.take("fc1.weight", &[hid, r * d])?, w.take("fc1.bias", &[hid])?, r * d);
+        let fc2 = Dense::from_torch(&w.take("fc2.weight", &[m * c, hid])?, w.take("fc2.bias", &[m * c])?, hid);
         w.finish()?;
         let s = Scratch {
             window: vec![0.0; r],
@@ -167,15 +157,12 @@ impl AttentionCnn {
         Ok(Self {
             meta,
             cfg,
-            inp_t,
-            inp_b,
+            inp,
             blocks,
             lnf_g,
             lnf_b,
-            fc1_t,
-            fc1_b,
-            fc2_t,
-            fc2_b,
+            fc1,
+            fc2,
             s,
             history: History::new(r),
             pred: vec![0.0; m],
@@ -223,27 +210,27 @@ impl AttentionCnn {
         for (x, &w) in s.x.iter_mut().zip(window) {
             *x = ((w - last) / scale) as f32;
         }
-        linear(&s.x, r, &self.inp_t, &self.inp_b, &mut s.h);
+        self.inp.apply(&s.x, r, &mut s.h);
         for b in &self.blocks {
             layer_norm(&s.h, d, &b.ln1_g, &b.ln1_b, &mut s.a);
-            linear(&s.a, r, &b.in_proj_t, &b.in_proj_b, &mut s.qkv);
+            b.in_proj.apply(&s.a, r, &mut s.qkv);
             attention(&s.qkv, r, d, heads, &mut s.kt, &mut s.scores, &mut s.ctx);
-            linear(&s.ctx, r, &b.out_proj_t, &b.out_proj_b, &mut s.a);
+            b.out_proj.apply(&s.ctx, r, &mut s.a);
             for (h, a) in s.h.iter_mut().zip(&s.a) {
                 *h += *a;
             }
             layer_norm(&s.h, d, &b.ln2_g, &b.ln2_b, &mut s.a);
-            conv1d_same(&s.a, r, d, &b.conv1, &b.conv1_b, kernel, &mut s.col, &mut s.c);
+            conv1d_same(&s.a, r, d, &b.conv1, kernel, &mut s.col, &mut s.c);
             relu(&mut s.c);
-            conv1d_same(&s.c, r, ff, &b.conv2, &b.conv2_b, kernel, &mut s.col, &mut s.a);
+            conv1d_same(&s.c, r, ff, &b.conv2, kernel, &mut s.col, &mut s.a);
             for (h, a) in s.h.iter_mut().zip(&s.a) {
                 *h += *a;
             }
         }
         layer_norm(&s.h, d, &self.lnf_g, &self.lnf_b, &mut s.a);
-        linear(&s.a, 1, &self.fc1_t, &self.fc1_b, &mut s.z);
+        self.fc1.apply(&s.a, 1, &mut s.z);
         relu(&mut s.z);
-        linear(&s.z, 1, &self.fc2_t, &self.fc2_b, &mut s.y);
+        self.fc2.apply(&s.z, 1, &mut s.y);
         for (o, &y) in out.iter_mut().zip(&s.y) {
             *o = last + scale * y as f64;
         }

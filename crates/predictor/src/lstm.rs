@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{has_avx2, linear, sigmoid_in_place, tanh_in_place, transpose};
+use crate::nn::{Dense, has_avx2, sigmoid_in_place, tanh_in_place};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -24,12 +24,10 @@ pub(crate) struct LstmConfig {
 
 #[derive(Clone, Debug)]
 struct Layer {
-    /// `W_ih^T`, `[in][4H]`.
-    wih_t: Vec<f32>,
-    /// `W_hh^T`, `[H][4H]`.
-    whh_t: Vec<f32>,
-    /// `b_ih + b_hh`.
-    bias: Vec<f32>,
+    /// Gates from `[x_t, h_{t-1}]`: weight `[W_ih | W_hh]`, bias `b_ih + b_hh`.
+    gates: Dense,
+    /// Input width of this layer.
+    inp: usize,
 }
 
 /// The LSTM predictor (architecture `"lstm"`): PyTorch `nn.LSTM` (gate
@@ -41,8 +39,8 @@ pub struct Lstm {
     meta: ModelMeta,
     cfg: LstmConfig,
     layers: Vec<Layer>,
-    fc_t: Vec<f32>,
-    fc_b: Vec<f32>,
+    fc: Dense,
+    xh: Vec<f32>,
     window: Vec<f64>,
     seq_a: Vec<f32>,
     seq_b: Vec<f32>,
@@ -92,22 +90,23 @@ impl Lstm {
             let whh = w.take(&format!("lstm.weight_hh_l{l}"), &[4 * h, h])?;
             let bih = w.take(&format!("lstm.bias_ih_l{l}"), &[4 * h])?;
             let bhh = w.take(&format!("lstm.bias_hh_l{l}"), &[4 * h])?;
-            layers.push(Layer {
-                wih_t: transpose(&wih, 4 * h, inp),
-                whh_t: transpose(&whh, 4 * h, h),
-                bias: bih.iter().zip(&bhh).map(|(a, b)| a + b).collect(),
-            });
+            let mut wcat = Vec::with_capacity(4 * h * (inp + h));
+            for g in 0..4 * h {
+                wcat.extend_from_slice(&wih[g * inp..(g + 1) * inp]);
+                wcat.extend_from_slice(&whh[g * h..(g + 1) * h]);
+            }
+            let bias = bih.iter().zip(&bhh).map(|(a, b)| a + b).collect();
+            layers.push(Layer { gates: Dense::from_torch(&wcat, bias, inp + h), inp });
         }
-        let fc_t = transpose(&w.take("fc.weight", &[m * c, h])?, m * c, h);
-        let fc_b = w.take("fc.bias", &[m * c])?;
+        let fc = Dense::from_torch(&w.take("fc.weight", &[m * c, h])?, w.take("fc.bias", &[m * c])?, h);
         w.finish()?;
         let wide = h.max(c);
         Ok(Self {
             meta,
             cfg,
             layers,
-            fc_t,
-            fc_b,
+            fc,
+            xh: vec![0.0; wide + h],
             window: vec![0.0; r],
             seq_a: vec![0.0; r * wide],
             seq_b: vec![0.0; r * wide],
@@ -150,7 +149,7 @@ impl Lstm {
 
     #[inline(always)]
     fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let LstmConfig { r, m, channels: c, hidden: h, .. } = self.cfg;
+        let LstmConfig { r, m, hidden: h, .. } = self.cfg;
         assert_eq!(window.len(), r, "window length");
         assert_eq!(out.len(), m, "output length");
         let scale = self.meta.scale;
@@ -158,23 +157,17 @@ impl Lstm {
         for (x, &w) in self.seq_a.iter_mut().zip(window) {
             *x = ((w - last) / scale) as f32;
         }
-        let mut inp = c;
         for layer in &self.layers {
             // seq_a: input sequence [r][inp]; seq_b: output hidden states [r][h]
+            let inp = layer.inp;
             self.c.fill(0.0);
+            self.xh[inp..inp + h].fill(0.0); // h_{-1} = 0
             for t in 0..r {
-                let x = &self.seq_a[t * inp..(t + 1) * inp];
-                linear(x, 1, &layer.wih_t, &layer.bias, &mut self.gates);
+                self.xh[..inp].copy_from_slice(&self.seq_a[t * inp..(t + 1) * inp]);
                 if t > 0 {
-                    let (prev, _) = self.seq_b.split_at(t * h);
-                    let hp = &prev[(t - 1) * h..];
-                    for (i, &hi) in hp.iter().enumerate() {
-                        let wrow = &layer.whh_t[i * 4 * h..(i + 1) * 4 * h];
-                        for (g, w) in self.gates.iter_mut().zip(wrow) {
-                            *g += hi * *w;
-                        }
-                    }
+                    self.xh[inp..inp + h].copy_from_slice(&self.seq_b[(t - 1) * h..t * h]);
                 }
+                layer.gates.apply(&self.xh[..inp + h], 1, &mut self.gates);
                 // gates: i, f, g, o (PyTorch order)
                 sigmoid_in_place(&mut self.gates[..2 * h]);
                 tanh_in_place(&mut self.gates[2 * h..3 * h]);
@@ -191,10 +184,9 @@ impl Lstm {
                 }
             }
             std::mem::swap(&mut self.seq_a, &mut self.seq_b);
-            inp = h;
         }
         // after the swap, seq_a holds the top layer's hidden states
-        linear(&self.seq_a[(r - 1) * h..r * h], 1, &self.fc_t, &self.fc_b, &mut self.y);
+        self.fc.apply(&self.seq_a[(r - 1) * h..r * h], 1, &mut self.y);
         for (o, &y) in out.iter_mut().zip(&self.y) {
             *o = last + scale * y as f64;
         }

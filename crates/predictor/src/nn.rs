@@ -11,44 +11,93 @@ fn axpy(a: f32, w: &[f32], y: &mut [f32]) {
     }
 }
 
-/// Outputs `o..o+N` of one row of a dense layer, accumulated in registers.
-#[inline(always)]
-fn dense_block<const N: usize>(xr: &[f32], wt: &[f32], out: usize, o: usize, b: &[f32], yr: &mut [f32]) {
-    let mut acc: [f32; N] = b[o..o + N].try_into().expect("N outputs");
-    for (xi, wrow) in xr.iter().zip(wt.chunks_exact(out)) {
-        let w: &[f32; N] = wrow[o..o + N].try_into().expect("N weights");
-        for j in 0..N {
-            acc[j] += *xi * w[j];
-        }
-    }
-    yr[o..o + N].copy_from_slice(&acc);
+/// A dense layer `y = x W^T + b` with its weights rearranged at load for
+/// speed: outputs in blocks of 16, then 4, then 1; each block's weights
+/// `[in][n]` contiguous, so the inner loop is a fixed-width, bounds-check-
+/// free multiply-add into register accumulators. Per output the sum runs
+/// over inputs in order (bias first).
+#[derive(Clone, Debug)]
+pub(crate) struct Dense {
+    inp: usize,
+    out: usize,
+    w: Vec<f32>,
+    b: Vec<f32>,
 }
 
-/// A dense layer applied to each of `rows` rows: `y = x W^T + b`, with
-/// `wt` = W^T laid out `[in][out]`.
-#[inline(always)]
-pub(crate) fn linear(x: &[f32], rows: usize, wt: &[f32], b: &[f32], y: &mut [f32]) {
-    let out = b.len();
-    let inp = wt.len() / out;
-    debug_assert_eq!(x.len(), rows * inp);
-    for (xr, yr) in x.chunks_exact(inp).zip(y.chunks_exact_mut(out)).take(rows) {
-        let mut o = 0;
-        while o + 16 <= out {
-            dense_block::<16>(xr, wt, out, o, b, yr);
-            o += 16;
-        }
-        while o + 4 <= out {
-            dense_block::<4>(xr, wt, out, o, b, yr);
-            o += 4;
-        }
-        for oo in o..out {
-            let mut a = b[oo];
-            for (xi, wrow) in xr.iter().zip(wt.chunks_exact(out)) {
-                a += *xi * wrow[oo];
+/// The block widths of an output count.
+fn blocks(out: usize) -> impl Iterator<Item = (usize, usize)> {
+    let n16 = out / 16 * 16;
+    let n4 = n16 + (out - n16) / 4 * 4;
+    (0..n16).step_by(16).map(|o| (o, 16)).chain((n16..n4).step_by(4).map(|o| (o, 4))).chain((n4..out).map(|o| (o, 1)))
+}
+
+impl Dense {
+    /// From PyTorch's `[out][in]` weight and `[out]` bias.
+    pub(crate) fn from_torch(w: &[f32], b: Vec<f32>, inp: usize) -> Self {
+        let out = b.len();
+        assert_eq!(w.len(), out * inp);
+        let mut blocked = Vec::with_capacity(w.len());
+        for (o, n) in blocks(out) {
+            for i in 0..inp {
+                for j in 0..n {
+                    blocked.push(w[(o + j) * inp + i]);
+                }
             }
-            yr[oo] = a;
+        }
+        Self { inp, out, w: blocked, b }
+    }
+
+    /// From PyTorch's Conv1d weight `[cout][cin][k]`: a dense layer over the
+    /// unfolded input `[k][cin]` (see [`conv1d_same`]).
+    pub(crate) fn from_torch_conv(w: &[f32], b: Vec<f32>, cin: usize, k: usize) -> Self {
+        let cout = b.len();
+        let mut d = vec![0.0; w.len()];
+        for o in 0..cout {
+            for i in 0..cin {
+                for j in 0..k {
+                    d[o * k * cin + j * cin + i] = w[(o * cin + i) * k + j];
+                }
+            }
+        }
+        Self::from_torch(&d, b, k * cin)
+    }
+
+    /// Applies the layer to `rows` rows of `x` (`[rows][in]`) into `y` (`[rows][out]`).
+    #[inline(always)]
+    pub(crate) fn apply(&self, x: &[f32], rows: usize, y: &mut [f32]) {
+        let (inp, out) = (self.inp, self.out);
+        for (xr, yr) in x.chunks_exact(inp).zip(y.chunks_exact_mut(out)).take(rows) {
+            let mut off = 0;
+            let mut o = 0;
+            while o + 16 <= out {
+                block::<16>(xr, &self.w[off..off + 16 * inp], &self.b[o..o + 16], &mut yr[o..o + 16]);
+                off += 16 * inp;
+                o += 16;
+            }
+            while o + 4 <= out {
+                block::<4>(xr, &self.w[off..off + 4 * inp], &self.b[o..o + 4], &mut yr[o..o + 4]);
+                off += 4 * inp;
+                o += 4;
+            }
+            while o < out {
+                block::<1>(xr, &self.w[off..off + inp], &self.b[o..o + 1], &mut yr[o..o + 1]);
+                off += inp;
+                o += 1;
+            }
         }
     }
+}
+
+/// `y = b + Σ_i x[i] * w[i][..]` for one block of N outputs.
+#[inline(always)]
+fn block<const N: usize>(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    let mut acc: [f32; N] = b.try_into().expect("N biases");
+    for (xi, wi) in x.iter().zip(w.chunks_exact(N)) {
+        for j in 0..N {
+            acc[j] += *xi * wi[j];
+        }
+    }
+    y.copy_from_slice(&acc);
 }
 
 /// LayerNorm over the last dimension `d` of each row (eps 1e-5, biased variance, as PyTorch).
@@ -65,21 +114,10 @@ pub(crate) fn layer_norm(x: &[f32], d: usize, g: &[f32], b: &[f32], y: &mut [f32
 }
 
 /// 1-D convolution over time with "same" zero padding: `x` is `[t][cin]`,
-/// `wt` is `[k][cin][cout]` (PyTorch `[cout][cin][k]` rearranged), `y` is
-/// `[t][cout]`; `col` (room for `t*k*cin`) holds the unfolded input, so the
-/// convolution is one dense layer over `k*cin` inputs.
-#[allow(clippy::too_many_arguments)]
+/// `y` is `[t][cout]`; `col` (room for `t*k*cin`) holds the unfolded input
+/// `[t][k][cin]`, so the convolution is one dense layer over `k*cin` inputs.
 #[inline(always)]
-pub(crate) fn conv1d_same(
-    x: &[f32],
-    t: usize,
-    cin: usize,
-    wt: &[f32],
-    b: &[f32],
-    k: usize,
-    col: &mut [f32],
-    y: &mut [f32],
-) {
+pub(crate) fn conv1d_same(x: &[f32], t: usize, cin: usize, conv: &Dense, k: usize, col: &mut [f32], y: &mut [f32]) {
     let pad = k / 2;
     let w = k * cin;
     for s in 0..t {
@@ -93,7 +131,7 @@ pub(crate) fn conv1d_same(
             }
         }
     }
-    linear(&col[..t * w], t, wt, b, y);
+    conv.apply(&col[..t * w], t, y);
 }
 
 /// In-place ReLU.
@@ -184,7 +222,8 @@ pub(crate) fn exp(x: f32) -> f32 {
     // clamp as selects (no NaN branches, so it vectorises); inputs are finite
     let x = if x < -87.3 { -87.3 } else { x };
     let x = if x > 88.7 { 88.7 } else { x };
-    let k = (x * LOG2E + ROUND) - ROUND;
+    let kr = x * LOG2E + ROUND; // its low mantissa bits hold k + 2^22 as an integer
+    let k = kr - ROUND;
     let r = x - k * LN2_HI - k * LN2_LO;
     let mut p = 1.987_569_2e-4f32;
     p = p * r + 1.398_199_9e-3;
@@ -193,7 +232,9 @@ pub(crate) fn exp(x: f32) -> f32 {
     p = p * r + 1.666_666_5e-1;
     p = p * r + 0.5;
     let e = p * r * r + r + 1.0;
-    e * f32::from_bits(((k as i32 + 127) << 23) as u32)
+    // 2^k from the integer bits (no float-to-int conversion, so it vectorises)
+    let ki = kr.to_bits().wrapping_sub(ROUND.to_bits());
+    e * f32::from_bits(ki.wrapping_add(127) << 23)
 }
 
 /// In-place logistic sigmoid.
@@ -210,30 +251,6 @@ pub(crate) fn tanh_in_place(x: &mut [f32]) {
     for v in x {
         *v = 1.0 - 2.0 / (exp(2.0 * *v) + 1.0);
     }
-}
-
-/// PyTorch `[out][in]` -> `[in][out]`.
-pub(crate) fn transpose(w: &[f32], out: usize, inp: usize) -> Vec<f32> {
-    let mut t = vec![0.0; w.len()];
-    for o in 0..out {
-        for i in 0..inp {
-            t[i * out + o] = w[o * inp + i];
-        }
-    }
-    t
-}
-
-/// PyTorch conv `[cout][cin][k]` -> `[k][cin][cout]`.
-pub(crate) fn conv_layout(w: &[f32], cout: usize, cin: usize, k: usize) -> Vec<f32> {
-    let mut t = vec![0.0; w.len()];
-    for o in 0..cout {
-        for i in 0..cin {
-            for j in 0..k {
-                t[(j * cin + i) * cout + o] = w[(o * cin + i) * k + j];
-            }
-        }
-    }
-    t
 }
 
 /// Whether the AVX2 copy of the forward passes can run here (checked once, at load).
