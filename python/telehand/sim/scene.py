@@ -35,14 +35,14 @@ ROLLING = 0.0001
 def _tip_offsets(urdf: str) -> dict[str, tuple[str, np.ndarray]]:
     """The parent link and origin (m) of each fixed tip joint of the URDF."""
     root = ET.parse(urdf).getroot()
-    out = {}
+    out: dict[str, tuple[str, np.ndarray]] = {}
     for j in root.findall("joint"):
         child = j.find("child").get("link")  # type: ignore[union-attr]
         if child in TIPS:
             parent = j.find("parent").get("link")  # type: ignore[union-attr]
             o = j.find("origin")
             xyz = np.array([float(x) for x in (o.get("xyz") if o is not None else "0 0 0").split()])  # type: ignore[union-attr]
-            out[child] = (parent, xyz)
+            out[str(child)] = (str(parent), xyz)
     return out
 
 
