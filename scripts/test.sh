@@ -23,6 +23,9 @@ fi
 "$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null
 "$VENV/bin/python" -m pip install -q -r python/requirements-test.txt
 
+echo "== Python: build and install the bindings (maturin, release)"
+(cd python && VIRTUAL_ENV="$VENV" PATH="$VENV/bin:$PATH" maturin develop --release --quiet)
+
 echo "== Python: fixtures still match Pinocchio"
 "$VENV/bin/python" scripts/gen_kinematics_fixtures.py --check
 
