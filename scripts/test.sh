@@ -9,6 +9,12 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 VENV=${VENV:-$ROOT/.venv}
 
+# The two-host test makes network namespaces with iproute2's `ip`.
+if ! command -v ip >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  echo "== installing iproute2"
+  (apt-get update -qq && apt-get install -y -qq iproute2) >/dev/null
+fi
+
 echo "== Rust: cargo test (workspace default members)"
 cargo test --workspace --no-fail-fast
 
