@@ -292,7 +292,7 @@ mod tests {
         assert!(format!("{e:#}").contains("link.to_robot"), "{e:#}");
         let bad = DEFAULT_TOML.replace("glove_rate_hz = 100.0", "glove_rate_hz = -1.0");
         assert!(Config::from_toml_str(&bad, "c").is_err());
-        let bad = DEFAULT_TOML.replace("predictor = \"constant-velocity\"", "predictor = \"oracle\"");
+        let bad = DEFAULT_TOML.replace("predictor = \"attention-cnn\"", "predictor = \"oracle\"");
         assert!(format!("{:#}", Config::from_toml_str(&bad, "c").unwrap_err()).contains("master.predictor"));
     }
 }

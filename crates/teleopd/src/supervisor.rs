@@ -90,7 +90,12 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     let mut running = Vec::new();
     let mut recordings = Vec::new();
     for stage in order {
-        running.push(Running { stage, child: spawn(stage, &config_path, &mut recordings)?, started: Instant::now(), restarts: 0 });
+        running.push(Running {
+            stage,
+            child: spawn(stage, &config_path, &mut recordings)?,
+            started: Instant::now(),
+            restarts: 0,
+        });
     }
 
     let start = Instant::now();

@@ -100,7 +100,8 @@ fn a_run_completes_records_everything_and_loses_no_control_sample() {
     // The hand followed the intent: over all three axes, the object's
     // rotation correlates with the applied goal angle (the estimator
     // spreads a z task over several axes, see docs/intent-accuracy.md).
-    let goal: std::collections::HashMap<u64, [f64; 3]> = rx.iter().map(|(_, i)| (i.header.seq, i.theta_predicted)).collect();
+    let goal: std::collections::HashMap<u64, [f64; 3]> =
+        rx.iter().map(|(_, i)| (i.header.seq, i.theta_predicted)).collect();
     let pairs: Vec<(f64, f64)> = states
         .iter()
         .filter(|(_, s)| s.intent_seq > 0)

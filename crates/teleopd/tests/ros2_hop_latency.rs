@@ -25,7 +25,11 @@ fn dds_config() -> DdsConfig {
 }
 
 fn spec(kind: &str) -> TopicSpec {
-    if kind == "best-effort" { TopicSpec { qos: dds::QosClass::SensorData, ..dds::INTENT_HOP } } else { dds::INTENT_HOP }
+    if kind == "best-effort" {
+        TopicSpec { qos: dds::QosClass::SensorData, ..dds::INTENT_HOP }
+    } else {
+        dds::INTENT_HOP
+    }
 }
 
 fn child(role: &str) -> std::process::Child {

@@ -1,7 +1,9 @@
 //! Conversions between telehand's wire types and the ROS 2 messages. Pure
 //! functions: the clock mapping comes in as an argument.
 
-use telehand_msgs::{GLOVE_ENCODERS, GloveSample, HAND_JOINTS, HandCommand, HandState, Header, PoseMsg, StageId, StageStats};
+use telehand_msgs::{
+    GLOVE_ENCODERS, GloveSample, HAND_JOINTS, HandCommand, HandState, Header, PoseMsg, StageId, StageStats,
+};
 
 use super::dds::RosClock;
 use super::ros_msgs::{

@@ -44,7 +44,9 @@ fn wait_matched(what: &str, count: impl Fn() -> usize, timeout: Duration, stop: 
             bail!("stopped while waiting for a DDS subscriber on {what}");
         }
         if start.elapsed() > timeout {
-            bail!("{what}: no DDS subscriber matched after {timeout:?} (is the far site running, on the same domain and network?)");
+            bail!(
+                "{what}: no DDS subscriber matched after {timeout:?} (is the far site running, on the same domain and network?)"
+            );
         }
         std::thread::sleep(Duration::from_millis(10));
     }

@@ -39,7 +39,8 @@ impl Failures {
 pub fn sources(config: &Config) -> (&'static str, &'static str) {
     let dds = config.dds.transport == HopTransport::Dds;
     let intent = if dds && config.dds.site == Site::Robot { services::INTENT_RX } else { services::INTENT_TX };
-    let state = if dds && config.dds.site == Site::Operator { services::HAND_STATE_RX } else { services::HAND_STATE_TX };
+    let state =
+        if dds && config.dds.site == Site::Operator { services::HAND_STATE_RX } else { services::HAND_STATE_TX };
     (intent, state)
 }
 

@@ -76,12 +76,36 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
     let max = config.master.max_lookahead;
     Ok(match config.master.predictor.as_str() {
         "hold" => Box::new(Hold::new(max)),
-        "constant-velocity" => Box::new(ConstantVelocity::new(2, max)?),
-        "kalman" => Box::new(Kalman::new(KalmanConfig { max_lookahead: max, ..KalmanConfig::default() })?),
-        "attention-cnn" | "lstm" => telehand_predictor::load_predictor(&config.master.model)
-            .with_context(|| format!("master.model {}", config.master.model))?,
+        // Window and noise settings tuned on the validation split (docs/predictor.md).
+        "constant-velocity" => Box::new(ConstantVelocity::new(8, max)?),
+        "kalman" => Box::new(Kalman::new(KalmanConfig {
+            process_noise: 1e-7,
+            measurement_noise: 1e-3,
+            max_lookahead: max,
+            ..KalmanConfig::default()
+        })?),
+        kind @ ("attention-cnn" | "lstm") => {
+            let path = resolve_model_path(&config.master.model);
+            let p = telehand_predictor::load_predictor(&path)
+                .with_context(|| format!("master.model {}", path.display()))?;
+            if p.name() != kind {
+                bail!("master.model {} holds a {} model, but master.predictor is {kind}", path.display(), p.name());
+            }
+            p
+        }
         other => bail!("unknown predictor {other:?}"),
     })
+}
+
+/// A relative model path is taken from the working directory, or else from
+/// the source tree's root (so tests and installed binaries find `models/`).
+pub fn resolve_model_path(model: &str) -> std::path::PathBuf {
+    let p = std::path::PathBuf::from(model);
+    if p.is_absolute() || p.exists() {
+        return p;
+    }
+    let in_tree = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
+    if in_tree.exists() { in_tree } else { p }
 }
 
 impl MasterStage {
