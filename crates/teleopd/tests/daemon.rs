@@ -12,6 +12,14 @@ use telehand_msgs::{GloveSample, HandState, Intent, services};
 use teleopd::config::{Config, DEFAULT_TOML};
 use teleopd::recorder::read_topic;
 
+/// The daemons of these tests run one at a time: each is five real-time
+/// processes, and two cores shared by several would miss most deadlines.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn write_config(dir: &Path, namespace: &str, duration: f64) -> PathBuf {
     let mut c = Config::default();
     c.run.duration_s = duration;
@@ -69,6 +77,7 @@ fn contiguous_from_zero(seqs: &[u64]) -> bool {
 
 #[test]
 fn a_run_completes_records_everything_and_loses_no_control_sample() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let config = write_config(dir.path(), "t_complete", 5.0);
     let code = wait(start(&config), Duration::from_secs(60));
@@ -102,27 +111,40 @@ fn a_run_completes_records_everything_and_loses_no_control_sample() {
     // spreads a z task over several axes, see docs/intent-accuracy.md).
     let goal: std::collections::HashMap<u64, [f64; 3]> =
         rx.iter().map(|(_, i)| (i.header.seq, i.theta_predicted)).collect();
-    let pairs: Vec<(f64, f64)> = states
-        .iter()
-        .filter(|(_, s)| s.intent_seq > 0)
-        .filter_map(|(_, s)| goal.get(&s.intent_seq).map(|g| (0..3).map(move |k| (g[k], s.object_rotation[k]))))
-        .flatten()
-        .collect();
-    let n = pairs.len() as f64;
-    let (mg, mo) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
-    let cov: f64 = pairs.iter().map(|(g, o)| (g - mg) * (o - mo)).sum();
-    let vg: f64 = pairs.iter().map(|(g, _)| (g - mg).powi(2)).sum();
-    let vo: f64 = pairs.iter().map(|(_, o)| (o - mo).powi(2)).sum();
-    let corr = cov / (vg * vo).sqrt();
-    let spread = (vg / n).sqrt();
-    eprintln!("goal spread {spread:.3} rad, correlation {corr:.3}");
+    // Pair each hand state with the goal applied `lag` states earlier: the
+    // hand needs time to move, more when the machine is loaded; take the
+    // best lag up to 0.5 s (hand states come at 100 Hz).
+    let corr_at = |lag: usize| -> f64 {
+        let pairs: Vec<(f64, f64)> = states
+            .iter()
+            .zip(states.iter().skip(lag))
+            .filter(|((_, s), _)| s.intent_seq > 0)
+            .filter_map(|((_, then), (_, later))| {
+                goal.get(&then.intent_seq).map(|g| (0..3).map(move |k| (g[k], later.object_rotation[k])))
+            })
+            .flatten()
+            .collect();
+        let n = pairs.len() as f64;
+        let (mg, mo) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
+        let cov: f64 = pairs.iter().map(|(g, o)| (g - mg) * (o - mo)).sum();
+        let vg: f64 = pairs.iter().map(|(g, _)| (g - mg).powi(2)).sum();
+        let vo: f64 = pairs.iter().map(|(_, o)| (o - mo).powi(2)).sum();
+        cov / (vg * vo).sqrt()
+    };
+    let (lag, corr) = (0..=50).map(|l| (l, corr_at(l))).fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let spread = {
+        let g: Vec<f64> = rx.iter().flat_map(|(_, i)| i.theta_predicted).collect();
+        let m = g.iter().sum::<f64>() / g.len() as f64;
+        (g.iter().map(|x| (x - m).powi(2)).sum::<f64>() / g.len() as f64).sqrt()
+    };
+    eprintln!("goal spread {spread:.3} rad, correlation {corr:.3} at a lag of {lag} hand states");
     assert!(spread > 0.02, "the operator moved: {spread}");
-    // 0.79 on a quiet machine; deadline misses under heavy load lower it.
-    assert!(corr > 0.45, "object rotation follows the goal: correlation {corr}");
+    assert!(corr > 0.6, "object rotation follows the goal: correlation {corr}");
 }
 
 #[test]
 fn sigint_stops_every_stage_and_finalises_the_recording() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let config = write_config(dir.path(), "t_sigint", 0.0);
     let child = start(&config);
@@ -161,6 +183,7 @@ fn readable_messages(path: &Path) -> usize {
 
 #[test]
 fn kill_9_of_each_stage_in_turn_is_survived() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let config = write_config(dir.path(), "t_restart", 14.0);
     let child = start(&config);
@@ -196,6 +219,7 @@ fn kill_9_of_each_stage_in_turn_is_survived() {
 
 #[test]
 fn stale_resources_of_a_crashed_run_are_recovered() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let config = write_config(dir.path(), "t_stale", 0.0);
     let child = start(&config);
