@@ -109,21 +109,7 @@ impl Default for BridgeConfig {
             hand_joint_names: (0..4).flat_map(|f| (0..4).map(move |j| format!("ah_joint{f}{j}"))).collect(),
             glove_input: false,
             glove_topic: "/glove/joint_states".into(),
-            glove_joint_names: [
-                "index_split",
-                "index_bend",
-                "middle_split",
-                "middle_bend",
-                "ring_split",
-                "ring_bend",
-                "little_split",
-                "little_bend",
-                "thumb_cmc_abduction",
-                "thumb_cmc_flexion",
-                "thumb_mcp_bend",
-            ]
-            .map(String::from)
-            .to_vec(),
+            glove_joint_names: telehand_glove::ENCODER_NAMES.map(String::from).to_vec(),
             tracker_input: false,
             tracker_topic: "/object_tracker/pose".into(),
             hand_input: false,
