@@ -5,7 +5,6 @@ use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 
-
 /// A dimension of an expected shape: fixed, or any length.
 #[derive(Clone, Copy)]
 pub enum Dim {

@@ -50,9 +50,8 @@ impl ObjectModel {
         radius: Option<f64>,
         height: Option<f64>,
     ) -> PyResult<Self> {
-        let need = |v: Option<f64>, n: &str| {
-            v.ok_or_else(|| crate::errors::argument_error(format!("a {shape} needs `{n}`")))
-        };
+        let need =
+            |v: Option<f64>, n: &str| v.ok_or_else(|| crate::errors::argument_error(format!("a {shape} needs `{n}`")));
         let s = match shape {
             "cube" => c::ObjectShape::Cube { side: need(side, "side")? },
             "cylinder" => c::ObjectShape::Cylinder { radius: need(radius, "radius")?, height: need(height, "height")? },

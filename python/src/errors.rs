@@ -6,15 +6,25 @@
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
+use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
-use pyo3::prelude::*;
 
 create_exception!(_telehand, TelehandError, PyException, "Base class of every error raised by telehand.");
-create_exception!(_telehand, ModelError, TelehandError, "A robot model (URDF) cannot be loaded, or a kinematics call failed.");
+create_exception!(
+    _telehand,
+    ModelError,
+    TelehandError,
+    "A robot model (URDF) cannot be loaded, or a kinematics call failed."
+);
 create_exception!(_telehand, GloveError, TelehandError, "The glove source or the dataset export failed.");
 create_exception!(_telehand, IntentError, TelehandError, "The intent estimator could not be built.");
-create_exception!(_telehand, SampleRejected, IntentError, "The intent estimator rejected a glove sample (non-finite, out of range, time going back).");
+create_exception!(
+    _telehand,
+    SampleRejected,
+    IntentError,
+    "The intent estimator rejected a glove sample (non-finite, out of range, time going back)."
+);
 create_exception!(_telehand, PredictorError, TelehandError, "A predictor cannot be loaded or was fed a bad sample.");
 create_exception!(_telehand, ControllerError, TelehandError, "The controller, grasp or hand plant failed.");
 create_exception!(_telehand, LinkError, TelehandError, "A link-emulator profile is invalid or unknown.");
@@ -62,7 +72,12 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         make(py, "ShapeError", py.get_type::<PyValueError>(), "An array argument has the wrong shape or length.")
     })?;
     let dtype = DTYPE.get_or_try_init(py, || {
-        make(py, "DTypeError", py.get_type::<PyTypeError>(), "An array argument has the wrong dtype (float64 is expected).")
+        make(
+            py,
+            "DTypeError",
+            py.get_type::<PyTypeError>(),
+            "An array argument has the wrong dtype (float64 is expected).",
+        )
     })?;
     let arg = ARGUMENT.get_or_try_init(py, || {
         make(

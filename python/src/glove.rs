@@ -26,7 +26,9 @@ pub fn shape_of(name: &str) -> PyResult<Shape> {
         "cylinder" => Shape::Cylinder,
         "sphere" => Shape::Sphere,
         other => {
-            return Err(crate::errors::argument_error(format!("shape {other:?}: expected 'cube', 'cylinder' or 'sphere'")));
+            return Err(crate::errors::argument_error(format!(
+                "shape {other:?}: expected 'cube', 'cylinder' or 'sphere'"
+            )));
         }
     })
 }
@@ -220,35 +222,34 @@ pub fn export_dataset<'py>(
     rate: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = DatasetSpec { operators, duration_s: seconds, repeats, seed, rate_hz: rate, ..DatasetSpec::default() };
-    let counts = py
-        .detach(|| -> PyResult<[usize; 3]> {
-            let seqs = spec.generate(|_| true).map_err(errors::glove)?;
-            let mut extras = Vec::new();
-            for (name, integration) in [("theta_est", Integration::Paper), ("theta_est_so3", Integration::So3)] {
-                let mut v: Vec<Vec<[f64; 3]>> = Vec::with_capacity(seqs.len());
-                for q in &seqs {
-                    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() })
-                        .map_err(errors::intent)?;
-                    let mut th = Vec::with_capacity(q.samples.len());
-                    for s in &q.samples {
-                        th.push(<[f64; 3]>::from(est.step(s).map_err(errors::intent)?.theta));
-                    }
-                    v.push(th);
+    let counts = py.detach(|| -> PyResult<[usize; 3]> {
+        let seqs = spec.generate(|_| true).map_err(errors::glove)?;
+        let mut extras = Vec::new();
+        for (name, integration) in [("theta_est", Integration::Paper), ("theta_est_so3", Integration::So3)] {
+            let mut v: Vec<Vec<[f64; 3]>> = Vec::with_capacity(seqs.len());
+            for q in &seqs {
+                let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() })
+                    .map_err(errors::intent)?;
+                let mut th = Vec::with_capacity(q.samples.len());
+                for s in &q.samples {
+                    th.push(<[f64; 3]>::from(est.step(s).map_err(errors::intent)?.theta));
                 }
-                extras.push((name, v));
+                v.push(th);
             }
-            let binding = telehand_intent::Binding::dexmo_to_allegro();
-            let hand_truth: Vec<Vec<[f64; 3]>> = seqs
-                .iter()
-                .map(|q| {
-                    q.samples.iter().map(|s| binding.mirror_rotation(&Vector3::from(s.truth_rotation)).into()).collect()
-                })
-                .collect();
-            extras.push(("theta_true_hand", hand_truth));
-            spec.write_safetensors(&path, &seqs, &extras).map_err(errors::glove)?;
-            let n = |s: telehand_glove::Split| seqs.iter().filter(|q| q.split == s).count();
-            Ok([n(telehand_glove::Split::Train), n(telehand_glove::Split::Val), n(telehand_glove::Split::Test)])
-        })?;
+            extras.push((name, v));
+        }
+        let binding = telehand_intent::Binding::dexmo_to_allegro();
+        let hand_truth: Vec<Vec<[f64; 3]>> = seqs
+            .iter()
+            .map(|q| {
+                q.samples.iter().map(|s| binding.mirror_rotation(&Vector3::from(s.truth_rotation)).into()).collect()
+            })
+            .collect();
+        extras.push(("theta_true_hand", hand_truth));
+        spec.write_safetensors(&path, &seqs, &extras).map_err(errors::glove)?;
+        let n = |s: telehand_glove::Split| seqs.iter().filter(|q| q.split == s).count();
+        Ok([n(telehand_glove::Split::Train), n(telehand_glove::Split::Val), n(telehand_glove::Split::Test)])
+    })?;
     let d = PyDict::new(py);
     d.set_item("train", counts[0])?;
     d.set_item("val", counts[1])?;

@@ -92,7 +92,9 @@ impl IntentEstimator {
         let integration = match integration {
             "paper" => Integration::Paper,
             "so3" => Integration::So3,
-            other => return Err(crate::errors::argument_error(format!("integration {other:?}: expected 'paper' or 'so3'"))),
+            other => {
+                return Err(crate::errors::argument_error(format!("integration {other:?}: expected 'paper' or 'so3'")));
+            }
         };
         let mut cfg = EstimatorConfig { integration, rotation_only, rcond, max_gap_s, ..EstimatorConfig::default() };
         if let Some(r) = hand_reference {
@@ -127,7 +129,10 @@ impl IntentEstimator {
             s.iter().map(|&x| x as u64).collect()
         };
         if stamps.len() != n {
-            return Err(crate::errors::shape_error(format!("stamp_ns: expected shape ({n},), got ({},)", stamps.len())));
+            return Err(crate::errors::shape_error(format!(
+                "stamp_ns: expected shape ({n},), got ({},)",
+                stamps.len()
+            )));
         }
         let est = &mut self.inner;
         let out = py.detach(|| {

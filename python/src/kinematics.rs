@@ -133,7 +133,10 @@ fn check_frame(model: &k::Model, frame: usize) -> PyResult<()> {
     if frame < model.frames.len() {
         Ok(())
     } else {
-        Err(crate::errors::argument_error(format!("frame id {frame} out of range (model has {} frames)", model.frames.len())))
+        Err(crate::errors::argument_error(format!(
+            "frame id {frame} out of range (model has {} frames)",
+            model.frames.len()
+        )))
     }
 }
 
@@ -183,7 +186,10 @@ impl Data {
     /// `frames_forward_kinematics`.
     fn frame_placement<'py>(&self, py: Python<'py>, frame: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         if frame >= self.nframes {
-            return Err(crate::errors::argument_error(format!("frame id {frame} out of range ({} frames)", self.nframes)));
+            return Err(crate::errors::argument_error(format!(
+                "frame id {frame} out of range ({} frames)",
+                self.nframes
+            )));
         }
         Ok(se3_to_py(py, &self.inner.omf[frame]))
     }

@@ -58,7 +58,12 @@ impl Predictor {
     /// Kalman filter with a constant-acceleration model.
     #[staticmethod]
     #[pyo3(signature = (max_lookahead = 20, process_noise = 1e-7, measurement_noise = 1e-6, initial_rate_variance = 1e-2))]
-    fn kalman(max_lookahead: usize, process_noise: f64, measurement_noise: f64, initial_rate_variance: f64) -> PyResult<Self> {
+    fn kalman(
+        max_lookahead: usize,
+        process_noise: f64,
+        measurement_noise: f64,
+        initial_rate_variance: f64,
+    ) -> PyResult<Self> {
         let cfg = KalmanConfig { process_noise, measurement_noise, initial_rate_variance, max_lookahead };
         Ok(Self::wrap(Box::new(Kalman::new(cfg).map_err(errors::predictor)?)))
     }
