@@ -34,13 +34,31 @@ pub fn frame_jacobian(
 ) -> Result<()> {
     check_len("jacobian rows", 6, jacobian.nrows())?;
     check_len("jacobian columns", model.nv, jacobian.ncols())?;
-    jacobian.fill(0.0);
     let of = frame_placement(model, data, frame);
+    // Columns of the support get the joint's twist, every other column zero:
+    // each written once (supports are sorted by joint index = column + 1).
+    let mut next = 0;
     for &j in model.frame_support(frame) {
+        let k = model.joints[j].idx_v;
+        for c in next..k {
+            write_column(&mut jacobian, c, &nalgebra::Vector6::zeros());
+        }
         let col = column(model, data, j, reference, &of.translation, &of.rotation);
-        jacobian.column_mut(model.joints[j].idx_v).copy_from(&col);
+        write_column(&mut jacobian, k, &col);
+        next = k + 1;
+    }
+    for c in next..model.nv {
+        write_column(&mut jacobian, c, &nalgebra::Vector6::zeros());
     }
     Ok(())
+}
+
+#[inline(always)]
+fn write_column(j: &mut DMatrixViewMut<'_, f64>, c: usize, v: &nalgebra::Vector6<f64>) {
+    for r in 0..6 {
+        // SAFETY: r < 6 == nrows and c < ncols, both checked by the callers.
+        unsafe { *j.get_unchecked_mut((r, c)) = v[r] };
+    }
 }
 
 /// The 6 x k Jacobian of a frame's serial chain only: column c belongs to
@@ -59,7 +77,7 @@ pub fn frame_chain_jacobian(
     let of = frame_placement(model, data, frame);
     for (c, &j) in support.iter().enumerate() {
         let col = column(model, data, j, reference, &of.translation, &of.rotation);
-        jacobian.column_mut(c).copy_from(&col);
+        write_column(&mut jacobian, c, &col);
     }
     Ok(())
 }
