@@ -4,6 +4,8 @@
 //! (controller and 1 ms of the Rust plant). No link, no processes. The
 //! 20 Hz resolved-rate step (with its grasp-force SOCP) runs every 50th
 //! tick, so the mean includes it amortised; the breakdown is separate.
+//! Once with the default predictor (attention-CNN, one per axis), once
+//! with constant velocity.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -11,7 +13,17 @@ use teleopd::config::Config;
 use teleopd::pipeline::{GloveInput, MasterStage, SlaveStage};
 
 fn bench(c: &mut Criterion) {
-    let config = Config::default();
+    run(c, "attention-cnn");
+    run(c, "constant-velocity");
+}
+
+fn run(c: &mut Criterion, predictor: &str) {
+    // The default configuration (attention-CNN predictor), with the
+    // lookahead fixed at the 5g figure: "auto" would predict nothing until
+    // hand states come back, and none do in this bench.
+    let mut config = Config::default();
+    config.master.lookahead = toml::Value::Integer(8);
+    config.master.predictor = predictor.into();
     let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
     let mut slave = SlaveStage::new(&config).unwrap();
     let mut now: u64 = 1_000_000_000;
@@ -23,7 +35,7 @@ fn bench(c: &mut Criterion) {
         }
         slave.tick(now).unwrap();
     }
-    let mut g = c.benchmark_group("pipeline");
+    let mut g = c.benchmark_group(format!("pipeline/{predictor}"));
     g.bench_function("master_tick", |b| {
         b.iter(|| {
             now += 10_000_000;
