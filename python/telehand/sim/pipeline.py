@@ -119,7 +119,8 @@ def teleoperate(
         sim.tick()
         now += tick_ns
 
-    r = PipelineResult(**{k: np.asarray(v) for k, v in rows.items()})
+    a = {k: np.asarray(v) for k, v in rows.items()}
+    r = PipelineResult(a["t"], a["truth"], a["estimated"], a["predicted"], a["applied"], a["achieved"])
     err = np.linalg.norm(r.achieved - r.estimated, axis=1)
     r.summary = {
         "object": obj,
