@@ -168,7 +168,7 @@ impl Grasp {
         let k = self.inner.contacts.len();
         let get = |f: &dyn Fn(&c::Contact) -> [f64; 3]| -> PyResult<Bound<'py, PyArray2<f64>>> {
             let v: Vec<f64> = self.inner.contacts.iter().flat_map(f).collect();
-            Ok(PyArray1::from_vec(py, v).reshape([k, 3])?)
+            PyArray1::from_vec(py, v).reshape([k, 3])
         };
         d.set_item("points", get(&|c| c.point.into())?)?;
         d.set_item("normals", get(&|c| c.normal.into())?)?;

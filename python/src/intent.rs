@@ -146,7 +146,7 @@ impl IntentEstimator {
             }
             out
         });
-        Ok(PyArray1::from_vec(py, out).reshape([n, 3])?)
+        PyArray1::from_vec(py, out).reshape([n, 3])
     }
 
     /// The latest estimate.
@@ -182,7 +182,7 @@ impl IntentEstimator {
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.inner.contacts();
         let v: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-        Ok(PyArray1::from_vec(py, v).reshape([c.len(), 3])?)
+        PyArray1::from_vec(py, v).reshape([c.len(), 3])
     }
 
     /// The object's centre (hand frame, m), shape (3,).

@@ -389,7 +389,7 @@ pub fn frame_placements_batch<'py>(
         Ok(out)
     });
     let out = out.map_err(errors::kin)?;
-    Ok(PyArray1::from_vec(py, out).reshape([n, 4, 4])?)
+    PyArray1::from_vec(py, out).reshape([n, 4, 4])
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

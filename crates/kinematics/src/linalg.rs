@@ -83,14 +83,14 @@ impl DampedLeastSquares {
         let l2 = lambda * lambda;
         if self.rows <= self.cols {
             // x = Aᵀ (A Aᵀ + λ² I)⁻¹ b
-            for i in 0..self.rows {
+            for (i, &bi) in b.iter().enumerate() {
                 for k in 0..=i {
                     let g = a.row(i).dot(&a.row(k));
                     self.gram[(i, k)] = g;
                     self.gram[(k, i)] = g;
                 }
                 self.gram[(i, i)] += l2;
-                self.rhs[i] = b[i];
+                self.rhs[i] = bi;
             }
             cholesky_in_place(&mut self.gram, "A Aᵀ + λ² I")?;
             cholesky_solve_in_place(&self.gram, &mut self.rhs);

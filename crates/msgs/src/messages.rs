@@ -326,9 +326,7 @@ mod tests {
         assert!(g.validate().is_ok());
         g.encoders[4] = f64::NAN;
         assert_eq!(g.validate(), Err(SampleError::NonFinite("encoders")));
-        let mut i = Intent::default();
-        i.estimated = PoseMsg::default();
-        i.predicted = PoseMsg::default();
+        let mut i = Intent { estimated: PoseMsg::default(), predicted: PoseMsg::default(), ..Intent::default() };
         assert!(i.validate().is_ok());
         i.predicted.position[0] = f64::INFINITY;
         assert!(i.validate().is_err());

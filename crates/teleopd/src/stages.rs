@@ -85,11 +85,10 @@ impl Vitals {
     }
 }
 
-fn handshake_all(
-    config: &Config,
-    stop: &AtomicBool,
-    pubs: &[(&dyn Fn(usize, Duration, &dyn Fn() -> bool) -> Result<()>, &str)],
-) -> Result<()> {
+/// A publisher's handshake: (subscribers expected, timeout, stop flag).
+type Handshake<'a> = &'a dyn Fn(usize, Duration, &dyn Fn() -> bool) -> Result<()>;
+
+fn handshake_all(config: &Config, stop: &AtomicBool, pubs: &[(Handshake<'_>, &str)]) -> Result<()> {
     let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
     for (f, service) in pubs {
         f(expected_subscribers(service, &config.run.stages), timeout, &|| stop.load(Ordering::Relaxed))?;

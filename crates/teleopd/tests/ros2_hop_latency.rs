@@ -47,9 +47,7 @@ fn publish_iceoryx2() {
     p.handshake(1, Duration::from_secs(20), &|| false).unwrap();
     for seq in 0..N as u64 {
         std::thread::sleep(Duration::from_millis(1));
-        let mut i = Intent::default();
-        i.header = telehand_msgs::Header { seq, stamp_ns: now_ns() };
-        p.send(i).unwrap();
+        p.send(Intent { header: telehand_msgs::Header { seq, stamp_ns: now_ns() }, ..Intent::default() }).unwrap();
     }
 }
 

@@ -22,8 +22,8 @@ pub fn forward_dynamics<'d>(
     check_len("tau", model.nv, tau.len())?;
     nonlinear_effects(model, data, q, v)?;
     crba(model, data, q)?;
-    for k in 0..model.nv {
-        data.ddq[k] = tau[k] - data.nle[k];
+    for ((ddq, t), n) in data.ddq.iter_mut().zip(tau).zip(data.nle.iter()) {
+        *ddq = t - n;
     }
     data.m_chol.copy_from(&data.m);
     cholesky_in_place(&mut data.m_chol, "the mass matrix")?;
@@ -45,6 +45,8 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, what: &'static str) -> Result<()>
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
+        // Written so that a NaN pivot fails too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(d > 0.0) {
             return Err(KinematicsError::NotPositiveDefinite { what, pivot: j, value: d });
         }
