@@ -36,4 +36,4 @@ echo "== Python: fixtures still match Pinocchio"
 "$VENV/bin/python" scripts/gen_kinematics_fixtures.py --check
 
 echo "== Python: pytest"
-"$VENV/bin/python" -m pytest python/tests -q
+"$VENV/bin/python" -m pytest python/tests tests -q

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 
 CYCLONE_LOOPBACK = (
     "<CycloneDDS><Domain Id='any'><General>"
