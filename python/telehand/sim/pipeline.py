@@ -53,7 +53,7 @@ def _predictor(kind: str) -> th.Predictor:
     if kind == "lstm":
         return th.Predictor.load(os.path.join(th.MODELS_DIR, "lstm.safetensors"))
     if kind == "constant-velocity":
-        return th.Predictor.constant_velocity(8, 20)
+        return th.Predictor.constant_velocity(6, 20)
     if kind == "hold":
         return th.Predictor.hold(20)
     raise th.ArgumentError(f"unknown predictor {kind!r} (attention-cnn, lstm, constant-velocity, hold)")

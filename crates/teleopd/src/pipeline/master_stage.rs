@@ -77,9 +77,9 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
     Ok(match config.master.predictor.as_str() {
         "hold" => Box::new(Hold::new(max)),
         // Window and noise settings tuned on the validation split (docs/predictor.md).
-        "constant-velocity" => Box::new(ConstantVelocity::new(8, max)?),
+        "constant-velocity" => Box::new(ConstantVelocity::new(6, max)?),
         "kalman" => Box::new(Kalman::new(KalmanConfig {
-            process_noise: 1e-7,
+            process_noise: 1e-6,
             measurement_noise: 1e-3,
             max_lookahead: max,
             ..KalmanConfig::default()
