@@ -129,16 +129,15 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             }
         }
         vitals.step_took(now_ns() - now);
-        let (pe, te, la, rej) =
-            (master.prediction_error.rms(), master.tracking_error.rms(), master.current_lookahead, master.rejected);
-        let (p50, p99) = (master.round_trip_ms.percentile(50.0), master.round_trip_ms.percentile(99.0));
+        // The figures (sorts and sums over the windows) are computed only
+        // when the statistics go out, every 100 ms, not on every tick.
         vitals.maybe_send(now, &rate, |s| {
-            s.error_rms_rad = pe;
-            s.tracking_rms_rad = te;
-            s.lookahead = la as u32;
-            s.rejected = rej;
-            s.latency_p50_ms = p50;
-            s.latency_p99_ms = p99;
+            s.error_rms_rad = master.prediction_error.rms();
+            s.tracking_rms_rad = master.tracking_error.rms();
+            s.lookahead = master.current_lookahead as u32;
+            s.rejected = master.rejected;
+            s.latency_p50_ms = master.round_trip_ms.percentile(50.0);
+            s.latency_p99_ms = master.round_trip_ms.percentile(99.0);
         })?;
     }
     Ok(())
@@ -181,12 +180,10 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
             states_out.send(s)?;
         }
         vitals.step_took(now_ns() - now);
-        let (p50, p99) = (link.intent_delay_ms.percentile(50.0), link.intent_delay_ms.percentile(99.0));
-        let rejected = link.corrupted_dropped;
         vitals.maybe_send(now, &rate, |s| {
-            s.latency_p50_ms = p50;
-            s.latency_p99_ms = p99;
-            s.rejected = rejected;
+            s.latency_p50_ms = link.intent_delay_ms.percentile(50.0);
+            s.latency_p99_ms = link.intent_delay_ms.percentile(99.0);
+            s.rejected = link.corrupted_dropped;
         })?;
     }
     Ok(())
@@ -229,13 +226,11 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
             state_pub.send(s)?;
         }
         vitals.step_took(now_ns() - now);
-        let (p50, p99) = (slave.latency_ms.percentile(50.0), slave.latency_ms.percentile(99.0));
-        let (err, rej) = (slave.goal_error.rms(), slave.rejected);
         vitals.maybe_send(now, &rate, |s| {
-            s.latency_p50_ms = p50;
-            s.latency_p99_ms = p99;
-            s.error_rms_rad = err;
-            s.rejected = rej;
+            s.latency_p50_ms = slave.latency_ms.percentile(50.0);
+            s.latency_p99_ms = slave.latency_ms.percentile(99.0);
+            s.error_rms_rad = slave.goal_error.rms();
+            s.rejected = slave.rejected;
         })?;
     }
     Ok(())

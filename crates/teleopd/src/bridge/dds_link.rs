@@ -97,12 +97,10 @@ pub fn run_link_dds(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>)
                     states_out.send(s)?;
                 }
                 vitals.step_took(now_ns() - now);
-                let (p50, p99) = (hop_ms.percentile(50.0), hop_ms.percentile(99.0));
-                let rejected = link.corrupted_dropped + send_failures;
                 vitals.maybe_send(now, &rate, |s| {
-                    s.latency_p50_ms = p50;
-                    s.latency_p99_ms = p99;
-                    s.rejected = rejected;
+                    s.latency_p50_ms = hop_ms.percentile(50.0);
+                    s.latency_p99_ms = hop_ms.percentile(99.0);
+                    s.rejected = link.corrupted_dropped + send_failures;
                 })?;
             }
         }
@@ -127,10 +125,9 @@ pub fn run_link_dds(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>)
                     let _ = state_pub.publish(HopFrame { sent_ns: now_ns(), msg: s });
                 })?;
                 vitals.step_took(now_ns() - now);
-                let (p50, p99) = (hop_ms.percentile(50.0), hop_ms.percentile(99.0));
                 vitals.maybe_send(now, &rate, |s| {
-                    s.latency_p50_ms = p50;
-                    s.latency_p99_ms = p99;
+                    s.latency_p50_ms = hop_ms.percentile(50.0);
+                    s.latency_p99_ms = hop_ms.percentile(99.0);
                     s.lookahead = received.min(u32::MAX as u64) as u32;
                 })?;
             }
