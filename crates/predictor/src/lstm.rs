@@ -125,27 +125,7 @@ impl Lstm {
         &self.meta
     }
 
-    /// Runs the network on a raw window `θ(t-r+1..=t)` (length r), writing
-    /// θ̂(t+1..=t+m) into `out` (length m). Allocates nothing.
-    ///
-    /// # Panics
-    /// If the lengths are not r and m.
-    pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is true only where the CPU has AVX2 (checked at load).
-            return unsafe { self.forward_avx2(window, out) };
-        }
-        self.forward_impl(window, out)
-    }
-
-    /// The same code compiled for AVX2 (same operations in the same order:
-    /// results are bit-identical to the portable path; only wider vectors).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn forward_avx2(&mut self, window: &[f64], out: &mut [f64]) {
-        self.forward_impl(window, out)
-    }
+    crate::nn::avx2_forward!();
 
     #[inline(always)]
     fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
