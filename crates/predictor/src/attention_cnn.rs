@@ -4,9 +4,10 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use crate::attention_cnn_fixed as fixed;
 use crate::history::History;
 use crate::model_meta::read_file;
-use crate::nn::{Dense, attention, conv1d_same, has_avx2, layer_norm, relu};
+use crate::nn::{Dense, attention, attention_scratch, conv1d_same, has_avx2, layer_norm, relu};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
 use crate::{ModelMeta, Predictor, PredictorError, Result};
@@ -78,6 +79,9 @@ pub struct AttentionCnn {
     lnf_b: Vec<f32>,
     fc1: Dense,
     fc2: Dense,
+    /// The same network compiled for its shape, where the file has the
+    /// shipped model's (see `attention_cnn_fixed`); `None` runs the generic code.
+    fixed: Option<Box<fixed::FixedNet>>,
     s: Scratch,
     history: History,
     pred: Vec<f64>,
@@ -111,35 +115,54 @@ impl AttentionCnn {
         if cfg.channels != 1 {
             return Err(bad("only single-channel (per-axis) models run as a Predictor"));
         }
-        if cfg.heads == 0 || cfg.d_model % cfg.heads != 0 || cfg.kernel % 2 == 0 || cfg.blocks == 0 {
+        if cfg.heads == 0 || !cfg.d_model.is_multiple_of(cfg.heads) || cfg.kernel.is_multiple_of(2) || cfg.blocks == 0 {
             return Err(bad("d_model must be a multiple of heads, kernel odd, blocks >= 1"));
         }
         let (r, m, c, d, ff, k, hid) = (cfg.r, cfg.m, cfg.channels, cfg.d_model, cfg.ff, cfg.kernel, cfg.hidden);
         let mut w = Weights::new(path, bytes)?;
-        let inp = Dense::from_torch(&w.take("inp.weight", &[d, c])?, w.take("inp.bias", &[d])?, c);
-        let mut blocks = Vec::with_capacity(cfg.blocks);
+        let (inp_w, inp_b) = (w.take("inp.weight", &[d, c])?, w.take("inp.bias", &[d])?);
+        let mut raw = Vec::with_capacity(cfg.blocks);
         for i in 0..cfg.blocks {
             let mut t = |n: &str, s: &[usize]| w.take(&format!("blocks.{i}.{n}"), s);
-            blocks.push(Block {
-                ln1_g: t("ln1.weight", &[d])?,
-                ln1_b: t("ln1.bias", &[d])?,
-                in_proj: Dense::from_torch(
-                    &t("attn.in_proj_weight", &[3 * d, d])?,
-                    t("attn.in_proj_bias", &[3 * d])?,
-                    d,
-                ),
-                out_proj: Dense::from_torch(&t("attn.out_proj.weight", &[d, d])?, t("attn.out_proj.bias", &[d])?, d),
-                ln2_g: t("ln2.weight", &[d])?,
-                ln2_b: t("ln2.bias", &[d])?,
-                conv1: Dense::from_torch_conv(&t("conv1.weight", &[ff, d, k])?, t("conv1.bias", &[ff])?, d, k),
-                conv2: Dense::from_torch_conv(&t("conv2.weight", &[d, ff, k])?, t("conv2.bias", &[d])?, ff, k),
-            });
+            raw.push([
+                t("ln1.weight", &[d])?,
+                t("ln1.bias", &[d])?,
+                t("attn.in_proj_weight", &[3 * d, d])?,
+                t("attn.in_proj_bias", &[3 * d])?,
+                t("attn.out_proj.weight", &[d, d])?,
+                t("attn.out_proj.bias", &[d])?,
+                t("ln2.weight", &[d])?,
+                t("ln2.bias", &[d])?,
+                t("conv1.weight", &[ff, d, k])?,
+                t("conv1.bias", &[ff])?,
+                t("conv2.weight", &[d, ff, k])?,
+                t("conv2.bias", &[d])?,
+            ]);
         }
         let lnf_g = w.take("ln_f.weight", &[d])?;
         let lnf_b = w.take("ln_f.bias", &[d])?;
-        let fc1 = Dense::from_torch(&w.take("fc1.weight", &[hid, r * d])?, w.take("fc1.bias", &[hid])?, r * d);
-        let fc2 = Dense::from_torch(&w.take("fc2.weight", &[m * c, hid])?, w.take("fc2.bias", &[m * c])?, hid);
+        let (fc1_w, fc1_b) = (w.take("fc1.weight", &[hid, r * d])?, w.take("fc1.bias", &[hid])?);
+        let (fc2_w, fc2_b) = (w.take("fc2.weight", &[m * c, hid])?, w.take("fc2.bias", &[m * c])?);
         w.finish()?;
+        let fixed =
+            fixed::FixedNet::new(&cfg, (&inp_w, &inp_b), &raw, (&lnf_g, &lnf_b), (&fc1_w, &fc1_b), (&fc2_w, &fc2_b))
+                .map(Box::new);
+        let inp = Dense::from_torch(&inp_w, inp_b, c);
+        let blocks = raw
+            .into_iter()
+            .map(|[ln1_g, ln1_b, in_w, in_b, out_w, out_b, ln2_g, ln2_b, c1_w, c1_b, c2_w, c2_b]| Block {
+                ln1_g,
+                ln1_b,
+                in_proj: Dense::from_torch(&in_w, in_b, d),
+                out_proj: Dense::from_torch(&out_w, out_b, d),
+                ln2_g,
+                ln2_b,
+                conv1: Dense::from_torch_conv(&c1_w, c1_b, d, k),
+                conv2: Dense::from_torch_conv(&c2_w, c2_b, ff, k),
+            })
+            .collect();
+        let fc1 = Dense::from_torch(&fc1_w, fc1_b, r * d);
+        let fc2 = Dense::from_torch(&fc2_w, fc2_b, hid);
         let s = Scratch {
             window: vec![0.0; r],
             x: vec![0.0; r * c],
@@ -147,8 +170,8 @@ impl AttentionCnn {
             a: vec![0.0; r * d],
             qkv: vec![0.0; r * 3 * d],
             ctx: vec![0.0; r * d],
-            scores: vec![0.0; r * r],
-            kt: vec![0.0; r * d],
+            scores: vec![0.0; attention_scratch(r, d).1],
+            kt: vec![0.0; attention_scratch(r, d).0],
             col: vec![0.0; r * k * d.max(ff)],
             c: vec![0.0; r * ff],
             z: vec![0.0; hid],
@@ -163,6 +186,7 @@ impl AttentionCnn {
             lnf_b,
             fc1,
             fc2,
+            fixed,
             s,
             history: History::new(r),
             pred: vec![0.0; m],
@@ -180,9 +204,57 @@ impl AttentionCnn {
 
     #[inline(always)]
     fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let AttentionCnnConfig { r, m, d_model: d, heads, ff, kernel, .. } = self.cfg;
+        let AttentionCnnConfig { r, m, .. } = self.cfg;
         assert_eq!(window.len(), r, "window length");
         assert_eq!(out.len(), m, "output length");
+        let scale = self.meta.scale;
+        let last = window[r - 1];
+        if let Some(net) = &mut self.fixed {
+            let mut x = [0.0f32; fixed::R];
+            for (x, &w) in x.iter_mut().zip(window) {
+                *x = ((w - last) / scale) as f32;
+            }
+            let mut y = [0.0f32; fixed::M];
+            net.forward(&x, &mut y);
+            for (o, &y) in out.iter_mut().zip(&y) {
+                *o = last + scale * y as f64;
+            }
+            return;
+        }
+        self.generic_impl(window, out);
+    }
+
+    /// Which code runs [`forward`](Self::forward): `"avx2-fma-shipped-shape"`
+    /// (the hand-vectorised pass for the shipped model's shape on a CPU with
+    /// AVX2 and FMA) or `"generic"`.
+    pub fn kernel(&self) -> &'static str {
+        if self.fixed.is_some() { "avx2-fma-shipped-shape" } else { "generic" }
+    }
+
+    /// The shape-generic forward pass, whatever [`kernel`](Self::kernel)
+    /// says: what files of other shapes and other CPUs run. For comparing the
+    /// two; same contract as [`forward`](Self::forward).
+    pub fn forward_generic(&mut self, window: &[f64], out: &mut [f64]) {
+        let AttentionCnnConfig { r, m, .. } = self.cfg;
+        assert_eq!(window.len(), r, "window length");
+        assert_eq!(out.len(), m, "output length");
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is true only where the CPU has AVX2 and FMA (checked at load).
+            return unsafe { self.generic_avx2(window, out) };
+        }
+        self.generic_impl(window, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn generic_avx2(&mut self, window: &[f64], out: &mut [f64]) {
+        self.generic_impl(window, out)
+    }
+
+    #[inline(always)]
+    fn generic_impl(&mut self, window: &[f64], out: &mut [f64]) {
+        let AttentionCnnConfig { r, d_model: d, heads, ff, kernel, .. } = self.cfg;
         let scale = self.meta.scale;
         let last = window[r - 1];
         let s = &mut self.s;

@@ -38,6 +38,7 @@
 #![warn(missing_docs)]
 
 mod attention_cnn;
+mod attention_cnn_fixed;
 mod axis_predictors;
 mod constant_velocity;
 mod error;

@@ -1,14 +1,52 @@
 //! Small dense kernels over row-major f32 buffers (private). Weights are
 //! stored input-major (transposed from PyTorch at load time) so every inner
 //! loop is an `axpy` over outputs, which the compiler vectorises without
-//! reassociating sums.
+//! reassociating sums. Every multiply-add is a fused `mul_add`: one
+//! instruction in the AVX2+FMA copy of the forward passes, and the same
+//! correctly rounded result (through libm's `fmaf`, slowly) on x86 CPUs
+//! without FMA, so both copies give bit-identical outputs.
 
 /// `y[o] += a * w[o]` for all o.
 #[inline(always)]
 fn axpy(a: f32, w: &[f32], y: &mut [f32]) {
     for (y, w) in y.iter_mut().zip(w) {
-        *y += a * *w;
+        *y = a.mul_add(*w, *y);
     }
+}
+
+/// Σ x, in 8 interleaved partial sums (one vector register) so the adds do
+/// not wait on each other; a fixed order, so deterministic.
+#[inline(always)]
+fn sum(x: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let chunks = x.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for j in 0..8 {
+            acc[j] += c[j];
+        }
+    }
+    for (a, &t) in acc.iter_mut().zip(tail) {
+        *a += t;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+}
+
+/// max x over finite values, in 8 interleaved lanes (exact in any order).
+#[inline(always)]
+fn max(x: &[f32]) -> f32 {
+    let mut acc = [f32::NEG_INFINITY; 8];
+    let chunks = x.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for j in 0..8 {
+            acc[j] = if c[j] > acc[j] { c[j] } else { acc[j] };
+        }
+    }
+    for (a, &t) in acc.iter_mut().zip(tail) {
+        *a = if t > *a { t } else { *a };
+    }
+    acc.iter().fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a })
 }
 
 /// A dense layer `y = x W^T + b` with its weights rearranged at load for
@@ -63,50 +101,114 @@ impl Dense {
     }
 
     /// Applies the layer to `rows` rows of `x` (`[rows][in]`) into `y` (`[rows][out]`).
+    ///
+    /// The 16-wide output blocks run four rows at a time (eight independent
+    /// accumulator registers), or, for a single row, four blocks at a time,
+    /// so the multiply-adds are throughput- rather than latency-bound; the
+    /// 4- and 1-wide tail blocks run row by row. The weights of the block
+    /// that starts at output `o` start at `o * in` in every case.
     #[inline(always)]
     pub(crate) fn apply(&self, x: &[f32], rows: usize, y: &mut [f32]) {
         let (inp, out) = (self.inp, self.out);
-        for (xr, yr) in x.chunks_exact(inp).zip(y.chunks_exact_mut(out)).take(rows) {
-            let mut off = 0;
+        let (x, y) = (&x[..rows * inp], &mut y[..rows * out]);
+        let n16 = out / 16 * 16;
+        let w16 = |o: usize, n: usize| &self.w[o * inp..(o + n) * inp];
+        let mut r = 0;
+        while r + 4 <= rows {
+            for o in (0..n16).step_by(16) {
+                rows_block::<4>(&x[r * inp..(r + 4) * inp], w16(o, 16), &self.b[o..o + 16], &mut y[r * out..], out, o);
+            }
+            r += 4;
+        }
+        for r in r..rows {
+            let (xr, yr) = (&x[r * inp..(r + 1) * inp], &mut y[r * out..(r + 1) * out]);
             let mut o = 0;
-            while o + 16 <= out {
-                block::<16>(xr, &self.w[off..off + 16 * inp], &self.b[o..o + 16], &mut yr[o..o + 16]);
-                off += 16 * inp;
+            while o + 64 <= n16 {
+                cols_block::<4>(xr, w16(o, 64), &self.b[o..o + 64], &mut yr[o..o + 64]);
+                o += 64;
+            }
+            while o < n16 {
+                cols_block::<1>(xr, w16(o, 16), &self.b[o..o + 16], &mut yr[o..o + 16]);
                 o += 16;
             }
+        }
+        for (xr, yr) in x.chunks_exact(inp).zip(y.chunks_exact_mut(out)) {
+            let mut o = n16;
             while o + 4 <= out {
-                block::<4>(xr, &self.w[off..off + 4 * inp], &self.b[o..o + 4], &mut yr[o..o + 4]);
-                off += 4 * inp;
+                block::<4>(xr, w16(o, 4), &self.b[o..o + 4], &mut yr[o..o + 4]);
                 o += 4;
             }
             while o < out {
-                block::<1>(xr, &self.w[off..off + inp], &self.b[o..o + 1], &mut yr[o..o + 1]);
-                off += inp;
+                block::<1>(xr, w16(o, 1), &self.b[o..o + 1], &mut yr[o..o + 1]);
                 o += 1;
             }
         }
     }
 }
 
-/// `y = b + Σ_i x[i] * w[i][..]` for one block of N outputs.
+/// `y = b + Σ_i x[i] * w[i][..]` for one block of N outputs (fused multiply-adds).
 #[inline(always)]
 fn block<const N: usize>(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
     let mut acc: [f32; N] = b.try_into().expect("N biases");
     for (xi, wi) in x.iter().zip(w.chunks_exact(N)) {
         for j in 0..N {
-            acc[j] += *xi * wi[j];
+            acc[j] = xi.mul_add(wi[j], acc[j]);
         }
     }
     y.copy_from_slice(&acc);
+}
+
+/// One 16-wide output block (weights `[in][16]`) for R consecutive rows of
+/// `x` (`[R][in]`), written at column `o` of rows of `y` that are `out` long.
+#[inline(always)]
+fn rows_block<const R: usize>(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32], out: usize, o: usize) {
+    let inp = x.len() / R;
+    let b: &[f32; 16] = b.try_into().expect("16 biases");
+    let mut acc = [*b; R];
+    for (i, wi) in w.chunks_exact(16).enumerate().take(inp) {
+        let wi: &[f32; 16] = wi.try_into().expect("16 weights");
+        for (rr, a) in acc.iter_mut().enumerate() {
+            let xv = x[rr * inp + i];
+            for j in 0..16 {
+                a[j] = xv.mul_add(wi[j], a[j]);
+            }
+        }
+    }
+    for (rr, a) in acc.iter().enumerate() {
+        y[rr * out + o..rr * out + o + 16].copy_from_slice(a);
+    }
+}
+
+/// B consecutive 16-wide output blocks (weights `[B][in][16]`) for one row.
+#[inline(always)]
+fn cols_block<const B: usize>(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    let inp = x.len();
+    let mut acc = [[0.0f32; 16]; B];
+    for (a, bb) in acc.iter_mut().zip(b.chunks_exact(16)) {
+        a.copy_from_slice(bb);
+    }
+    for (i, &xv) in x.iter().enumerate() {
+        for (bi, a) in acc.iter_mut().enumerate() {
+            let wi: &[f32; 16] = w[(bi * inp + i) * 16..(bi * inp + i + 1) * 16].try_into().expect("16 weights");
+            for j in 0..16 {
+                a[j] = xv.mul_add(wi[j], a[j]);
+            }
+        }
+    }
+    for (a, yy) in acc.iter().zip(y.chunks_exact_mut(16)) {
+        yy.copy_from_slice(a);
+    }
 }
 
 /// LayerNorm over the last dimension `d` of each row (eps 1e-5, biased variance, as PyTorch).
 #[inline(always)]
 pub(crate) fn layer_norm(x: &[f32], d: usize, g: &[f32], b: &[f32], y: &mut [f32]) {
     for (xr, yr) in x.chunks_exact(d).zip(y.chunks_exact_mut(d)) {
-        let mean = xr.iter().sum::<f32>() / d as f32;
-        let var = xr.iter().map(|v| (v - mean) * (v - mean)).sum::<f32>() / d as f32;
-        let inv = 1.0 / (var + 1e-5).sqrt();
+        let mean = sum(xr) / d as f32;
+        for (y, &x) in yr.iter_mut().zip(xr) {
+            *y = (x - mean) * (x - mean);
+        }
+        let inv = 1.0 / (sum(yr) / d as f32 + 1e-5).sqrt();
         for j in 0..d {
             yr[j] = (xr[j] - mean) * inv * g[j] + b[j];
         }
@@ -142,9 +244,22 @@ pub(crate) fn relu(x: &mut [f32]) {
     }
 }
 
+/// Keys per vector in [`attention`]'s score rows, which are padded to a multiple of it.
+const LANES: usize = 8;
+
+/// The scratch [`attention`] needs for `t` steps of width `d`: `(kt, scores)` lengths.
+pub(crate) fn attention_scratch(t: usize, d: usize) -> (usize, usize) {
+    let tp = t.div_ceil(LANES) * LANES;
+    (d * tp, t * tp)
+}
+
 /// Multi-head scaled dot-product self-attention. `qkv` is `[t][3d]` (q, k, v
-/// concatenated, as PyTorch's `in_proj`), `kt` has room for `d*t` (keys
-/// transposed), `scores` for `t*t`, `ctx` is `[t][d]` (heads concatenated).
+/// concatenated, as PyTorch's `in_proj`), `ctx` is `[t][d]` (heads
+/// concatenated); `kt` and `scores` are scratch of the lengths
+/// [`attention_scratch`] gives. The keys are transposed into rows padded to
+/// whole vectors (`kt[e][j]`, zero past `t`), so a query's scores are
+/// full-width multiply-adds, and the padding's weights are zeroed after the
+/// softmax's `exp`.
 #[inline(always)]
 pub(crate) fn attention(
     qkv: &[f32],
@@ -158,57 +273,92 @@ pub(crate) fn attention(
     let hd = d / heads;
     let scale = 1.0 / (hd as f32).sqrt();
     let row = 3 * d;
-    // kt[e][j] = k[j][e]
-    for j in 0..t {
-        for e in 0..d {
-            kt[e * t + j] = qkv[j * row + d + e];
+    let tp = t.div_ceil(LANES) * LANES;
+    let (kt, scores) = (&mut kt[..d * tp], &mut scores[..t * tp]);
+    for (e, kr) in kt.chunks_exact_mut(tp).enumerate() {
+        for (j, k) in kr.iter_mut().enumerate() {
+            *k = if j < t { qkv[j * row + d + e] } else { 0.0 };
         }
     }
-    let scores = &mut scores[..t * t];
     for h in 0..heads {
         let off = h * hd;
-        // S = (Q K^T) * scale, row i = query i
-        for (i, srow) in scores.chunks_exact_mut(t).enumerate() {
-            srow.fill(0.0);
+        // S = (Q K^T) * scale, row i = query i, LANES keys per step
+        for (i, srow) in scores.chunks_exact_mut(tp).enumerate() {
             let q = &qkv[i * row + off..i * row + off + hd];
-            for (e, &qe) in q.iter().enumerate() {
-                axpy(qe * scale, &kt[(off + e) * t..(off + e + 1) * t], srow);
-            }
-            let max = srow.iter().fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a });
-            for sc in srow.iter_mut() {
-                *sc -= max;
-            }
-        }
-        for sc in scores.iter_mut() {
-            *sc = exp(*sc);
-        }
-        for (i, srow) in scores.chunks_exact(t).enumerate() {
-            let inv = 1.0 / srow.iter().sum::<f32>();
-            let c = &mut ctx[i * d + off..i * d + off + hd];
-            if hd == 8 {
-                weighted_rows::<8>(srow, inv, &qkv[2 * d + off..], row, c);
-            } else {
-                c.fill(0.0);
-                for (j, &p) in srow.iter().enumerate() {
-                    axpy(p * inv, &qkv[j * row + 2 * d + off..j * row + 2 * d + off + hd], c);
+            for (c, sc) in srow.chunks_exact_mut(LANES).enumerate() {
+                let mut acc = [0.0f32; LANES];
+                for (e, &qe) in q.iter().enumerate() {
+                    let k: &[f32; LANES] =
+                        kt[(off + e) * tp + c * LANES..(off + e) * tp + (c + 1) * LANES].try_into().expect("lanes");
+                    for l in 0..LANES {
+                        acc[l] = qe.mul_add(k[l], acc[l]);
+                    }
                 }
+                for l in 0..LANES {
+                    sc[l] = acc[l] * scale;
+                }
+            }
+            let max = max(&srow[..t]);
+            for sc in srow.iter_mut() {
+                *sc = exp(*sc - max);
+            }
+            srow[t..].fill(0.0);
+        }
+        let v = &qkv[2 * d + off..];
+        let mut i = 0;
+        if hd == 8 {
+            while i + 4 <= t {
+                weighted_rows::<4, 8>(&scores[i * tp..(i + 4) * tp], t, v, row, &mut ctx[i * d + off..], d);
+                i += 4;
+            }
+            while i < t {
+                weighted_rows::<1, 8>(&scores[i * tp..(i + 1) * tp], t, v, row, &mut ctx[i * d + off..], d);
+                i += 1;
+            }
+        }
+        for i in i..t {
+            let p = &scores[i * tp..(i + 1) * tp];
+            let inv = 1.0 / sum(p);
+            let c = &mut ctx[i * d + off..i * d + off + hd];
+            c.fill(0.0);
+            for (j, &pj) in p[..t].iter().enumerate() {
+                axpy(pj * inv, &v[j * row..j * row + hd], c);
             }
         }
     }
 }
 
-/// `c = Σ_j p[j] * inv * v_j` with `v_j = v[j*stride..j*stride+N]`, in registers.
+/// For R consecutive queries (`p`: their unnormalised attention weights,
+/// rows `tp` long of which the first `t` count): `c_r = Σ_j p[r][j] v_j / Σ_j
+/// p[r][j]` with `v_j = v[j*stride..j*stride+N]`, written to
+/// `ctx[r*d..r*d+N]`; the R accumulators stay in registers and each `v_j` is
+/// loaded once for all R.
 #[inline(always)]
-fn weighted_rows<const N: usize>(p: &[f32], inv: f32, v: &[f32], stride: usize, c: &mut [f32]) {
-    let mut acc = [0.0f32; N];
-    for (j, &pj) in p.iter().enumerate() {
+fn weighted_rows<const R: usize, const N: usize>(
+    p: &[f32],
+    t: usize,
+    v: &[f32],
+    stride: usize,
+    ctx: &mut [f32],
+    d: usize,
+) {
+    let tp = p.len() / R;
+    let mut acc = [[0.0f32; N]; R];
+    for j in 0..t {
         let vj: &[f32; N] = v[j * stride..j * stride + N].try_into().expect("N values");
-        let w = pj * inv;
-        for e in 0..N {
-            acc[e] += w * vj[e];
+        for (r, a) in acc.iter_mut().enumerate() {
+            let pr = p[r * tp + j];
+            for e in 0..N {
+                a[e] = pr.mul_add(vj[e], a[e]);
+            }
         }
     }
-    c.copy_from_slice(&acc);
+    for (r, a) in acc.iter().enumerate() {
+        let inv = 1.0 / sum(&p[r * tp..(r + 1) * tp]);
+        for (c, &a) in ctx[r * d..r * d + N].iter_mut().zip(a) {
+            *c = a * inv;
+        }
+    }
 }
 
 /// e^x to about 1 ulp (Cephes `expf` polynomial), branch-free so loops over
@@ -253,11 +403,11 @@ pub(crate) fn tanh_in_place(x: &mut [f32]) {
     }
 }
 
-/// Whether the AVX2 copy of the forward passes can run here (checked once, at load).
+/// Whether the AVX2+FMA copy of the forward passes can run here (checked once, at load).
 pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -267,8 +417,9 @@ pub(crate) fn has_avx2() -> bool {
 
 /// `forward` (the public entry) and `forward_avx2` for a network type with a
 /// `forward_impl(&mut self, &[f64], &mut [f64])` and an `avx2: bool` field:
-/// the same code compiled for AVX2 where the CPU has it (same operations in
-/// the same order, so results are bit-identical to the portable path).
+/// the same code compiled for AVX2 and FMA where the CPU has them (same
+/// operations in the same order, so results are bit-identical to the
+/// portable path).
 macro_rules! avx2_forward {
     () => {
         /// Runs the network on a raw window `θ(t-r+1..=t)` (length r),
@@ -280,14 +431,14 @@ macro_rules! avx2_forward {
         pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
             #[cfg(target_arch = "x86_64")]
             if self.avx2 {
-                // SAFETY: `avx2` is true only where the CPU has AVX2 (checked at load).
+                // SAFETY: `avx2` is true only where the CPU has AVX2 and FMA (checked at load).
                 return unsafe { self.forward_avx2(window, out) };
             }
             self.forward_impl(window, out)
         }
 
         #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         unsafe fn forward_avx2(&mut self, window: &[f64], out: &mut [f64]) {
             self.forward_impl(window, out)
         }

@@ -47,8 +47,41 @@ fn attention_cnn_matches_pytorch() {
     assert!(g.windows.len() >= 8);
     let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
     let worst = check(&mut |w, o| m.forward(w, o), &g);
-    println!("max |rust - torch| = {worst:e}");
-    assert!(worst < TOL, "max |rust - torch| = {worst:e}");
+    println!("{}: max |rust - torch| = {worst:e}", m.kernel());
+    assert!(worst < TOL, "{}: max |rust - torch| = {worst:e}", m.kernel());
+    let worst = check(&mut |w, o| m.forward_generic(w, o), &g);
+    println!("generic: max |rust - torch| = {worst:e}");
+    assert!(worst < TOL, "generic: max |rust - torch| = {worst:e}");
+}
+
+/// Where the CPU has AVX2 and FMA, the shipped model runs the hand-vectorised
+/// pass (so the test above checked it), and it agrees with the generic code
+/// to float rounding on windows far from the golden ones.
+#[test]
+fn attention_cnn_shipped_kernel_matches_generic() {
+    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        assert_eq!(m.kernel(), "avx2-fma-shipped-shape");
+    }
+    let (mut a, mut b) = (vec![0.0; 20], vec![0.0; 20]);
+    let mut worst = 0.0f64;
+    for case in 0..200u32 {
+        let amp = [0.01, 0.3, 2.0, 40.0][case as usize % 4];
+        let w: Vec<f64> = (0..20)
+            .map(|i| {
+                1.7 * case as f64
+                    + amp * ((i as f64 * (0.13 + 0.01 * case as f64)).sin() + 0.3 * ((i * i) as f64).cos())
+            })
+            .collect();
+        m.forward(&w, &mut a);
+        m.forward_generic(&w, &mut b);
+        for (x, y) in a.iter().zip(&b) {
+            worst = worst.max((x - y).abs() / (1.0 + y.abs()));
+        }
+    }
+    println!("max |shipped - generic| / (1 + |generic|) = {worst:e}");
+    assert!(worst < 1e-5, "max |shipped - generic| / (1 + |generic|) = {worst:e}");
 }
 
 #[test]
