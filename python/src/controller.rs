@@ -135,6 +135,25 @@ impl Grasp {
         let o = object.inner;
         Ok(Self { inner: py.detach(|| c::Grasp::tripod(m, o)).map_err(errors::controller)? })
     }
+    /// The default tripod's spec for `object` as a dict: `object`, `centre`
+    /// (m, palm frame), `orientation` (rotation vector), `contacts` (a list of
+    /// [finger, direction from the centre]), `tip_radius`, `seed` (q or
+    /// None). Edit it and pass it to `Grasp.build`.
+    #[staticmethod]
+    fn tripod_spec<'py>(py: Python<'py>, object: &ObjectModel) -> PyResult<Bound<'py, PyAny>> {
+        config_to(py, &c::GraspSpec::tripod(object.inner))
+    }
+    /// A grasp from a spec dict (keys as `tripod_spec` gives, all required).
+    /// Raises ArgumentError on a malformed spec, ControllerError if a
+    /// finger cannot reach its contact.
+    #[staticmethod]
+    fn build(py: Python<'_>, model: &Model, spec: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let text: String = py.import("json")?.call_method1("dumps", (spec,))?.extract()?;
+        let spec: c::GraspSpec =
+            serde_json::from_str(&text).map_err(|e| errors::argument_error(format!("grasp spec: {e}")))?;
+        let m = &model.inner;
+        Ok(Self { inner: py.detach(|| c::Grasp::build(m, &spec)).map_err(errors::controller)? })
+    }
     /// The object.
     #[getter]
     fn object(&self) -> ObjectModel {

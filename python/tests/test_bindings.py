@@ -363,3 +363,37 @@ def test_gil_released_during_batch_calls(hand):
     # With the GIL held, the ticker could not run at all during the batch.
     assert dt > 0.02, dt
     assert n1 - n0 >= 3, (n1 - n0, dt)
+
+
+def test_grasp_build_from_the_tripod_spec_equals_tripod(hand):
+    model, _ = hand
+    obj = th.ObjectModel("sphere", 0.05, 0.5, radius=0.03)
+    spec = th.Grasp.tripod_spec(obj)
+    assert [c[0] for c in spec["contacts"]] == ["index", "middle", "thumb"]
+    built, tripod = th.Grasp.build(model, spec), th.Grasp.tripod(model, obj)
+    np.testing.assert_allclose(built.q_ref, tripod.q_ref, atol=1e-12)
+    np.testing.assert_allclose(built.reference_pose, tripod.reference_pose, atol=1e-12)
+    # an edited spec moves the contacts: each tip touches where its ray leaves the sphere
+    spec["contacts"][0][1] = [-0.05, 0.45, 1.0]
+    g = th.Grasp.build(model, spec)
+    d = np.array([-0.05, 0.45, 1.0])
+    np.testing.assert_allclose(g.contacts["points"][0], 0.03 * d / np.linalg.norm(d), atol=1e-12)
+    data = th.Data(model)
+    th.frames_forward_kinematics(model, data, g.q_ref)
+    tip = data.frame_placement(model.frame_id("index_tip"))[:3, 3]
+    want = g.reference_pose[:3, :3] @ g.contacts["tip_centres"][0] + g.reference_pose[:3, 3]
+    assert np.linalg.norm(tip - want) < 5e-4
+
+
+def test_grasp_build_rejects_bad_specs(hand):
+    hand, _ = hand
+    obj = th.ObjectModel("cube", 0.05, 0.5, side=0.05)
+    spec = th.Grasp.tripod_spec(obj)
+    with pytest.raises(th.ArgumentError, match="grasp spec"):
+        th.Grasp.build(hand, {**spec, "centre": [0.1, 0.0]})
+    with pytest.raises(th.ArgumentError, match="grasp spec"):
+        th.Grasp.build(hand, {**spec, "contacts": [["pinky", [0, 0, 1]]] + spec["contacts"][1:]})
+    with pytest.raises(th.ArgumentError, match="grasp spec"):
+        th.Grasp.build(hand, {**spec, "typo": 1})
+    with pytest.raises(th.ControllerError, match="cannot reach"):
+        th.Grasp.build(hand, {**spec, "centre": [0.3, 0.0, 0.2]})

@@ -10,7 +10,7 @@ mujoco = pytest.importorskip("mujoco")
 
 import telehand as th  # noqa: E402
 from telehand.sim import OBJECTS, by_key  # noqa: E402
-from telehand.sim.evaluate import INSET, SIM_CONTROLLER, SOLREF, run_case  # noqa: E402
+from telehand.sim.evaluate import INSET, SIM_CONTROLLER, SOLREF, TOLERANCE, holds, run_case  # noqa: E402
 from telehand.sim.loop import Simulation  # noqa: E402
 
 
@@ -47,3 +47,23 @@ def test_operator_driven_case_holds_the_object(key):
     r = run_case(by_key(key), "x", 2.0)
     assert not r.dropped
     assert abs(r.achieved) > 0.05  # it turned toward the operator's goal
+
+
+@pytest.mark.parametrize("key", ["O6", "O8"])
+def test_round_objects_follow_the_operator_through_every_hold(key):
+    """A ball and a cylinder in the round-object tripod: held, and within
+    the tolerance at the end of each of the operator's holds (the default
+    tripod dropped both within 0.2-1.4 s)."""
+    r = run_case(by_key(key), "x", 4.0)
+    assert not r.dropped
+    assert r.holds == 2
+    assert r.worst < TOLERANCE and r.reached
+
+
+def test_holds_split_a_move_and_wait_goal():
+    t = np.arange(0.0, 3.0, 0.01)
+    g = np.zeros((len(t), 3))
+    g[:, 0] = np.clip((t - 1.0) / 0.5, 0.0, 1.0) * 0.3  # still, ramp over 0.5 s, still
+    h = holds(t, g)
+    assert len(h) == 2
+    assert t[h[0][1]] < 1.02 and t[h[1][0]] > 1.45 and h[1][1] == len(t) - 1

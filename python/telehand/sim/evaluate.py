@@ -39,8 +39,36 @@ SIM_CONTROLLER = {
 INSET = 0.003
 #: Stiffer contacts than MuJoCo's default (time constant 2 ms).
 SOLREF = (0.002, 1.0)
-#: A run reaches the goal when it ends within this angle of it, not dropped.
+#: A run reaches the goal when, not dropped, the object is within this
+#: angle of the goal at the end of every hold of the operator's goal.
 TOLERANCE = 0.05
+#: A hold: the operator's goal stays within HOLD_EPS rad for at least HOLD_MIN s.
+HOLD_MIN = 0.3
+HOLD_EPS = 0.01
+
+#: The tripod for round objects (spheres, cylinders): contacts turned 0.3 rad
+#: (index, middle) toward +x and the object 10 mm nearer the palm (-x).
+#: The controller's default tripod touches from slightly -x (every
+#: inward normal has a +x part), which a cube's flat faces do not mind but
+#: which squeezes a ball or cylinder out of MuJoCo's soft, slipping
+#: contacts (23 of 24 round-object runs dropped with it; 1 with this one,
+#: chosen by the grid in docs/sim-objects.md).
+ROUND_INDEX_X = 0.3
+ROUND_THUMB_X = 0.0
+ROUND_CENTRE_SHIFT = (-0.01, 0.0, 0.0)
+
+
+def grasp_spec(obj: SimObject, inset: float = INSET) -> dict:
+    """The simulation's grasp of `obj` (a ``Grasp.build`` spec): the
+    controller's default tripod, with the round-object variant above for
+    spheres and cylinders."""
+    spec = th.Grasp.tripod_spec(obj.object_model(inset))
+    if obj.shape != "cube":
+        spec["centre"] = [c + d for c, d in zip(spec["centre"], ROUND_CENTRE_SHIFT)]
+        for contact in spec["contacts"]:
+            finger, direction = contact
+            direction[0] = ROUND_THUMB_X if finger == "thumb" else ROUND_INDEX_X
+    return spec
 
 
 def operator_goal(obj: SimObject, axis: str, duration: float, seed: int = 0, profile: str = "steady"):
@@ -61,31 +89,64 @@ def operator_goal(obj: SimObject, axis: str, duration: float, seed: int = 0, pro
     return goal
 
 
+def holds(t: np.ndarray, goal: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) sample indices of the holds of a goal trace (rows of
+    θ): maximal runs over which θ stays within HOLD_EPS of its first value
+    for at least HOLD_MIN s."""
+    out = []
+    start = 0
+    for i in range(1, len(t) + 1):
+        if i == len(t) or np.abs(goal[i] - goal[start]).max() > HOLD_EPS:
+            if t[i - 1] - t[start] >= HOLD_MIN:
+                out.append((start, i - 1))
+            start = i
+    return out
+
+
 @dataclass
 class Result:
     obj: SimObject
     axis: str
-    goal: float
-    achieved: float
-    error: float
+    goal: float  # the last hold's goal about the task axis (rad)
+    achieved: float  # the object's rotation about it at that hold's end (rad)
+    error: float  # |log(R_goalᵀ R)| there (rad)
+    worst: float  # the largest such error over the holds away from zero (rad)
+    settle: float  # the longest time from a hold's start until the error stays below TOLERANCE (s; inf if never)
+    holds: int  # holds away from zero
     rms: float
     dropped: bool
     dropped_at: float | None
     trace: dict
 
+    @property
+    def reached(self) -> bool:
+        return not self.dropped and self.holds > 0 and self.worst < TOLERANCE
+
 
 def run_case(obj: SimObject, axis: str, duration: float, seed: int = 0) -> Result:
-    sim = Simulation(obj, SIM_CONTROLLER, inset=INSET, solref=SOLREF)
+    sim = Simulation(obj, SIM_CONTROLLER, solref=SOLREF, grasp_spec=grasp_spec(obj))
     goal = operator_goal(obj, axis, duration, seed)
     tr = sim.run(goal, duration).arrays()
     k = AXES.index(axis)
+    t, err = tr["t"], tr["error"]
+    moved = [(a, b) for a, b in holds(t, tr["goal"]) if abs(tr["goal"][a][k]) > 0.02]
+    last = moved[-1][1] if moved else len(t) - 1
+    settle = 0.0
+    for a, b in moved:
+        above = np.nonzero(err[a : b + 1] >= TOLERANCE)[0]
+        if len(above) == 0:
+            continue
+        settle = max(settle, float("inf") if above[-1] == b - a else float(t[a + above[-1] + 1] - t[a]))
     return Result(
         obj=obj,
         axis=axis,
-        goal=float(tr["goal"][-1][k]),
-        achieved=float(tr["achieved"][-1][k]),
-        error=float(tr["error"][-1]),
-        rms=float(np.sqrt(np.mean(np.square(tr["error"])))),
+        goal=float(tr["goal"][last][k]),
+        achieved=float(tr["achieved"][last][k]),
+        error=float(err[last]),
+        worst=max((float(err[b]) for _, b in moved), default=float("nan")),
+        settle=settle,
+        holds=len(moved),
+        rms=float(np.sqrt(np.mean(np.square(err)))),
         dropped=sim.dropped_at is not None,
         dropped_at=sim.dropped_at,
         trace=tr,
@@ -93,43 +154,53 @@ def run_case(obj: SimObject, axis: str, duration: float, seed: int = 0) -> Resul
 
 
 def table(results: list[Result], duration: float, wall: float) -> str:
-    reached = sum(1 for r in results if not r.dropped and r.error < TOLERANCE)
+    reached = sum(r.reached for r in results)
     drops = sum(r.dropped for r in results)
+    settled = [r.settle for r in results if r.reached]
     lines = [
         "# The twelve objects in MuJoCo",
         "",
         "Generated by `python -m telehand.sim.evaluate --out docs/sim-objects.md` "
         f"({wall:.0f} s on this machine).",
         "",
-        "The Allegro hand (urdf/allegro_hand_right.urdf, fixed base, gravity along the fingers) holds each object in the "
-        "controller's tripod grasp (thumb, index, middle) and rotates it about the palm-frame x, y and z axes toward the "
+        "The Allegro hand (urdf/allegro_hand_right.urdf, fixed base, gravity along the fingers) holds each object in a "
+        "tripod grasp (thumb, index, middle; the controller's default for cubes, the round-object variant of "
+        "`evaluate.grasp_spec` for spheres and cylinders) and rotates it about the palm-frame x, y and z axes toward the "
         "synthetic operator's goal (profile `steady`, its true object rotation, move-and-wait with the paper's human "
         f"profile) for {duration:.0f} s. The Rust controller (resolved rate 20 Hz, impedance 333 Hz, grasp forces) runs "
         "through the bindings at 1 kHz on MuJoCo's joint state and the simulated object pose (the paper's camera T); "
         "MuJoCo steps at 0.5 ms with elliptic friction cones. Objects, sizes, masses and friction: "
         "`python/telehand/sim/objects.py` and the object list below.",
         "",
-        f"- **goal / achieved**: the rotation about the task axis at the end (rad; achieved = log(R R_ref^T) of the "
-        "simulated object).",
-        "- **error**: angle of log(R_goalᵀ R) at the end (rad); **rms**: over the run.",
+        f"- **holds**: stretches of at least {HOLD_MIN} s over which the operator's goal stays still (within "
+        f"{HOLD_EPS * 1e3:.0f} mrad), away from zero; the operator moves, then waits, as in the paper.",
+        "- **goal / achieved**: the rotation about the task axis at the end of the last hold (rad; achieved = "
+        "log(R R_ref^T) of the simulated object).",
+        "- **error**: angle of log(R_goalᵀ R) there (rad); **worst**: the largest such error at the end of any hold; "
+        f"**settle**: the longest time from a hold's start until the error stays below {TOLERANCE} rad (the goal "
+        "moves during the first 0.2-0.6 s of it as the operator's move ends); **rms**: over the whole run, moves "
+        "included.",
         f"- **drop**: the object's centre left the grasp (> {DROP_DISTANCE * 1e3:.0f} mm from its grasp position); "
         "the time is when.",
-        f"- **reached**: not dropped and the final error below {TOLERANCE} rad.",
+        f"- **reached**: not dropped and the error below {TOLERANCE} rad at the end of every hold.",
         "",
-        f"**{reached} of {len(results)} object × axis runs reached the goal; {drops} dropped.**",
+        f"**{reached} of {len(results)} object × axis runs reached the goal; {drops} dropped.**"
+        + (f" Settling time of those: median {np.median(settled):.2f} s, max {max(settled):.2f} s." if settled else ""),
         "",
-        "| object | mass g | μ | axis | goal rad | achieved rad | error rad | rms rad | drop | reached |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| object | mass g | μ | axis | holds | goal rad | achieved rad | error rad | worst rad | settle s | rms rad | drop | reached |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         drop = f"yes ({r.dropped_at:.2f} s)" if r.dropped else "no"
-        ok = "yes" if (not r.dropped and r.error < TOLERANCE) else "no"
-        ach = "—" if r.dropped else f"{r.achieved:+.3f}"
-        err = "—" if r.dropped else f"{r.error:.3f}"
+        gone = r.dropped or r.holds == 0
+        ach = "—" if gone else f"{r.achieved:+.3f}"
+        err = "—" if gone else f"{r.error:.3f}"
+        worst = "—" if gone else f"{r.worst:.3f}"
+        settle = "—" if gone else ("never" if np.isinf(r.settle) else f"{r.settle:.2f}")
         rms = "—" if r.dropped else f"{r.rms:.3f}"
         lines.append(
-            f"| {r.obj.key} {r.obj.describe()} | {r.obj.mass * 1e3:.1f} | {r.obj.friction} | {r.axis} | "
-            f"{r.goal:+.3f} | {ach} | {err} | {rms} | {drop} | {ok} |"
+            f"| {r.obj.key} {r.obj.describe()} | {r.obj.mass * 1e3:.1f} | {r.obj.friction} | {r.axis} | {r.holds} | "
+            f"{r.goal:+.3f} | {ach} | {err} | {worst} | {settle} | {rms} | {drop} | {'yes' if r.reached else 'no'} |"
         )
     lines += ["", "![object angle vs time](sim-objects.svg)", ""]
     return "\n".join(lines)
@@ -186,7 +257,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_case(o, axis, args.duration, args.seed)
             results.append(r)
             print(f"{o.key:4s} {axis}: goal {r.goal:+.3f} achieved {r.achieved:+.3f} err {r.error:.3f} "
-                  f"{'DROPPED' if r.dropped else ''}", file=sys.stderr)
+                  f"worst {r.worst:.3f} {'DROPPED' if r.dropped else ''}", file=sys.stderr)
     wall = time.perf_counter() - t0
     fig = out.with_suffix(".svg")
     figure(results, fig)
@@ -197,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         if renderer_available():
             snaps = []
             for axis in AXES:
-                sim = Simulation(objs[0], SIM_CONTROLLER, inset=INSET, solref=SOLREF)
+                sim = Simulation(objs[0], SIM_CONTROLLER, solref=SOLREF, grasp_spec=grasp_spec(objs[0]))
                 sim.run(operator_goal(objs[0], axis, args.duration, args.seed), args.duration / 2)
                 p = out.with_name(f"{out.stem}-{objs[0].key}-{axis}.png")
                 snapshot(sim, p)

@@ -40,7 +40,9 @@ class Trace:
 
 class Simulation:
     """The Allegro hand in MuJoCo holding `obj`, driven by the Rust
-    controller. `controller_config`: a dict for ``HandController``."""
+    controller. `controller_config`: a dict for ``HandController``;
+    `grasp_spec`: a dict for ``Grasp.build`` (default: ``Grasp.tripod`` of
+    the object planned `inset` m inside its surface)."""
 
     def __init__(
         self,
@@ -50,10 +52,14 @@ class Simulation:
         floor: bool = False,
         inset: float = 0.0,
         solref: tuple[float, float] | None = None,
+        grasp_spec: dict | None = None,
     ) -> None:
         self.obj = obj
         self.hand = th.Model.from_urdf(th.ALLEGRO_URDF)
-        self.grasp = th.Grasp.tripod(self.hand, obj.object_model(inset))
+        if grasp_spec is None:
+            self.grasp = th.Grasp.tripod(self.hand, obj.object_model(inset))
+        else:
+            self.grasp = th.Grasp.build(self.hand, grasp_spec)
         self.scene: Scene = build_scene(obj, self.hand, self.grasp, floor=floor)
         if solref is not None:
             self.scene.model.geom_solref[self.scene.obj_geom] = solref
