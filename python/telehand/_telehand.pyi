@@ -54,6 +54,7 @@ __all__ = [
     "frames_forward_kinematics",
     "log3",
     "message_sizes",
+    "message_type_names",
     "mirror_rotation",
     "nonlinear_effects",
     "operator_profiles",
@@ -407,3 +408,4 @@ class Channel:
 
 def service_names() -> dict[str, str]: ...
 def message_sizes() -> dict[str, int]: ...
+def message_type_names() -> dict[str, str]: ...

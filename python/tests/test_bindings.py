@@ -397,3 +397,15 @@ def test_grasp_build_rejects_bad_specs(hand):
         th.Grasp.build(hand, {**spec, "typo": 1})
     with pytest.raises(th.ControllerError, match="cannot reach"):
         th.Grasp.build(hand, {**spec, "centre": [0.3, 0.0, 0.2]})
+
+
+def test_ipc_mirrors_match_the_rust_wire_types():
+    pytest.importorskip("iceoryx2")
+    import ctypes
+
+    from telehand import ipc
+
+    ipc.check_layout()  # raises on any size or type-name mismatch
+    assert th.message_type_names()["HandState"] == ipc.HandState.type_name() == "telehand/HandState"
+    assert ctypes.sizeof(ipc.HandCommand) == th.message_sizes()["HandCommand"]
+    assert th.service_names()["PLANT_STATE"] == "telehand/plant/state"

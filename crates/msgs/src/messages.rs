@@ -11,6 +11,7 @@ use crate::{GLOVE_ENCODERS, HAND_JOINTS};
     Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize,
 )]
 #[repr(C)]
+#[type_name("telehand/Header")]
 pub struct Header {
     /// Sequence number, counting up from 0 per publisher.
     pub seq: u64,
@@ -22,6 +23,7 @@ pub struct Header {
 /// `(x, y, z, w)`, as in ROS `geometry_msgs/Pose`.
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/PoseMsg")]
 pub struct PoseMsg {
     /// Position (m).
     pub position: [f64; 3],
@@ -68,6 +70,7 @@ pub enum SampleError {
 /// order (see `urdf/dexmo_glove_left.urdf`).
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/GloveSample")]
 pub struct GloveSample {
     /// Sequence and sample time.
     pub header: Header,
@@ -99,6 +102,7 @@ impl GloveSample {
 /// from the glove and as predicted ahead.
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/Intent")]
 pub struct Intent {
     /// Sequence and the time of the glove sample it derives from.
     pub header: Header,
@@ -136,6 +140,7 @@ impl Intent {
 /// What the controller asks of the hand.
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/HandCommand")]
 pub struct HandCommand {
     /// Sequence and the time of the intent it serves.
     pub header: Header,
@@ -180,6 +185,7 @@ impl HandMode {
 /// The hand's measured state and the held object's pose.
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/HandState")]
 pub struct HandState {
     /// Sequence and measurement time.
     pub header: Header,
@@ -228,6 +234,8 @@ pub enum StageId {
     Record = 3,
     /// ROS 2 bridge.
     Bridge = 4,
+    /// External plant (the MuJoCo hand of `python -m telehand.sim.plant`).
+    Plant = 5,
 }
 
 impl StageId {
@@ -239,6 +247,7 @@ impl StageId {
             2 => Some(Self::Slave),
             3 => Some(Self::Record),
             4 => Some(Self::Bridge),
+            5 => Some(Self::Plant),
             _ => None,
         }
     }
@@ -247,6 +256,7 @@ impl StageId {
 /// A stage's sign of life.
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/Heartbeat")]
 pub struct Heartbeat {
     /// Sequence and send time.
     pub header: Header,
@@ -260,6 +270,7 @@ pub struct Heartbeat {
 /// a recent window (about the last thousand samples).
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("telehand/StageStats")]
 pub struct StageStats {
     /// Sequence and send time.
     pub header: Header,
@@ -294,6 +305,8 @@ pub struct StageStats {
 
 zeroed_default!(GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);
 
+// The same names are the iceoryx2 type names (`#[type_name]` above), so
+// peers in other languages (the Python plant) can open the services.
 macro_rules! wire {
     ($($t:ident),*) => {$(
         impl Wire for $t {
@@ -307,6 +320,22 @@ wire!(Header, PoseMsg, GloveSample, Intent, HandCommand, HandState, Heartbeat, S
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn iceoryx2_type_names_are_the_wire_names() {
+        fn check<T: Wire + ZeroCopySend>() {
+            // SAFETY: `type_name` only returns the derive's string.
+            assert_eq!(unsafe { <T as ZeroCopySend>::type_name() }, T::NAME);
+        }
+        check::<Header>();
+        check::<PoseMsg>();
+        check::<GloveSample>();
+        check::<Intent>();
+        check::<HandCommand>();
+        check::<HandState>();
+        check::<Heartbeat>();
+        check::<StageStats>();
+    }
 
     #[test]
     fn round_trip_through_bytes() {

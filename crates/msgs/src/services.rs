@@ -14,11 +14,15 @@ pub const HAND_COMMAND: &str = "telehand/slave/hand_command";
 pub const HAND_STATE_TX: &str = "telehand/slave/hand_state";
 /// Hand state arriving at the master, after the link back.
 pub const HAND_STATE_RX: &str = "telehand/master/hand_state";
+/// Measured hand and object state from an external plant (the MuJoCo
+/// plant process, or a hardware driver) to the slave, with
+/// `[slave] plant = "external"`; the plant reads [`HAND_COMMAND`].
+pub const PLANT_STATE: &str = "telehand/plant/state";
 /// Heartbeats of every stage to the supervisor.
 pub const HEARTBEAT: &str = "telehand/heartbeat";
 /// Stage statistics to the supervisor and the recorder.
 pub const STAGE_STATS: &str = "telehand/stats";
 
 /// Every service, for cleanup and the recorder.
-pub const ALL: [&str; 8] =
-    [GLOVE, INTENT_TX, INTENT_RX, HAND_COMMAND, HAND_STATE_TX, HAND_STATE_RX, HEARTBEAT, STAGE_STATS];
+pub const ALL: [&str; 9] =
+    [GLOVE, INTENT_TX, INTENT_RX, HAND_COMMAND, HAND_STATE_TX, HAND_STATE_RX, PLANT_STATE, HEARTBEAT, STAGE_STATS];

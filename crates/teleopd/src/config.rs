@@ -27,6 +27,24 @@ pub struct Config {
     /// (optional section; iceoryx2 by default).
     #[serde(default)]
     pub dds: crate::bridge::DdsConfig,
+    /// The external plant process (optional section).
+    #[serde(default)]
+    pub plant: PlantProcessConfig,
+}
+
+/// `[plant]`: how the supervisor starts the external plant (the stage
+/// `plant`), used with `slave.plant = "external"`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlantProcessConfig {
+    /// The command line; the supervisor appends `--config <file>`.
+    pub command: Vec<String>,
+}
+
+impl Default for PlantProcessConfig {
+    fn default() -> Self {
+        Self { command: ["python3", "-m", "telehand.sim.plant"].map(String::from).to_vec() }
+    }
 }
 
 /// `[run]`.
@@ -63,6 +81,8 @@ pub enum Stage {
     Record,
     /// ROS 2 bridge.
     Bridge,
+    /// External plant (`[plant] command`, the MuJoCo hand by default).
+    Plant,
 }
 
 impl Stage {
@@ -74,6 +94,7 @@ impl Stage {
             Stage::Slave => "slave",
             Stage::Record => "record",
             Stage::Bridge => "bridge",
+            Stage::Plant => "plant",
         }
     }
 
@@ -85,6 +106,7 @@ impl Stage {
             Stage::Slave => telehand_msgs::StageId::Slave,
             Stage::Record => telehand_msgs::StageId::Record,
             Stage::Bridge => telehand_msgs::StageId::Bridge,
+            Stage::Plant => telehand_msgs::StageId::Plant,
         }
     }
 }
@@ -155,6 +177,46 @@ pub struct SlaveConfig {
     pub shape: String,
     /// Held object size (m).
     pub size_m: f64,
+    /// "rust": the slave integrates its own hand plant; "external": a plant
+    /// process (stage `plant`, or a hardware driver) applies the commands
+    /// and publishes the measured state on `telehand/plant/state`.
+    #[serde(default = "default_plant")]
+    pub plant: String,
+    /// External plant: a measured state older than this is stale; the
+    /// slave then commands zero torque and counts it (ms).
+    #[serde(default = "default_plant_timeout_ms")]
+    pub plant_timeout_ms: f64,
+    /// The grasp is planned on the object shrunk by this much (m): the
+    /// fingertips then sit this far inside the real surface and the
+    /// impedance squeezes the object (a preload; 0 for the Rust plant,
+    /// whose contacts stick).
+    #[serde(default)]
+    pub grasp_inset_m: f64,
+    /// Controller settings (`[slave.controller]`, the sections of
+    /// `telehand_controller::ControllerConfig`, each key optional); the
+    /// rates and the goal timeout above take precedence.
+    #[serde(default)]
+    pub controller: telehand_controller::ControllerConfig,
+}
+
+fn default_plant() -> String {
+    "rust".into()
+}
+
+fn default_plant_timeout_ms() -> f64 {
+    50.0
+}
+
+/// Merges `overlay` into `base`: tables key by key, anything else replaced.
+fn merge(base: &mut toml::Table, overlay: toml::Table) {
+    for (k, v) in overlay {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
 }
 
 /// How the lookahead is chosen.
@@ -181,9 +243,24 @@ impl Config {
     }
 
     /// Reads a configuration file.
+    ///
+    /// The file overrides the embedded default: it need only hold the keys
+    /// it changes (tables merge key by key; a value, array included,
+    /// replaces the default's). Unknown keys are still errors.
     pub fn from_file(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        Self::from_toml_str(&text, &path.display().to_string())
+        Self::from_overlay_str(&text, &path.display().to_string())
+    }
+
+    /// A configuration from TOML that overrides the embedded default (see
+    /// [`Config::from_file`]); `origin` names it in errors.
+    pub fn from_overlay_str(text: &str, origin: &str) -> Result<Self> {
+        let overlay: toml::Table = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        let mut merged: toml::Table = toml::from_str(DEFAULT_TOML).expect("the embedded default is valid TOML");
+        merge(&mut merged, overlay);
+        let config: Config = toml::Value::Table(merged).try_into().map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        config.validate().with_context(|| origin.to_string())?;
+        Ok(config)
     }
 
     /// The lookahead setting.
@@ -241,6 +318,20 @@ impl Config {
             positive(&format!("master.tasks[{i}].duration_s"), t.duration_s)?;
         }
         check_shape("slave.shape", &self.slave.shape)?;
+        if !["rust", "external"].contains(&self.slave.plant.as_str()) {
+            bail!("slave.plant must be \"rust\" or \"external\", not {:?}", self.slave.plant);
+        }
+        positive("slave.plant_timeout_ms", self.slave.plant_timeout_ms)?;
+        if !(self.slave.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.slave.grasp_inset_m)) {
+            bail!("slave.grasp_inset_m must be in [0, 0.01) m, not {}", self.slave.grasp_inset_m);
+        }
+        self.slave.controller.validate().map_err(|e| anyhow::anyhow!("slave.controller: {e}"))?;
+        if self.run.stages.contains(&Stage::Plant) && self.slave.plant != "external" {
+            bail!("run.stages has \"plant\" but slave.plant is {:?}: set slave.plant = \"external\"", self.slave.plant);
+        }
+        if self.plant.command.is_empty() {
+            bail!("plant.command is empty");
+        }
         if !["paper", "so3"].contains(&self.master.integration.as_str()) {
             bail!("master.integration must be \"paper\" or \"so3\", not {:?}", self.master.integration);
         }
@@ -294,5 +385,39 @@ mod tests {
         assert!(Config::from_toml_str(&bad, "c").is_err());
         let bad = DEFAULT_TOML.replace("predictor = \"attention-cnn\"", "predictor = \"oracle\"");
         assert!(format!("{:#}", Config::from_toml_str(&bad, "c").unwrap_err()).contains("master.predictor"));
+    }
+
+    #[test]
+    fn a_file_overrides_the_default_key_by_key() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/teleopd-mujoco.toml"))
+            .expect("the shipped MuJoCo configuration");
+        let c = Config::from_overlay_str(&text, "teleopd-mujoco.toml").unwrap();
+        let d = Config::default();
+        assert_eq!(c.slave.plant, "external");
+        assert!(c.run.stages.contains(&Stage::Plant));
+        assert_eq!(c.slave.grasp_inset_m, 0.003);
+        assert_eq!(c.slave.controller.grasp_force.min_normal_force, 1.5);
+        // untouched keys keep the default, inside a changed table too
+        assert_eq!(c.slave.controller.resolved_rate, d.slave.controller.resolved_rate);
+        assert_eq!((c.slave.shape.as_str(), c.run.seed, &c.master), (d.slave.shape.as_str(), d.run.seed, &d.master));
+        // and the effective configuration the supervisor writes reads back whole
+        let written = toml::to_string(&c).unwrap();
+        assert_eq!(Config::from_toml_str(&written, "config.toml").unwrap(), c);
+    }
+
+    #[test]
+    fn overlay_errors_name_the_file_and_the_key() {
+        let e = Config::from_overlay_str(
+            "[slave]
+plant = \"hydraulic\"\n",
+            "mine.toml",
+        )
+        .unwrap_err();
+        assert!(format!("{e:#}").contains("mine.toml") && format!("{e:#}").contains("slave.plant"), "{e:#}");
+        let e = Config::from_overlay_str("[slave.controller.impedance]\nstifness = [1.0]\n", "mine.toml").unwrap_err();
+        assert!(format!("{e:#}").contains("stifness"), "{e:#}");
+        let e = Config::from_overlay_str("[run]\nstages = [\"master\", \"plant\"]\n", "mine.toml").unwrap_err();
+        assert!(format!("{e:#}").contains("slave.plant"), "{e:#}");
+        assert!(Config::from_overlay_str("[run\n", "mine.toml").is_err());
     }
 }

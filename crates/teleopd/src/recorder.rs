@@ -72,6 +72,7 @@ impl Recorder {
         r.add::<HandCommand>(services::HAND_COMMAND)?;
         r.add::<HandState>(services::HAND_STATE_TX)?;
         r.add::<HandState>(services::HAND_STATE_RX)?;
+        r.add::<HandState>(services::PLANT_STATE)?;
         r.add::<StageStats>(services::STAGE_STATS)?;
         Ok(r)
     }

@@ -22,7 +22,9 @@ pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
     let has = |s| stages.contains(&s) as usize;
     let record = has(Stage::Record);
     match service {
-        services::GLOVE | services::HAND_COMMAND => record,
+        services::GLOVE => record,
+        services::HAND_COMMAND => record + has(Stage::Plant),
+        services::PLANT_STATE => has(Stage::Slave) + record,
         services::INTENT_TX | services::HAND_STATE_TX => has(Stage::Link) + record,
         services::INTENT_RX => has(Stage::Slave) + record,
         services::HAND_STATE_RX => has(Stage::Master) + record,
@@ -193,6 +195,10 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
 pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
     let t = Transport::new("slave", &config.run.ipc_namespace)?;
     let intents = t.subscriber::<Intent>(services::INTENT_RX)?;
+    let plant_states = match config.slave.plant.as_str() {
+        "external" => Some(t.subscriber::<HandState>(services::PLANT_STATE)?),
+        _ => None,
+    };
     let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
     let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
     let mut vitals = Vitals::new(&t, Stage::Slave)?;
@@ -214,6 +220,11 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
         intents.drain(|i| {
             slave.on_intent(&i, now);
         })?;
+        if let Some(p) = &plant_states {
+            p.drain(|s| {
+                slave.on_plant_state(&s, now);
+            })?;
+        }
         let (command, state) = slave.tick(now)?;
         if command.header.seq % command_every == 0 {
             command_pub.send(command)?;
@@ -230,7 +241,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
             s.latency_p50_ms = slave.latency_ms.percentile(50.0);
             s.latency_p99_ms = slave.latency_ms.percentile(99.0);
             s.error_rms_rad = slave.goal_error.rms();
-            s.rejected = slave.rejected;
+            s.rejected = slave.rejected + slave.plant_rejected;
         })?;
     }
     Ok(())
@@ -246,6 +257,10 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let command = t.subscriber::<HandCommand>(services::HAND_COMMAND)?;
     let state_tx = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
     let state_rx = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
+    let plant = match config.slave.plant.as_str() {
+        "external" => Some(t.subscriber::<HandState>(services::PLANT_STATE)?),
+        _ => None,
+    };
     let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
     let mut vitals = Vitals::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
@@ -262,6 +277,9 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
             command.drain(|m| result = rec.write(services::HAND_COMMAND, now, m.header.stamp_ns, &m))?;
             state_tx.drain(|m| result = rec.write(services::HAND_STATE_TX, now, m.header.stamp_ns, &m))?;
             state_rx.drain(|m| result = rec.write(services::HAND_STATE_RX, now, m.header.stamp_ns, &m))?;
+            if let Some(p) = &plant {
+                p.drain(|m| result = rec.write(services::PLANT_STATE, now, m.header.stamp_ns, &m))?;
+            }
             stats.drain(|m| result = rec.write(services::STAGE_STATS, now, m.header.stamp_ns, &m))?;
             std::mem::replace(&mut result, Ok(()))
         };

@@ -39,10 +39,19 @@ struct Running {
 /// Most restarts of one stage before the run gives up.
 pub const MAX_RESTARTS: u32 = 5;
 
-fn spawn(stage: Stage, config_path: &Path, recordings: &mut Vec<PathBuf>) -> Result<Child> {
-    let exe = std::env::current_exe().context("locating the teleopd executable")?;
-    let mut cmd = Command::new(exe);
-    cmd.arg("--config").arg(config_path).arg(stage.name());
+fn spawn(stage: Stage, config: &Config, config_path: &Path, recordings: &mut Vec<PathBuf>) -> Result<Child> {
+    let mut cmd = if stage == Stage::Plant {
+        // An external program (the MuJoCo plant by default), not a teleopd subcommand.
+        let (program, args) = config.plant.command.split_first().context("plant.command is empty")?;
+        let mut cmd = Command::new(program);
+        cmd.args(args).arg("--config").arg(config_path);
+        cmd
+    } else {
+        let exe = std::env::current_exe().context("locating the teleopd executable")?;
+        let mut cmd = Command::new(exe);
+        cmd.arg("--config").arg(config_path).arg(stage.name());
+        cmd
+    };
     if stage == Stage::Record {
         // Never overwrite: a restarted recorder (or a new run in the same
         // folder) writes the next free name.
@@ -54,11 +63,10 @@ fn spawn(stage: Stage, config_path: &Path, recordings: &mut Vec<PathBuf>) -> Res
         cmd.arg("--output").arg(&path);
         recordings.push(path);
     }
-    cmd.stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .with_context(|| format!("starting the {} stage", stage.name()))
+    cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit()).spawn().with_context(|| match stage {
+        Stage::Plant => format!("starting the plant stage ({:?})", config.plant.command),
+        _ => format!("starting the {} stage", stage.name()),
+    })
 }
 
 fn signal(child: &Child, sig: i32) {
@@ -92,7 +100,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     for stage in order {
         running.push(Running {
             stage,
-            child: spawn(stage, &config_path, &mut recordings)?,
+            child: spawn(stage, config, &config_path, &mut recordings)?,
             started: Instant::now(),
             restarts: 0,
         });
@@ -140,7 +148,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
                 let _ = r.child.kill();
                 let _ = r.child.wait();
             }
-            r.child = spawn(r.stage, &config_path, &mut recordings)?;
+            r.child = spawn(r.stage, config, &config_path, &mut recordings)?;
             r.started = Instant::now();
             r.restarts += 1;
             last_beat.remove(&id);

@@ -71,6 +71,7 @@ pub fn diagnostic_status(s: &StageStats, stale: bool) -> DiagnosticStatus {
         Some(StageId::Slave) => "slave",
         Some(StageId::Record) => "record",
         Some(StageId::Bridge) => "bridge",
+        Some(StageId::Plant) => "plant",
         None => "unknown",
     };
     let level = if stale {

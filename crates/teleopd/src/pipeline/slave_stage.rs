@@ -1,5 +1,7 @@
 //! The slave stage's logic: intents in, the controller (Algorithm 1 and
-//! impedance) on the Rust hand plant, hand state and commands out.
+//! impedance) on the hand plant (the Rust one, integrated here, or an
+//! external one whose measured state arrives as messages), hand state and
+//! commands out.
 
 use anyhow::{Context, Result};
 use nalgebra::Vector3;
@@ -13,10 +15,19 @@ use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Inten
 use crate::clock::Window;
 use crate::config::Config;
 
+/// Where the hand's measured state comes from.
+enum Plant {
+    /// The Rust plant, stepped by the slave with each command.
+    Rust(Box<HandPlant>),
+    /// A plant process (MuJoCo, hardware): the latest state it published,
+    /// and when it arrived.
+    External { latest: Option<Box<(HandState, u64)>>, timeout_ns: u64 },
+}
+
 /// Robot-side pipeline on the simulated hand.
 pub struct SlaveStage {
     ctrl: HandController,
-    plant: HandPlant,
+    plant: Plant,
     reference: Se3,
     plant_dt: f64,
     state_period_ns: u64,
@@ -34,14 +45,22 @@ pub struct SlaveStage {
     pub latency_ms: Window,
     /// Angle between the object and its goal (rad).
     pub goal_error: Window,
+    /// External plant: ticks without a fresh measured state (zero torque
+    /// commanded), and states rejected (non-finite).
+    pub plant_stale: u64,
+    /// External plant: measured states rejected (non-finite).
+    pub plant_rejected: u64,
 }
 
-/// The object the Rust plant holds.
-pub fn object_model(shape: &str, size: f64) -> ObjectModel {
+/// The held object: a cube of side `size`, a cylinder of radius `size/2`
+/// and height `size`, or a sphere of radius `size/2`, 50 g, plastic
+/// friction; its surface moved in by `inset` (m) for planning the grasp
+/// (`slave.grasp_inset_m`). `python/telehand/sim/plant.py` mirrors this.
+pub fn object_model(shape: &str, size: f64, inset: f64) -> ObjectModel {
     let shape = match shape {
-        "cylinder" => ObjectShape::Cylinder { radius: size / 2.0, height: size },
-        "sphere" => ObjectShape::Sphere { radius: size / 2.0 },
-        _ => ObjectShape::Cube { side: size },
+        "cylinder" => ObjectShape::Cylinder { radius: size / 2.0 - inset, height: size - 2.0 * inset },
+        "sphere" => ObjectShape::Sphere { radius: size / 2.0 - inset },
+        _ => ObjectShape::Cube { side: size - 2.0 * inset },
     };
     ObjectModel::new(shape, 0.05, ObjectModel::friction_for("plastic"))
 }
@@ -51,14 +70,20 @@ impl SlaveStage {
     pub fn new(config: &Config) -> Result<Self> {
         let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf");
         let model = Model::from_urdf_file(urdf).context("hand model")?;
-        let grasp = Grasp::tripod(&model, object_model(&config.slave.shape, config.slave.size_m)).context("grasp")?;
-        let plant = HandPlant::with_grasp(model.clone(), &grasp, PlantConfig::default()).context("hand plant")?;
-        let mut cc = ControllerConfig::default();
+        let object = object_model(&config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
+        let grasp = Grasp::tripod(&model, object).context("grasp")?;
+        let mut cc: ControllerConfig = config.slave.controller.clone();
         cc.resolved_rate.rate_hz = config.slave.resolved_rate_hz;
         cc.impedance.rate_hz = config.slave.impedance_hz;
         cc.watchdog.timeout = config.slave.goal_timeout_ms * 1e-3;
+        let reference = grasp.reference_pose;
+        let plant = match config.slave.plant.as_str() {
+            "external" => Plant::External { latest: None, timeout_ns: (config.slave.plant_timeout_ms * 1e6) as u64 },
+            _ => Plant::Rust(Box::new(
+                HandPlant::with_grasp(model.clone(), &grasp, PlantConfig::default()).context("hand plant")?,
+            )),
+        };
         let ctrl = HandController::new(model, grasp, cc).context("controller")?;
-        let reference = plant.object_pose().context("the grasp has no object pose")?;
         Ok(Self {
             ctrl,
             plant,
@@ -75,7 +100,30 @@ impl SlaveStage {
             applied: 0,
             latency_ms: Window::new(1000),
             goal_error: Window::new(1000),
+            plant_stale: 0,
+            plant_rejected: 0,
         })
+    }
+
+    /// Whether the hand state comes from an external plant.
+    pub fn has_external_plant(&self) -> bool {
+        matches!(self.plant, Plant::External { .. })
+    }
+
+    /// An external plant's measured state arrived at `now` (ignored with the
+    /// Rust plant). Rejected if not finite or older than the latest.
+    pub fn on_plant_state(&mut self, state: &HandState, now: u64) -> bool {
+        let Plant::External { latest, .. } = &mut self.plant else { return false };
+        let older = latest.as_ref().is_some_and(|l| state.header.seq <= l.0.header.seq);
+        if state.validate().is_err() || older {
+            self.plant_rejected += 1;
+            return false;
+        }
+        match latest {
+            Some(l) => **l = (*state, now), // reuse the box: nothing allocates per message
+            None => *latest = Some(Box::new((*state, now))),
+        }
+        true
     }
 
     fn seconds(&mut self, now: u64) -> f64 {
@@ -108,32 +156,55 @@ impl SlaveStage {
         true
     }
 
-    /// Advances the controller and plant by one plant period at `now`;
-    /// returns the command and, when due, the hand state to publish.
+    /// Advances the controller (and the Rust plant) by one plant period at
+    /// `now`; returns the command and, when due, the hand state to publish.
+    /// With an external plant and no fresh measured state, the command is
+    /// zero torque in `Hold` (or `Idle` before the first state).
     pub fn tick(&mut self, now: u64) -> Result<(HandCommand, Option<HandState>)> {
         let t = self.seconds(now);
-        let pose = self.plant.object_pose().context("object pose lost")?;
-        let tau: [f64; HAND_JOINTS] =
-            self.ctrl.step(t, self.plant.q(), self.plant.v(), &pose)?.try_into().context("torque size")?;
-        self.plant.step(&tau, self.plant_dt)?;
+        let tau: Option<[f64; HAND_JOINTS]> = match &mut self.plant {
+            Plant::Rust(plant) => {
+                let pose = plant.object_pose().context("object pose lost")?;
+                let tau: [f64; HAND_JOINTS] =
+                    self.ctrl.step(t, plant.q(), plant.v(), &pose)?.try_into().context("torque size")?;
+                plant.step(&tau, self.plant_dt)?;
+                Some(tau)
+            }
+            Plant::External { latest, timeout_ns } => match latest {
+                Some(l) if now.saturating_sub(l.1) <= *timeout_ns => {
+                    let s = &l.0;
+                    let pose = pose_of(&s.object);
+                    Some(self.ctrl.step(t, &s.q, &s.qd, &pose)?.try_into().context("torque size")?)
+                }
+                _ => {
+                    self.plant_stale += 1;
+                    None
+                }
+            },
+        };
         let out = self.ctrl.resolved_rate_output();
-        self.goal_error.push(out.orientation_error_body.norm());
-        let mode = match self.ctrl.watchdog_state() {
-            WatchdogState::Tracking => HandMode::Track,
+        if tau.is_some() {
+            self.goal_error.push(out.orientation_error_body.norm());
+        }
+        let never_measured = matches!(self.plant, Plant::External { latest: None, .. });
+        let mode = match (tau.is_some(), self.ctrl.watchdog_state()) {
+            _ if never_measured => HandMode::Idle,
+            (false, _) => HandMode::Hold,
+            (true, WatchdogState::Tracking) => HandMode::Track,
             _ if self.last_intent_seq.is_none() => HandMode::Idle,
             _ => HandMode::Hold,
         };
         let mut command = HandCommand {
             header: Header { seq: self.command_seq, stamp_ns: now },
             intent_seq: self.last_intent_seq.unwrap_or(0),
-            tau,
+            tau: tau.unwrap_or([0.0; HAND_JOINTS]),
             mode: mode as u32,
             ..HandCommand::default()
         };
         command.q_des.copy_from_slice(self.ctrl.q_des());
         command.qd_des.copy_from_slice(&out.qd_des);
         self.command_seq += 1;
-        let state = if now >= self.next_state_ns {
+        let state = if now >= self.next_state_ns && !never_measured {
             self.next_state_ns = now + self.state_period_ns;
             Some(self.state(now)?)
         } else {
@@ -143,7 +214,11 @@ impl SlaveStage {
     }
 
     fn state(&mut self, now: u64) -> Result<HandState> {
-        let pose = self.plant.object_pose().context("object pose lost")?;
+        let (pose, q, qd, tau) = match &self.plant {
+            Plant::Rust(p) => (p.object_pose().context("object pose lost")?, p.q(), p.v(), p.applied_torque()),
+            Plant::External { latest: Some(l), .. } => (pose_of(&l.0.object), &l.0.q[..], &l.0.qd[..], &l.0.tau[..]),
+            Plant::External { latest: None, .. } => anyhow::bail!("no measured state from the external plant yet"),
+        };
         let rotation: Vector3<f64> = log_so3(&(pose.rotation * self.reference.rotation.transpose()));
         let mut s = HandState {
             header: Header { seq: self.state_seq, stamp_ns: now },
@@ -156,10 +231,73 @@ impl SlaveStage {
             intent_stamp_ns: self.last_intent_stamp,
             ..HandState::default()
         };
-        s.q.copy_from_slice(self.plant.q());
-        s.qd.copy_from_slice(self.plant.v());
-        s.tau.copy_from_slice(self.plant.applied_torque());
+        s.q.copy_from_slice(q);
+        s.qd.copy_from_slice(qd);
+        s.tau.copy_from_slice(tau);
         self.state_seq += 1;
         Ok(s)
+    }
+}
+
+/// A pose message (quaternion `x, y, z, w`) as an `Se3`.
+fn pose_of(p: &PoseMsg) -> Se3 {
+    let [x, y, z, w] = p.orientation;
+    let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+    Se3::new(rot.to_rotation_matrix().into_inner(), Vector3::from(p.position))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn external() -> SlaveStage {
+        let mut c = Config::default();
+        c.slave.plant = "external".into();
+        SlaveStage::new(&c).unwrap()
+    }
+
+    /// The measured state of a hand at rest in the reference grasp.
+    fn at_rest(stage: &SlaveStage, seq: u64) -> HandState {
+        let mut s = HandState { header: Header { seq, stamp_ns: 0 }, ..HandState::default() };
+        s.q.copy_from_slice(&stage.ctrl.grasp().q_ref);
+        s.object = PoseMsg {
+            position: stage.reference.translation.into(),
+            orientation: telehand_intent::quaternion_xyzw(&stage.reference.rotation),
+        };
+        s
+    }
+
+    #[test]
+    fn external_plant_commands_nothing_until_measured_and_when_stale() {
+        let mut s = external();
+        assert!(s.has_external_plant());
+        let (c, state) = s.tick(1_000_000).unwrap();
+        assert_eq!((c.mode, c.tau), (HandMode::Idle as u32, [0.0; HAND_JOINTS]));
+        assert!(state.is_none(), "no hand state before the plant's first");
+        let m = at_rest(&s, 0);
+        assert!(s.on_plant_state(&m, 2_000_000));
+        let (c, state) = s.tick(2_000_000).unwrap();
+        assert_ne!(c.tau, [0.0; HAND_JOINTS], "the grip squeezes");
+        let state = state.expect("due");
+        assert_eq!((state.q, state.object), (m.q, m.object), "the plant's measurement, forwarded");
+        // 60 ms later without news: stale (timeout 50 ms)
+        let (c, _) = s.tick(62_000_000).unwrap();
+        assert_eq!((c.mode, c.tau), (HandMode::Hold as u32, [0.0; HAND_JOINTS]));
+        assert_eq!(s.plant_stale, 2);
+    }
+
+    #[test]
+    fn external_plant_states_that_are_old_or_not_finite_are_rejected() {
+        let mut s = external();
+        assert!(s.on_plant_state(&at_rest(&s, 5), 1));
+        assert!(!s.on_plant_state(&at_rest(&s, 5), 2), "duplicate");
+        assert!(!s.on_plant_state(&at_rest(&s, 4), 3), "older");
+        let mut bad = at_rest(&s, 6);
+        bad.qd[3] = f64::NAN;
+        assert!(!s.on_plant_state(&bad, 4));
+        assert_eq!(s.plant_rejected, 3);
+        // the Rust plant ignores them
+        let mut rust = SlaveStage::new(&Config::default()).unwrap();
+        assert!(!rust.has_external_plant() && !rust.on_plant_state(&at_rest(&s, 7), 5));
     }
 }

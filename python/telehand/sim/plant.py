@@ -1,0 +1,189 @@
+"""The MuJoCo hand as teleopd's plant process.
+
+    python -m telehand.sim.plant --config out/config.toml
+
+With `[slave] plant = "external"` the slave stops integrating its Rust
+hand plant; this process holds the configured object (`[slave] shape`,
+`size_m`, the slave's 50 g plastic object) in the slave's tripod grasp in
+MuJoCo, applies the latest `HandCommand` torques it reads on
+`telehand/slave/hand_command` (zero-order hold), steps the simulation in
+real time at `[slave] plant_hz`, and publishes the measured joint state and
+the simulated object pose (the paper's camera T) as a `HandState` on
+`telehand/plant/state`, all over iceoryx2 through the `iceoryx2` package.
+It sends heartbeats like every stage, so the supervisor restarts it if it
+dies when started as the stage `plant` (add "plant" to `run.stages`).
+
+Start-up follows the stages' handshake: subscriber first, then the
+publisher waits for the slave (and the recorder, if configured) before its
+first sample. SIGINT/SIGTERM stop it cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import time
+import tomllib
+from typing import Any
+
+import mujoco
+import numpy as np
+
+import telehand as th
+from telehand import ipc
+
+from .loop import DROP_DISTANCE, Simulation
+from .objects import SimObject
+
+
+def slave_object(shape: str, size: float, inset: float = 0.0) -> tuple[SimObject, th.ObjectModel]:
+    """The slave's object (crates/teleopd `object_model`): a cube of side
+    `size`, or a cylinder (radius size/2, height size) or sphere (radius
+    size/2), 50 g, plastic friction. Returns the MuJoCo object (true size)
+    and the controller's model, its surface moved in by `inset` as the
+    slave plans its grasp on it (`slave.grasp_inset_m`)."""
+    mass = 0.05
+    friction = th.ObjectModel.friction_for("plastic")
+    if shape == "cylinder":
+        model = th.ObjectModel("cylinder", mass, friction, radius=size / 2 - inset, height=size - 2 * inset)
+        obj = SimObject("slave", "slave's cylinder", "cylinder", "plastic", "abs", size / 2, height=size)
+    elif shape == "sphere":
+        model = th.ObjectModel("sphere", mass, friction, radius=size / 2 - inset)
+        obj = SimObject("slave", "slave's sphere", "sphere", "plastic", "abs", size / 2)
+    else:
+        model = th.ObjectModel("cube", mass, friction, side=size - 2 * inset)
+        obj = SimObject("slave", "slave's cube", "cube", "plastic", "abs", size)
+    return obj, model
+
+
+class Plant:
+    """The MuJoCo hand driven by torques from outside."""
+
+    def __init__(self, shape: str, size: float, inset: float = 0.0) -> None:
+        obj, model = slave_object(shape, size, inset)
+        spec = th.Grasp.tripod_spec(model)
+        self.sim = Simulation(obj, grasp_spec=spec, solref=(0.002, 1.0))
+        m = self.sim.scene.model
+        b = self.sim.scene.obj_body
+        m.body_inertia[b] *= model.mass / m.body_mass[b]  # the slave's 50 g, same shape of inertia
+        m.body_mass[b] = model.mass
+        self.tau = np.zeros(ipc.HAND_JOINTS)
+        self.seq = 0
+
+    def apply(self, command: ipc.HandCommand) -> bool:
+        tau = np.frombuffer(command.tau, dtype=np.float64)
+        if not np.all(np.isfinite(tau)):
+            return False
+        self.tau = tau.copy()
+        return True
+
+    def step(self, dt: float) -> None:
+        s = self.sim
+        s.data.ctrl[s.scene.act_idx] = self.tau
+        for _ in range(max(1, round(dt / s.scene.model.opt.timestep))):
+            mujoco.mj_step(s.scene.model, s.data)
+        s.t += dt
+
+    def state(self, now_ns: int, intent_seq: int) -> ipc.HandState:
+        s = self.sim
+        out = ipc.HandState()
+        out.header.seq = self.seq
+        out.header.stamp_ns = now_ns
+        out.intent_seq = intent_seq
+        out.q[:] = s.q().tolist()
+        out.qd[:] = s.qd().tolist()
+        out.tau[:] = s.data.actuator_force[s.scene.act_idx].tolist()
+        pose = s.object_pose()
+        out.object.position[:] = pose[:3, 3].tolist()
+        wxyz = np.zeros(4)
+        mujoco.mju_mat2Quat(wxyz, np.ascontiguousarray(pose[:3, :3]).ravel())
+        out.object.orientation[:] = [wxyz[1], wxyz[2], wxyz[3], wxyz[0]]
+        out.object_rotation[:] = s.object_rotation().tolist()
+        self.seq += 1
+        return out
+
+
+def run(config: dict[str, Any], stop: list[bool]) -> int:
+    run_cfg, slave = config["run"], config["slave"]
+    if slave.get("plant", "rust") != "external":
+        print("telehand.sim.plant: slave.plant is not \"external\"; the slave would ignore this plant", file=sys.stderr)
+        return 2
+    ipc.check_layout()
+    names = th.service_names()
+    node = ipc.open_node(run_cfg.get("ipc_namespace", ""), "plant")
+    cmd_svc = ipc.service(node, names["HAND_COMMAND"], ipc.HandCommand)
+    commands = ipc.subscriber(cmd_svc, names["HAND_COMMAND"])
+    state_svc = ipc.service(node, names["PLANT_STATE"], ipc.HandState)
+    states = state_svc.publisher_builder().create()
+    beat_svc = ipc.service(node, names["HEARTBEAT"], ipc.Heartbeat)
+    beats = beat_svc.publisher_builder().create()
+    plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)))
+    # the slave, and the recorder when it runs, read the plant's state
+    expected = 1 + ("record" in run_cfg["stages"])
+    ipc.handshake(state_svc, states, expected, run_cfg["handshake_timeout_ms"] * 1e-3, names["PLANT_STATE"])
+    dt = 1.0 / float(slave["plant_hz"])
+    period = int(dt * 1e9)
+    beat_every = 100_000_000
+    next_tick = time.monotonic_ns()
+    next_beat = next_tick
+    intent_seq = 0
+    rejected = 0
+    while not stop[0]:
+        now = time.monotonic_ns()
+        if now < next_tick:
+            if next_tick - now > 300_000:
+                time.sleep((next_tick - now - 200_000) * 1e-9)
+            continue
+        # a late tick starts the schedule again instead of bursting to catch up
+        next_tick = next_tick + period if now - next_tick < 5 * period else now + period
+        for c in ipc.drain(commands):
+            if plant.apply(c):
+                intent_seq = c.intent_seq
+            else:
+                rejected += 1
+        plant.step(dt)
+        states.send_copy(plant.state(now, intent_seq))
+        if plant.sim.dropped_at is None and plant.sim.offset() > DROP_DISTANCE:
+            plant.sim.dropped_at = plant.sim.t
+            print(f"telehand.sim.plant: the object left the grasp at t = {plant.sim.t:.2f} s", file=sys.stderr)
+        if now >= next_beat:
+            next_beat = now + beat_every
+            hb = ipc.Heartbeat()
+            hb.header.seq = now // beat_every
+            hb.header.stamp_ns = now
+            hb.stage = ipc.STAGE_PLANT
+            hb.pid = os.getpid()
+            beats.send_copy(hb)
+    if rejected:
+        print(f"telehand.sim.plant: {rejected} non-finite commands ignored", file=sys.stderr)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", required=True, help="teleopd configuration (the supervisor passes out/config.toml)")
+    args = ap.parse_args(argv)
+    try:
+        with open(args.config, "rb") as f:
+            config = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        print(f"telehand.sim.plant: {args.config}: {e}", file=sys.stderr)
+        return 2
+    stop = [False]
+
+    def on_signal(_sig: int, _frame: Any) -> None:
+        stop[0] = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        return run(config, stop)
+    except Exception as e:  # a config key missing, a service that cannot be opened, ...
+        print(f"telehand.sim.plant: {args.config}: {type(e).__name__}: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
