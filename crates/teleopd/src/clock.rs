@@ -40,6 +40,31 @@ impl RateLoop {
         self.period_ns
     }
 
+    /// The next tick's scheduled time (ns).
+    pub fn next_ns(&self) -> u64 {
+        self.next_ns
+    }
+
+    /// Parks the thread until the next tick or `deadline_ns`, whichever is
+    /// first, or until it is unparked (a [`crate::transport::WakeThread`]
+    /// saw a sample arrive); may return early. Then call [`take_tick`](Self::take_tick).
+    pub fn park_until(&self, deadline_ns: u64) {
+        let until = self.next_ns.min(deadline_ns);
+        let now = now_ns();
+        if now < until {
+            std::thread::park_timeout(Duration::from_nanos(until - now));
+        }
+    }
+
+    /// If the next tick is due at `now`, counts it (and any missed ones)
+    /// and returns its scheduled time.
+    pub fn take_tick(&mut self, now: u64) -> Option<u64> {
+        if now < self.next_ns {
+            return None;
+        }
+        Some(self.wait())
+    }
+
     /// Sleeps until the next tick and returns its scheduled time.
     pub fn wait(&mut self) -> u64 {
         let now = now_ns();
@@ -113,6 +138,17 @@ impl Window {
             return f64::NAN;
         }
         (self.values[..n].iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt()
+    }
+}
+
+/// Asks the kernel for timers as precise as it can give this process
+/// (`PR_SET_TIMERSLACK` of 1 ns instead of the default 50 µs), so a loop's
+/// sleep ends on its deadline rather than up to 50 µs after it.
+pub fn precise_timers() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer and changes only this thread's slack.
+    unsafe {
+        libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong);
     }
 }
 

@@ -100,10 +100,12 @@ fn handshake_all(config: &Config, stop: &AtomicBool, pubs: &[(Handshake<'_>, &st
 
 /// `teleopd master`.
 pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    crate::clock::precise_timers();
     let t = Transport::new("master", &config.run.ipc_namespace)?;
     let states = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
     let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
     let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
+    let wake_link = t.waker("link")?;
     let mut vitals = Vitals::new(&t, Stage::Master)?;
     handshake_all(
         config,
@@ -123,13 +125,17 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
         rate.wait();
         let now = now_ns();
-        states.drain(|s| master.on_hand_state(&s, now))?;
-        if let Some((glove, intent)) = master.tick(now)? {
-            glove_pub.send(glove)?;
-            if let Some(i) = intent {
-                intent_pub.send(i)?;
-            }
+        // The intent leaves first (and wakes the link); the glove sample
+        // (for the recorder) and the returned hand states can wait.
+        let tick = master.tick(now)?;
+        if let Some((_, Some(i))) = &tick {
+            intent_pub.send(*i)?;
+            wake_link.wake();
         }
+        if let Some((glove, _)) = tick {
+            glove_pub.send(glove)?;
+        }
+        states.drain(|s| master.on_hand_state(&s, now_ns()))?;
         vitals.step_took(now_ns() - now);
         // The figures (sorts and sums over the windows) are computed only
         // when the statistics go out, every 100 ms, not on every tick.
@@ -150,11 +156,14 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
     if config.dds.transport == crate::bridge::HopTransport::Dds {
         return crate::bridge::run_link_dds(config, stop, end_ns);
     }
+    crate::clock::precise_timers();
     let t = Transport::new("link", &config.run.ipc_namespace)?;
     let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
     let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
     let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
     let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
+    let wake_slave = t.waker("slave")?;
+    let _woken = crate::transport::WakeThread::spawn("link", std::thread::current())?;
     let mut vitals = Vitals::new(&t, Stage::Link)?;
     handshake_all(
         config,
@@ -165,34 +174,42 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
         ],
     )?;
     let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-    // 2 kHz: delivery times are honoured to within half a millisecond.
+    // Event-driven: woken when the master or the slave sends (WakeThread),
+    // and timed to the next delivery the channel model schedules; the 2 kHz
+    // tick is a fallback poll and the statistics' cadence.
     let mut rate = RateLoop::new(2000.0);
     let mut out_i = Vec::new();
     let mut out_s = Vec::new();
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        rate.wait();
+        rate.park_until(link.next_delivery().unwrap_or(u64::MAX));
         let now = now_ns();
         intents_in.drain(|i| link.push_intent(i, now))?;
         states_in.drain(|s| link.push_state(s, now))?;
         link.pop(now, |i| out_i.push(i), |s| out_s.push(s));
-        for i in out_i.drain(..) {
-            intents_out.send(i)?;
+        if !out_i.is_empty() {
+            for i in out_i.drain(..) {
+                intents_out.send(i)?;
+            }
+            wake_slave.wake();
         }
         for s in out_s.drain(..) {
             states_out.send(s)?;
         }
-        vitals.step_took(now_ns() - now);
-        vitals.maybe_send(now, &rate, |s| {
-            s.latency_p50_ms = link.intent_delay_ms.percentile(50.0);
-            s.latency_p99_ms = link.intent_delay_ms.percentile(99.0);
-            s.rejected = link.corrupted_dropped;
-        })?;
+        if rate.take_tick(now).is_some() {
+            vitals.step_took(now_ns() - now);
+            vitals.maybe_send(now, &rate, |s| {
+                s.latency_p50_ms = link.intent_delay_ms.percentile(50.0);
+                s.latency_p99_ms = link.intent_delay_ms.percentile(99.0);
+                s.rejected = link.corrupted_dropped;
+            })?;
+        }
     }
     Ok(())
 }
 
 /// `teleopd slave`.
 pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
+    crate::clock::precise_timers();
     let t = Transport::new("slave", &config.run.ipc_namespace)?;
     let intents = t.subscriber::<Intent>(services::INTENT_RX)?;
     let plant_states = match config.slave.plant.as_str() {
@@ -201,6 +218,8 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     };
     let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
     let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
+    let wake_link = t.waker("link")?;
+    let _woken = crate::transport::WakeThread::spawn("slave", std::thread::current())?;
     let mut vitals = Vitals::new(&t, Stage::Slave)?;
     handshake_all(
         config,
@@ -215,11 +234,16 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     let mut rate = RateLoop::new(config.slave.plant_hz);
     let command_every = (config.slave.plant_hz / config.slave.impedance_hz).round().max(1.0) as u64;
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        rate.wait();
+        // Woken as soon as the link delivers an intent (applied at once, so
+        // its latency is the hops', not the 1 kHz period's), else at the tick.
+        rate.park_until(u64::MAX);
         let now = now_ns();
         intents.drain(|i| {
             slave.on_intent(&i, now);
         })?;
+        if rate.take_tick(now).is_none() {
+            continue;
+        }
         if let Some(p) = &plant_states {
             p.drain(|s| {
                 slave.on_plant_state(&s, now);
@@ -235,6 +259,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
                 r.apply(&mut s);
             }
             state_pub.send(s)?;
+            wake_link.wake();
         }
         vitals.step_took(now_ns() - now);
         vitals.maybe_send(now, &rate, |s| {

@@ -195,3 +195,117 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sub<T> {
         Ok(n)
     }
 }
+
+/// The event service that wakes `stage`'s loop.
+fn wake_service(stage: &str) -> String {
+    format!("telehand/wake/{stage}")
+}
+
+fn open_wake_service(
+    node: &Node<ipc::Service>,
+    stage: &str,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>> {
+    let name = wake_service(stage);
+    let service_name: ServiceName =
+        name.as_str().try_into().map_err(|e| anyhow::anyhow!("service name {name}: {e:?}"))?;
+    node.service_builder(&service_name)
+        .event()
+        .max_notifiers(8)
+        .max_listeners(2)
+        .open_or_create()
+        .map_err(|e| anyhow::anyhow!("opening event service {name}: {e:?}"))
+}
+
+/// Wakes another stage's loop as soon as a sample for it is out, instead
+/// of leaving it to find the sample at its next poll. Best effort: a lost
+/// wake-up costs at most one loop period, the poll still runs.
+pub struct Waker {
+    notifier: iceoryx2::port::notifier::Notifier<ipc::Service>,
+    _service: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+}
+
+impl Transport {
+    /// A [`Waker`] of `stage` (its loop runs a [`WakeThread`]).
+    pub fn waker(&self, stage: &str) -> Result<Waker> {
+        let service = open_wake_service(&self.node, stage)?;
+        let notifier =
+            service.notifier_builder().create().map_err(|e| anyhow::anyhow!("notifier for {stage}: {e:?}"))?;
+        Ok(Waker { notifier, _service: service })
+    }
+}
+
+impl Waker {
+    /// Wakes the stage (ignoring a failure: the stage's poll is the fallback).
+    pub fn wake(&self) {
+        let _ = self.notifier.notify();
+    }
+}
+
+/// A thread blocked on a stage's wake-up events that unparks the stage's
+/// loop thread on each, so [`crate::clock::RateLoop::park_until`] returns
+/// within microseconds of a sample's arrival. It has its own iceoryx2 node
+/// (ports stay on the thread that made them) and stops when dropped.
+pub struct WakeThread {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+impl WakeThread {
+    /// Starts the listener for `stage`, waking `target` (usually
+    /// `std::thread::current()`); returns once it listens.
+    pub fn spawn(stage: &'static str, target: std::thread::Thread) -> Result<Self> {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let stop = std::sync::Arc::new(AtomicBool::new(false));
+        let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<()>>();
+        let stopping = stop.clone();
+        let handle = std::thread::Builder::new()
+            .name(format!("{stage}-wake"))
+            .spawn(move || {
+                let setup = || -> Result<_> {
+                    let node = NodeBuilder::new()
+                        .signal_handling_mode(SignalHandlingMode::Disabled)
+                        .create::<ipc::Service>()
+                        .map_err(|e| anyhow::anyhow!("creating the wake node of {stage}: {e:?}"))?;
+                    let service = open_wake_service(&node, stage)?;
+                    let listener = service
+                        .listener_builder()
+                        .create()
+                        .map_err(|e| anyhow::anyhow!("wake listener of {stage}: {e:?}"))?;
+                    Ok((node, service, listener))
+                };
+                let (_node, _service, listener) = match setup() {
+                    Ok(ports) => {
+                        let _ = ready_tx.send(Ok(()));
+                        ports
+                    }
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return;
+                    }
+                };
+                while !stopping.load(Ordering::Relaxed) {
+                    // the timeout only bounds how long a stop takes to be seen
+                    match listener.timed_wait(|_| {}, Duration::from_millis(100)) {
+                        Ok(0) => {}
+                        Ok(_) => target.unpark(),
+                        Err(e) => {
+                            tracing::warn!("wake listener of {stage} failed ({e:?}); the stage falls back to polling");
+                            return;
+                        }
+                    }
+                }
+            })
+            .context("starting the wake thread")?;
+        ready_rx.recv().context("the wake thread ended before listening")??;
+        Ok(Self { stop, handle: Some(handle) })
+    }
+}
+
+impl Drop for WakeThread {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
