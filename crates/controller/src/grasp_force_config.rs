@@ -17,11 +17,21 @@ pub struct GraspForceConfig {
     pub rebuild_each_solve: bool,
     /// Solver iteration limit.
     pub max_iterations: u32,
+    /// Duality-gap and feasibility tolerance of the solve (absolute and
+    /// relative; forces in N): 1e-6 N is far below what a fingertip can
+    /// resolve, and takes about 6 interior-point iterations.
+    pub tolerance: f64,
 }
 
 impl Default for GraspForceConfig {
     fn default() -> Self {
-        Self { min_normal_force: 0.5, torque_fraction: 0.5, rebuild_each_solve: false, max_iterations: 50 }
+        Self {
+            min_normal_force: 0.5,
+            torque_fraction: 0.5,
+            rebuild_each_solve: false,
+            max_iterations: 50,
+            tolerance: 1e-6,
+        }
     }
 }
 
@@ -31,7 +41,10 @@ impl GraspForceConfig {
             && self.min_normal_force >= 0.0
             && self.torque_fraction > 0.0
             && self.torque_fraction <= 1.0
-            && self.max_iterations > 0;
+            && self.max_iterations > 0
+            && self.tolerance.is_finite()
+            && self.tolerance > 0.0
+            && self.tolerance < 1e-2;
         if ok { Ok(()) } else { Err(crate::ControllerError::InvalidConfig(format!("grasp force: {self:?}"))) }
     }
 }

@@ -138,6 +138,14 @@ impl GraspForceSolver {
                 presolve_enable: false,
                 input_sparse_dropzeros: false,
                 max_iter: self.config.max_iterations,
+                // A 9-variable problem is well conditioned enough to skip
+                // clarabel's iterative refinement and equilibration (84 ->
+                // 53 us); the tolerance is in newtons (BENCHMARKS.md).
+                iterative_refinement_enable: false,
+                equilibrate_enable: false,
+                tol_gap_abs: self.config.tolerance,
+                tol_gap_rel: self.config.tolerance,
+                tol_feas: self.config.tolerance,
                 ..DefaultSettings::default()
             };
             match DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &self.cones, settings) {

@@ -88,6 +88,33 @@ fn socp_satisfies_wrench_and_cones_for_every_shape() {
     }
 }
 
+/// The default tolerance (1e-6, no iterative refinement, no
+/// equilibration) lands on the optimum a tight solve (1e-10) finds: same
+/// forces to 1e-4 N, same objective to 1e-5 N².
+#[test]
+fn default_tolerance_matches_a_tight_solve() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let cs = contacts(&model, &grasp);
+    let fingers: Vec<_> = grasp.fingers().collect();
+    let mut fast = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
+    let mut tight =
+        GraspForceSolver::new(&fingers, GraspForceConfig { tolerance: 1e-10, max_iterations: 200, ..Default::default() })
+            .unwrap();
+    for k in 0..5 {
+        let w = weight(&grasp) + Vector6::new(0.0, 0.04 * k as f64, 0.0, -0.001 * k as f64, 0.0, 0.0005 * k as f64);
+        let a = fast.solve(&grasp.reference_pose.translation, &cs, 0.6, 0.5, &w).clone();
+        let b = tight.solve(&grasp.reference_pose.translation, &cs, 0.6, 0.5, &w).clone();
+        assert!(a.status.is_ok() && b.status.is_ok());
+        let obj = |f: &[Vector3<f64>]| f.iter().map(|x| x.norm_squared()).sum::<f64>();
+        assert!((obj(&a.forces) - obj(&b.forces)).abs() < 1e-5);
+        for (x, y) in a.forces.iter().zip(&b.forces) {
+            assert!((x - y).norm() < 1e-4, "{x:?} vs {y:?}");
+        }
+        check(&grasp, &cs, &a.forces, &w, 0.6, 0.5);
+    }
+}
+
 #[test]
 fn rebuilding_and_updating_agree() {
     let model = common::model();
