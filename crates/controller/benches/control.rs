@@ -7,9 +7,9 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Vector3};
 use telehand_controller::{
-    ContactState, ControllerConfig, FingerChain, Grasp, GraspForceConfig, GraspForceSolver, HandController, HandPlant,
-    Impedance, ImpedanceConfig, ObjectModel, ObjectShape, PlantConfig, ResolvedRate, ResolvedRateConfig,
-    min_norm_contact_forces,
+    ContactState, ControllerConfig, FingerChain, Grasp, GraspForceConfig, GraspForceMethod, GraspForceSolver,
+    HandController, HandPlant, Impedance, ImpedanceConfig, ObjectModel, ObjectShape, PlantConfig, ResolvedRate,
+    ResolvedRateConfig, min_norm_contact_forces,
 };
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 use telehand_kinematics::{Data, Model, frames_forward_kinematics};
@@ -65,13 +65,30 @@ fn bench(c: &mut Criterion) {
     let z = Vector3::zeros();
     let w = grasp.object.external_wrench(&model.gravity, &object.rotation, &z, &z, &z);
     let fingers: Vec<_> = grasp.fingers().collect();
-    let mut socp = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
+    // the default: the tripod barrier solver (warm-started from the last solve)
+    let mut barrier = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
+    barrier.solve(&object.translation, &cs, 0.6, 0.5, &w);
+    assert_eq!(barrier.forces().method, GraspForceMethod::Barrier);
+    c.bench_function("socp_solve_barrier", |b| {
+        b.iter(|| black_box(barrier.solve(&object.translation, &cs, 0.6, 0.5, &w).forces[0]))
+    });
+    // the wrench changing every call (a 0.05 N, 2 mN·m swing), as the object accelerates
+    let w2 = w + nalgebra::Vector6::new(0.05, -0.05, 0.0, 0.002, 0.0, -0.002);
+    let mut flip = false;
+    c.bench_function("socp_solve_barrier_changing_wrench", |b| {
+        b.iter(|| {
+            flip = !flip;
+            black_box(barrier.solve(&object.translation, &cs, 0.6, 0.5, if flip { &w2 } else { &w }).forces[0])
+        })
+    });
+    let clarabel = GraspForceConfig { method: GraspForceMethod::Clarabel, ..Default::default() };
+    let mut socp = GraspForceSolver::new(&fingers, clarabel.clone()).unwrap();
     socp.solve(&object.translation, &cs, 0.6, 0.5, &w);
     c.bench_function("socp_solve_update", |b| {
         b.iter(|| black_box(socp.solve(&object.translation, &cs, 0.6, 0.5, &w).forces[0]))
     });
     let mut socp_rebuild =
-        GraspForceSolver::new(&fingers, GraspForceConfig { rebuild_each_solve: true, ..Default::default() }).unwrap();
+        GraspForceSolver::new(&fingers, GraspForceConfig { rebuild_each_solve: true, ..clarabel }).unwrap();
     c.bench_function("socp_solve_rebuild", |b| {
         b.iter(|| black_box(socp_rebuild.solve(&object.translation, &cs, 0.6, 0.5, &w).forces[0]))
     });

@@ -2,6 +2,18 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Which solver runs the grasp-force program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GraspForceMethod {
+    /// Three contacts: a barrier method in the null space of G (fast,
+    /// allocation-free), falling back to clarabel when it finds no interior
+    /// point or fails; other contact counts: clarabel.
+    Barrier,
+    /// clarabel (interior point, conic) always.
+    Clarabel,
+}
+
 /// Limits of the grasp-force second-order-cone program.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -17,6 +29,8 @@ pub struct GraspForceConfig {
     pub rebuild_each_solve: bool,
     /// Solver iteration limit.
     pub max_iterations: u32,
+    /// The solver.
+    pub method: GraspForceMethod,
     /// Duality-gap and feasibility tolerance of the solve (absolute and
     /// relative; forces in N): 1e-6 N is far below what a fingertip can
     /// resolve, and takes about 6 interior-point iterations.
@@ -30,6 +44,7 @@ impl Default for GraspForceConfig {
             torque_fraction: 0.5,
             rebuild_each_solve: false,
             max_iterations: 50,
+            method: GraspForceMethod::Barrier,
             tolerance: 1e-6,
         }
     }

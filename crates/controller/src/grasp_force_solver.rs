@@ -44,6 +44,7 @@ pub struct GraspForceSolver {
     cones: Vec<SupportedConeT<f64>>,
     g: [[f64; 12]; 6],
     out: GraspForces,
+    barrier: crate::tripod_barrier::TripodBarrier,
 }
 
 impl std::fmt::Debug for GraspForceSolver {
@@ -91,6 +92,7 @@ impl GraspForceSolver {
             cones,
             g: [[0.0; 12]; 6],
             out: GraspForces::zeros(fingers.to_vec()),
+            barrier: Default::default(),
         })
     }
 
@@ -131,6 +133,22 @@ impl GraspForceSolver {
             return &self.out;
         }
         self.fill(object_position, contacts, mu, min_normal, w_ext);
+        if self.k == 3 && self.config.method == crate::GraspForceMethod::Barrier {
+            use crate::tripod_barrier::Outcome;
+            match self.barrier.solve(object_position, contacts, mu, min_normal, w_ext, self.config.tolerance) {
+                Outcome::Solved { forces, steps } => {
+                    self.out.forces.copy_from_slice(&forces);
+                    self.split_equilibrium(w_ext);
+                    self.out.status = GraspForceStatus::Solved;
+                    self.out.stale = false;
+                    self.out.iterations = steps;
+                    self.out.method = crate::GraspForceMethod::Barrier;
+                    return &self.out;
+                }
+                // no interior point (maybe infeasible) or trouble: clarabel decides
+                Outcome::NoInteriorPoint | Outcome::Failed => self.barrier.reset(),
+            }
+        }
         let rebuild = self.config.rebuild_each_solve || self.solver.is_none();
         if rebuild {
             let settings = DefaultSettings::<f64> {
@@ -189,6 +207,7 @@ impl GraspForceSolver {
         self.out.status = status;
         self.out.stale = false;
         self.out.iterations = iterations;
+        self.out.method = crate::GraspForceMethod::Clarabel;
         &self.out
     }
 

@@ -23,8 +23,11 @@ pub struct GraspForces {
     pub status: GraspForceStatus,
     /// Whether `forces` come from an earlier solve (the last one failed).
     pub stale: bool,
-    /// Solver iterations of the last solve.
+    /// Solver iterations of the last solve (clarabel's interior-point
+    /// iterations, or the barrier method's Newton steps).
     pub iterations: u32,
+    /// The solver that produced the last solve's result.
+    pub method: crate::GraspForceMethod,
 }
 
 impl GraspForces {
@@ -38,6 +41,7 @@ impl GraspForces {
             status: GraspForceStatus::NotSolved,
             stale: true,
             iterations: 0,
+            method: crate::GraspForceMethod::Clarabel,
         }
     }
 

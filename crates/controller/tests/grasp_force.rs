@@ -2,8 +2,8 @@ mod common;
 
 use nalgebra::{Vector3, Vector6};
 use telehand_controller::{
-    ContactState, FingerChain, Grasp, GraspForceConfig, GraspForceSolver, GraspForceStatus, ObjectModel, ObjectShape,
-    min_norm_contact_forces,
+    ContactState, FingerChain, Grasp, GraspForceConfig, GraspForceMethod, GraspForceSolver, GraspForceStatus,
+    ObjectModel, ObjectShape, min_norm_contact_forces,
 };
 use telehand_kinematics::spatial::so3::skew;
 use telehand_kinematics::{Data, Model, frames_forward_kinematics};
@@ -88,7 +88,7 @@ fn socp_satisfies_wrench_and_cones_for_every_shape() {
     }
 }
 
-/// The default tolerance (1e-6, no iterative refinement, no
+/// clarabel at the default tolerance (1e-6, no iterative refinement, no
 /// equilibration) lands on the optimum a tight solve (1e-10) finds: same
 /// forces to 1e-4 N, same objective to 1e-5 N².
 #[test]
@@ -97,9 +97,10 @@ fn default_tolerance_matches_a_tight_solve() {
     let grasp = common::sphere_grasp(&model);
     let cs = contacts(&model, &grasp);
     let fingers: Vec<_> = grasp.fingers().collect();
-    let mut fast = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
+    let clarabel = GraspForceConfig { method: GraspForceMethod::Clarabel, ..Default::default() };
+    let mut fast = GraspForceSolver::new(&fingers, clarabel.clone()).unwrap();
     let mut tight =
-        GraspForceSolver::new(&fingers, GraspForceConfig { tolerance: 1e-10, max_iterations: 200, ..Default::default() })
+        GraspForceSolver::new(&fingers, GraspForceConfig { tolerance: 1e-10, max_iterations: 200, ..clarabel })
             .unwrap();
     for k in 0..5 {
         let w = weight(&grasp) + Vector6::new(0.0, 0.04 * k as f64, 0.0, -0.001 * k as f64, 0.0, 0.0005 * k as f64);
@@ -115,15 +116,74 @@ fn default_tolerance_matches_a_tight_solve() {
     }
 }
 
+/// The barrier fast path (three contacts, null space of G) finds clarabel's
+/// optimum: over every shape, friction, mass and a sequence of drifting
+/// contacts and wrenches (the warm start carried from solve to solve), the
+/// forces agree with a tight clarabel solve to 1e-4 N and satisfy every
+/// constraint; it falls back to clarabel only where it must.
+#[test]
+fn barrier_matches_clarabel() {
+    let model = common::model();
+    let clarabel = |tol| GraspForceConfig {
+        method: GraspForceMethod::Clarabel,
+        tolerance: tol,
+        max_iterations: 200,
+        ..Default::default()
+    };
+    let mut used_barrier = 0;
+    let mut solves = 0;
+    for shape in [
+        ObjectShape::Cube { side: 0.05 },
+        ObjectShape::Cylinder { radius: 0.03, height: 0.08 },
+        ObjectShape::Sphere { radius: 0.025 },
+    ] {
+        for (mu, mass) in [(0.4, 0.1), (0.9, 0.05), (0.6, 0.2)] {
+            let grasp = Grasp::tripod(&model, ObjectModel::new(shape, mass, mu)).unwrap();
+            let base = contacts(&model, &grasp);
+            let fingers: Vec<_> = grasp.fingers().collect();
+            let mut fast = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
+            let mut reference = GraspForceSolver::new(&fingers, clarabel(1e-10)).unwrap();
+            for k in 0..12 {
+                let s = k as f64;
+                let mut cs = base.clone();
+                for (i, c) in cs.iter_mut().enumerate() {
+                    // contacts drift a few millimetres and their normals tilt, as the object turns
+                    c.point +=
+                        Vector3::new(0.001 * (s * 0.7 + i as f64).sin(), 0.002 * (s * 0.3).cos(), -0.001 * s * 0.1);
+                    c.normal =
+                        (c.normal + Vector3::new(0.02 * (s + i as f64).sin(), 0.0, 0.02 * (s * 0.5).cos())).normalize();
+                }
+                let w = weight(&grasp)
+                    + Vector6::new(0.02 * s.sin(), -0.03 * s.cos(), 0.01 * s, 0.001 * s.cos(), 0.0, -0.0005 * s);
+                let o = grasp.reference_pose.translation;
+                let a = fast.solve(&o, &cs, mu, 0.5, &w).clone();
+                let b = reference.solve(&o, &cs, mu, 0.5, &w).clone();
+                assert_eq!(a.status.is_ok(), b.status.is_ok(), "{shape:?} {k}: {:?} vs {:?}", a.status, b.status);
+                if !b.status.is_ok() {
+                    continue;
+                }
+                solves += 1;
+                used_barrier += (a.method == GraspForceMethod::Barrier) as u32;
+                check(&grasp, &cs, &a.forces, &w, mu, 0.5);
+                for (x, y) in a.forces.iter().zip(&b.forces) {
+                    assert!((x - y).norm() < 1e-4, "{shape:?} mu {mu} step {k}: {x:?} vs {y:?} ({:?})", a.method);
+                }
+            }
+        }
+    }
+    assert!(solves > 50, "{solves}");
+    assert!(used_barrier as f64 > 0.9 * solves as f64, "barrier {used_barrier} of {solves}");
+}
+
 #[test]
 fn rebuilding_and_updating_agree() {
     let model = common::model();
     let grasp = common::sphere_grasp(&model);
     let cs = contacts(&model, &grasp);
     let fingers: Vec<_> = grasp.fingers().collect();
-    let mut upd = GraspForceSolver::new(&fingers, GraspForceConfig::default()).unwrap();
-    let mut reb =
-        GraspForceSolver::new(&fingers, GraspForceConfig { rebuild_each_solve: true, ..Default::default() }).unwrap();
+    let clarabel = GraspForceConfig { method: GraspForceMethod::Clarabel, ..Default::default() };
+    let mut upd = GraspForceSolver::new(&fingers, clarabel.clone()).unwrap();
+    let mut reb = GraspForceSolver::new(&fingers, GraspForceConfig { rebuild_each_solve: true, ..clarabel }).unwrap();
     for k in 0..5 {
         let w = weight(&grasp) + Vector6::new(0.05 * k as f64, 0.0, -0.02 * k as f64, 0.0, 0.001 * k as f64, 0.0);
         let a = upd.solve(&grasp.reference_pose.translation, &cs, 0.6, 0.3 + 0.1 * k as f64, &w).forces.clone();
