@@ -16,21 +16,15 @@ from mcap.reader import make_reader
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def teleopd() -> Path:
-    exe = ROOT / "target" / "debug" / "teleopd"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "-p", "teleopd"], cwd=ROOT, check=True)
-    return exe
 
-
-def test_sigint_leaves_a_valid_mcap(tmp_path):
+def test_sigint_leaves_a_valid_mcap(tmp_path, teleopd):
     config = (ROOT / "config" / "teleopd.toml").read_text()
     config = config.replace('duration_s = 20.0', 'duration_s = 0.0')
     config = config.replace('ipc_namespace = ""', 'ipc_namespace = "pytest_mcap"')
     config = config.replace('out_dir = "out"', f'out_dir = "{tmp_path / "out"}"')
     cfg = tmp_path / "teleopd.toml"
     cfg.write_text(config)
-    proc = subprocess.Popen([teleopd(), "--config", cfg, "run"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([teleopd, "--config", cfg, "run"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         time.sleep(4.0)
         proc.send_signal(signal.SIGINT)

@@ -20,12 +20,6 @@ from mcap.reader import make_reader  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def teleopd() -> Path:
-    exe = ROOT / "target" / "debug" / "teleopd"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "-p", "teleopd"], cwd=ROOT, check=True)
-    return exe
-
 
 def read(path: Path) -> dict[str, list[dict]]:
     out: dict[str, list[dict]] = {}
@@ -35,7 +29,7 @@ def read(path: Path) -> dict[str, list[dict]]:
     return out
 
 
-def test_mujoco_plant_process_closes_the_loop(tmp_path):
+def test_mujoco_plant_process_closes_the_loop(tmp_path, teleopd):
     overlay = (ROOT / "config" / "teleopd-mujoco.toml").read_text()
     overlay = overlay.replace("[run]\n", f'[run]\nduration_s = 8.0\nipc_namespace = "pytest_plant"\n')
     overlay = overlay.replace('out_dir = "out/mujoco"', f'out_dir = "{tmp_path / "out"}"')
@@ -43,7 +37,7 @@ def test_mujoco_plant_process_closes_the_loop(tmp_path):
                               f'command = ["{sys.executable}", "-m", "telehand.sim.plant"]')
     cfg = tmp_path / "mujoco.toml"
     cfg.write_text(overlay)
-    run = subprocess.run([teleopd(), "--config", cfg, "run"], capture_output=True, timeout=120)
+    run = subprocess.run([teleopd, "--config", cfg, "run"], capture_output=True, timeout=120)
     report = (tmp_path / "out" / "report.md").read_text()
     assert run.returncode == 0, run.stderr.decode()[-3000:]
     plant_row = next(line for line in report.splitlines() if line.startswith("| plant"))

@@ -306,6 +306,19 @@ pub fn min_norm_contact_forces(
     w_ext: &Vector6<f64>,
     out: &mut [Vector3<f64>],
 ) {
+    if !try_min_norm_forces(object_position, points, w_ext, out) {
+        out.fill(Vector3::zeros());
+    }
+}
+
+/// `f = Gᵀ (G Gᵀ)⁻¹ (−W)` into `out`; false (and `out` untouched) when
+/// `G Gᵀ` is singular (fewer than three non-collinear contacts).
+pub(crate) fn try_min_norm_forces(
+    object_position: &Vector3<f64>,
+    points: &[Vector3<f64>],
+    w_ext: &Vector6<f64>,
+    out: &mut [Vector3<f64>],
+) -> bool {
     let mut ggt = Matrix6::zeros();
     for p in points {
         // G_i = [I; r×], G_i G_iᵀ = [I, r×ᵀ; r×, r× r×ᵀ]
@@ -317,9 +330,11 @@ pub fn min_norm_contact_forces(
         gi.fixed_view_mut::<3, 3>(3, 3).copy_from(&(r * r.transpose()));
         ggt += gi;
     }
-    let y = ggt.cholesky().map(|c| c.solve(&(-w_ext))).unwrap_or_else(Vector6::zeros);
+    let Some(ch) = ggt.cholesky() else { return false };
+    let y = ch.solve(&(-w_ext));
     for (p, f) in points.iter().zip(out.iter_mut()) {
         let r = skew(&(p - object_position));
         *f = y.fixed_rows::<3>(0).into_owned() + r.transpose() * y.fixed_rows::<3>(3);
     }
+    true
 }

@@ -24,11 +24,10 @@
 //! is the next solve's starting guess. Fixed-size arrays only: nothing
 //! allocates.
 
-use nalgebra::{Matrix6, Vector3, Vector6};
-use telehand_kinematics::spatial::so3::skew;
+use nalgebra::{Vector3, Vector6};
 
 use crate::contact_state::ContactState;
-use crate::grasp_force_solver::tangents;
+use crate::grasp_force_solver::{tangents, try_min_norm_forces};
 
 /// Inequality rows: 3 normal-force rows and 2 x 4 torque rows per contact.
 const ROWS: usize = 27;
@@ -367,22 +366,10 @@ fn particular_and_null_space(
     w: &Vector6<f64>,
 ) -> Option<([Vector3<f64>; 3], [[Vector3<f64>; 3]; 3])> {
     let p: [Vector3<f64>; 3] = [contacts[0].point, contacts[1].point, contacts[2].point];
-    let mut ggt = Matrix6::zeros();
-    let mut rs = [nalgebra::Matrix3::zeros(); 3];
-    for (i, pi) in p.iter().enumerate() {
-        // G_i = [I; r×], G_i G_iᵀ = [I, r×ᵀ; r×, r× r×ᵀ]
-        let r = skew(&(pi - o));
-        rs[i] = r;
-        let mut gi = Matrix6::zeros();
-        gi.fixed_view_mut::<3, 3>(0, 0).copy_from(&nalgebra::Matrix3::identity());
-        gi.fixed_view_mut::<3, 3>(0, 3).copy_from(&r.transpose());
-        gi.fixed_view_mut::<3, 3>(3, 0).copy_from(&r);
-        gi.fixed_view_mut::<3, 3>(3, 3).copy_from(&(r * r.transpose()));
-        ggt += gi;
+    let mut f0 = [Vector3::zeros(); 3];
+    if !try_min_norm_forces(o, &p, w, &mut f0) {
+        return None;
     }
-    let y = ggt.cholesky()?.solve(&(-w));
-    let (yf, ym) = (y.fixed_rows::<3>(0).into_owned(), y.fixed_rows::<3>(3).into_owned());
-    let f0 = [0, 1, 2].map(|i| yf + rs[i].transpose() * ym);
     // squeezes between contact pairs (0,1), (1,2), (2,0), Gram-Schmidt'ed
     let mut basis = [[Vector3::zeros(); 3]; 3];
     for (k, (a, b)) in [(0usize, 1usize), (1, 2), (2, 0)].into_iter().enumerate() {
