@@ -42,6 +42,7 @@ def test_mujoco_plant_process_closes_the_loop(tmp_path, teleopd):
     assert run.returncode == 0, run.stderr.decode()[-3000:]
     plant_row = next(line for line in report.splitlines() if line.startswith("| plant"))
     assert plant_row.rstrip().endswith("| 0 |"), plant_row  # never restarted
+    assert int(plant_row.split("|")[2]) > 4000, plant_row  # its own statistics: MuJoCo ticks
 
     m = read(tmp_path / "out" / "teleopd.mcap")
     plant, states, commands = m["telehand/plant/state"], m["telehand/slave/hand_state"], m["telehand/slave/hand_command"]

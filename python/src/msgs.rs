@@ -35,6 +35,7 @@ pub fn message_sizes(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("HandCommand", size_of::<m::HandCommand>())?;
     d.set_item("HandState", size_of::<m::HandState>())?;
     d.set_item("Heartbeat", size_of::<m::Heartbeat>())?;
+    d.set_item("StageStats", size_of::<m::StageStats>())?;
     Ok(d)
 }
 
@@ -49,6 +50,7 @@ pub fn message_type_names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("HandCommand", m::HandCommand::NAME)?;
     d.set_item("HandState", m::HandState::NAME)?;
     d.set_item("Heartbeat", m::Heartbeat::NAME)?;
+    d.set_item("StageStats", m::StageStats::NAME)?;
     Ok(d)
 }
 

@@ -77,6 +77,27 @@ class Heartbeat(ctypes.Structure):
         return "telehand/Heartbeat"
 
 
+class StageStats(ctypes.Structure):
+    _fields_ = [
+        ("header", Header),
+        ("iterations", ctypes.c_uint64),
+        ("deadline_misses", ctypes.c_uint64),
+        ("rejected", ctypes.c_uint64),
+        ("mean_step_ns", _F64),
+        ("max_step_ns", _F64),
+        ("latency_p50_ms", _F64),
+        ("latency_p99_ms", _F64),
+        ("error_rms_rad", _F64),
+        ("tracking_rms_rad", _F64),
+        ("lookahead", ctypes.c_uint32),
+        ("stage", ctypes.c_uint32),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "telehand/StageStats"
+
+
 #: StageId of the plant process (crates/msgs `StageId::Plant`).
 STAGE_PLANT = 5
 
@@ -92,7 +113,7 @@ _SPECS = {
 def check_layout() -> None:
     """Raises TypeError if a mirror's size or type name differs from the Rust type's."""
     sizes, names = _telehand.message_sizes(), _telehand.message_type_names()
-    for t in (HandCommand, HandState, Heartbeat):
+    for t in (HandCommand, HandState, Heartbeat, StageStats):
         if ctypes.sizeof(t) != sizes[t.__name__] or t.type_name() != names[t.__name__]:
             raise TypeError(
                 f"{t.__name__}: Python {ctypes.sizeof(t)} bytes {t.type_name()!r}, "

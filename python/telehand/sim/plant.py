@@ -10,8 +10,9 @@ MuJoCo, applies the latest `HandCommand` torques it reads on
 real time at `[slave] plant_hz`, and publishes the measured joint state and
 the simulated object pose (the paper's camera T) as a `HandState` on
 `telehand/plant/state`, all over iceoryx2 through the `iceoryx2` package.
-It sends heartbeats like every stage, so the supervisor restarts it if it
-dies when started as the stage `plant` (add "plant" to `run.stages`).
+It sends heartbeats and statistics like every stage, so the supervisor
+restarts it if it dies when started as the stage `plant` (add "plant" to
+`run.stages`) and its row in the report shows its loop.
 
 Start-up follows the stages' handshake: subscriber first, then the
 publisher waits for the slave (and the recorder, if configured) before its
@@ -119,6 +120,8 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
     states = state_svc.publisher_builder().create()
     beat_svc = ipc.service(node, names["HEARTBEAT"], ipc.Heartbeat)
     beats = beat_svc.publisher_builder().create()
+    stats_svc = ipc.service(node, names["STAGE_STATS"], ipc.StageStats)
+    stats = stats_svc.publisher_builder().create()
     plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)))
     # the slave, and the recorder when it runs, read the plant's state
     expected = 1 + ("record" in run_cfg["stages"])
@@ -130,6 +133,8 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
     next_beat = next_tick
     intent_seq = 0
     rejected = 0
+    ticks = misses = 0
+    step_sum = step_max = 0.0
     while not stop[0]:
         now = time.monotonic_ns()
         if now < next_tick:
@@ -137,7 +142,10 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
                 time.sleep((next_tick - now - 200_000) * 1e-9)
             continue
         # a late tick starts the schedule again instead of bursting to catch up
+        if now - next_tick > period:
+            misses += 1
         next_tick = next_tick + period if now - next_tick < 5 * period else now + period
+        ticks += 1
         for c in ipc.drain(commands):
             if plant.apply(c):
                 intent_seq = c.intent_seq
@@ -148,6 +156,9 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
         if plant.sim.dropped_at is None and plant.sim.offset() > DROP_DISTANCE:
             plant.sim.dropped_at = plant.sim.t
             print(f"telehand.sim.plant: the object left the grasp at t = {plant.sim.t:.2f} s", file=sys.stderr)
+        took = time.monotonic_ns() - now
+        step_sum += took
+        step_max = max(step_max, took)
         if now >= next_beat:
             next_beat = now + beat_every
             hb = ipc.Heartbeat()
@@ -156,6 +167,12 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
             hb.stage = ipc.STAGE_PLANT
             hb.pid = os.getpid()
             beats.send_copy(hb)
+            st = ipc.StageStats()
+            st.header = hb.header
+            st.iterations, st.deadline_misses, st.rejected = ticks, misses, rejected
+            st.mean_step_ns, st.max_step_ns = step_sum / ticks, step_max
+            st.stage = ipc.STAGE_PLANT
+            stats.send_copy(st)
     if rejected:
         print(f"telehand.sim.plant: {rejected} non-finite commands ignored", file=sys.stderr)
     return 0
