@@ -15,9 +15,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use teleopd::config::Config;
 use telehand_glove::GloveSource;
 use telehand_msgs::{GloveSample, HandState, PoseMsg};
+use teleopd::config::Config;
 use teleopd::pipeline::{GloveInput, MasterStage, SlaveStage, object_model};
 
 /// A recorded glove stream replayed in a loop, its stamps and sequence
@@ -108,14 +108,12 @@ fn run(c: &mut Criterion, predictor: &str) {
     let mut slave = SlaveStage::new(&ext).unwrap();
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../urdf/allegro_hand_right.urdf");
     let model = telehand_kinematics::Model::from_urdf_file(urdf).unwrap();
-    let grasp = telehand_controller::Grasp::tripod(&model, object_model(&ext.slave.shape, ext.slave.size_m, 0.0)).unwrap();
+    let grasp =
+        telehand_controller::Grasp::tripod(&model, object_model(&ext.slave.shape, ext.slave.size_m, 0.0)).unwrap();
     let mut measured = HandState::default();
     measured.q.copy_from_slice(&grasp.q_ref);
     let r = nalgebra::UnitQuaternion::from_matrix(&grasp.reference_pose.rotation);
-    measured.object = PoseMsg {
-        position: grasp.reference_pose.translation.into(),
-        orientation: [r.i, r.j, r.k, r.w],
-    };
+    measured.object = PoseMsg { position: grasp.reference_pose.translation.into(), orientation: [r.i, r.j, r.k, r.w] };
     let mut now = start;
     let mut step = |now: u64, seq: u64| {
         measured.header.seq = seq;

@@ -135,7 +135,8 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         if let Some((glove, _)) = tick {
             glove_pub.send(glove)?;
         }
-        states.drain(|s| master.on_hand_state(&s, now_ns()))?;
+        let back = now_ns();
+        states.drain(|s| master.on_hand_state(&s, back))?;
         vitals.step_took(now_ns() - now);
         // The figures (sorts and sums over the windows) are computed only
         // when the statistics go out, every 100 ms, not on every tick.
