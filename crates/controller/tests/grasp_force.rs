@@ -28,6 +28,14 @@ fn contacts(model: &Model, grasp: &Grasp) -> Vec<ContactState> {
         .collect()
 }
 
+/// The objects the solver tests grasp, and their (μ, mass kg).
+const SHAPES: [ObjectShape; 3] = [
+    ObjectShape::Cube { side: 0.05 },
+    ObjectShape::Cylinder { radius: 0.03, height: 0.08 },
+    ObjectShape::Sphere { radius: 0.025 },
+];
+const FRICTION_MASS: [(f64, f64); 3] = [(0.4, 0.1), (0.9, 0.05), (0.6, 0.2)];
+
 fn weight(grasp: &Grasp) -> Vector6<f64> {
     let z = Vector3::zeros();
     grasp.object.external_wrench(&Vector3::new(0.0, 0.0, -9.81), &grasp.reference_pose.rotation, &z, &z, &z)
@@ -55,12 +63,8 @@ fn check(grasp: &Grasp, cs: &[ContactState], f: &[Vector3<f64>], w: &Vector6<f64
 #[test]
 fn socp_satisfies_wrench_and_cones_for_every_shape() {
     let model = common::model();
-    for shape in [
-        ObjectShape::Cube { side: 0.05 },
-        ObjectShape::Cylinder { radius: 0.03, height: 0.08 },
-        ObjectShape::Sphere { radius: 0.025 },
-    ] {
-        for (mu, mass) in [(0.4, 0.1), (0.9, 0.05), (0.6, 0.2)] {
+    for shape in SHAPES {
+        for (mu, mass) in FRICTION_MASS {
             let grasp = Grasp::tripod(&model, ObjectModel::new(shape, mass, mu)).unwrap();
             let cs = contacts(&model, &grasp);
             let fingers: Vec<_> = grasp.fingers().collect();
@@ -132,12 +136,8 @@ fn barrier_matches_clarabel() {
     };
     let mut used_barrier = 0;
     let mut solves = 0;
-    for shape in [
-        ObjectShape::Cube { side: 0.05 },
-        ObjectShape::Cylinder { radius: 0.03, height: 0.08 },
-        ObjectShape::Sphere { radius: 0.025 },
-    ] {
-        for (mu, mass) in [(0.4, 0.1), (0.9, 0.05), (0.6, 0.2)] {
+    for shape in SHAPES {
+        for (mu, mass) in FRICTION_MASS {
             let grasp = Grasp::tripod(&model, ObjectModel::new(shape, mass, mu)).unwrap();
             let base = contacts(&model, &grasp);
             let fingers: Vec<_> = grasp.fingers().collect();

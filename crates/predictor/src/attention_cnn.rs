@@ -231,30 +231,18 @@ impl AttentionCnn {
         if self.fixed.is_some() { "avx2-fma-shipped-shape" } else { "generic" }
     }
 
-    /// The shape-generic forward pass, whatever [`kernel`](Self::kernel)
-    /// says: what files of other shapes and other CPUs run. For comparing the
-    /// two; same contract as [`forward`](Self::forward).
-    pub fn forward_generic(&mut self, window: &[f64], out: &mut [f64]) {
-        let AttentionCnnConfig { r, m, .. } = self.cfg;
-        assert_eq!(window.len(), r, "window length");
-        assert_eq!(out.len(), m, "output length");
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is true only where the CPU has AVX2 and FMA (checked at load).
-            return unsafe { self.generic_avx2(window, out) };
-        }
-        self.generic_impl(window, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn generic_avx2(&mut self, window: &[f64], out: &mut [f64]) {
-        self.generic_impl(window, out)
-    }
+    crate::nn::avx2_forward!(
+        /// The shape-generic forward pass, whatever [`kernel`](Self::kernel)
+        /// says: what files of other shapes and other CPUs run. For comparing
+        /// the two; same contract as [`forward`](Self::forward).
+        forward_generic, generic_avx2, generic_impl
+    );
 
     #[inline(always)]
     fn generic_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let AttentionCnnConfig { r, d_model: d, heads, ff, kernel, .. } = self.cfg;
+        let AttentionCnnConfig { r, m, d_model: d, heads, ff, kernel, .. } = self.cfg;
+        assert_eq!(window.len(), r, "window length");
+        assert_eq!(out.len(), m, "output length");
         let scale = self.meta.scale;
         let last = window[r - 1];
         let s = &mut self.s;

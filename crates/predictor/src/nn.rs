@@ -416,31 +416,38 @@ pub(crate) fn has_avx2() -> bool {
 }
 
 /// `forward` (the public entry) and `forward_avx2` for a network type with a
-/// `forward_impl(&mut self, &[f64], &mut [f64])` and an `avx2: bool` field:
+/// `forward_impl(&mut self, &[f64], &mut [f64])` and an `avx2: bool` field
+/// (or, given `doc name, avx2_name, body`, the same for another body):
 /// the same code compiled for AVX2 and FMA where the CPU has them (same
 /// operations in the same order, so results are bit-identical to the
 /// portable path).
 macro_rules! avx2_forward {
     () => {
-        /// Runs the network on a raw window `θ(t-r+1..=t)` (length r),
-        /// writing θ̂(t+1..=t+m) into `out` (length m). Allocates nothing.
-        /// This is the function the golden-vector tests check.
-        ///
-        /// # Panics
-        /// If the lengths are not r and m.
-        pub fn forward(&mut self, window: &[f64], out: &mut [f64]) {
+        crate::nn::avx2_forward!(
+            /// Runs the network on a raw window `θ(t-r+1..=t)` (length r),
+            /// writing θ̂(t+1..=t+m) into `out` (length m). Allocates nothing.
+            /// This is the function the golden-vector tests check.
+            ///
+            /// # Panics
+            /// If the lengths are not r and m.
+            forward, forward_avx2, forward_impl
+        );
+    };
+    ($(#[$doc:meta])* $name:ident, $avx2:ident, $body:ident) => {
+        $(#[$doc])*
+        pub fn $name(&mut self, window: &[f64], out: &mut [f64]) {
             #[cfg(target_arch = "x86_64")]
             if self.avx2 {
                 // SAFETY: `avx2` is true only where the CPU has AVX2 and FMA (checked at load).
-                return unsafe { self.forward_avx2(window, out) };
+                return unsafe { self.$avx2(window, out) };
             }
-            self.forward_impl(window, out)
+            self.$body(window, out)
         }
 
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = "avx2,fma")]
-        unsafe fn forward_avx2(&mut self, window: &[f64], out: &mut [f64]) {
-            self.forward_impl(window, out)
+        unsafe fn $avx2(&mut self, window: &[f64], out: &mut [f64]) {
+            self.$body(window, out)
         }
     };
 }
