@@ -5,8 +5,9 @@
 //! two threads of one process, in the same run.
 //!
 //! Then the hop as the daemon's event-driven stages take it: the child
-//! also wakes this process (`Waker`), whose `WakeThread` unparks the main
-//! thread parked in `RateLoop::park_until`; no busy-polling.
+//! also wakes this process (`Waker`), which waits in
+//! `WakeListener::wait_until`, blocked on the event until it comes; no
+//! busy-polling (the receiver's CPU time per sample is printed to show it).
 //!
 //! `cargo bench -p telehand-benches --bench ipc_hop` (`GAP_MS=10` sends
 //! every 10 ms instead of every 1 ms, the glove period: colder caches).
@@ -20,14 +21,17 @@ use teleopd::transport::Transport;
 const N: usize = 5000;
 const NAMESPACE: &str = "bench_hop";
 
+fn gap() -> Duration {
+    Duration::from_millis(std::env::var("GAP_MS").ok().and_then(|v| v.parse().ok()).unwrap_or(1))
+}
+
 fn publisher(wake: bool) {
     let t = Transport::new("bench-pub", NAMESPACE).unwrap();
     let p = t.publisher::<Intent>(services::INTENT_TX).unwrap();
     let waker = t.waker("bench-sub").unwrap();
     p.handshake(1, Duration::from_secs(10), &|| false).unwrap();
-    let gap: u64 = std::env::var("GAP_MS").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
     for seq in 0..N as u64 {
-        std::thread::sleep(Duration::from_millis(gap));
+        std::thread::sleep(gap());
         let mut i = Intent::default();
         i.header.seq = seq;
         i.header.stamp_ns = now_ns();
@@ -38,14 +42,28 @@ fn publisher(wake: bool) {
     }
 }
 
-fn report(name: &str, w: &mut Window) {
+/// CPU time of this process so far (ns).
+fn cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+fn report(name: &str, w: &mut Window, cpu_ns: u64) {
     println!(
-        "{name:<28} p50 {:>8.2} µs   p99 {:>8.2} µs   max {:>8.2} µs   (n = {})",
+        "{name:<28} p50 {:>7.2} µs   p90 {:>7.2} µs   p99 {:>7.2} µs   max {:>8.2} µs   receiver CPU {:>6.1} µs/sample   (n = {})",
         w.percentile(50.0) * 1e-3,
+        w.percentile(90.0) * 1e-3,
         w.percentile(99.0) * 1e-3,
         w.percentile(100.0) * 1e-3,
+        cpu_ns as f64 * 1e-3 / w.len() as f64,
         w.len()
     );
+}
+
+fn spawn_publisher(role: &str) -> std::process::Child {
+    std::process::Command::new(std::env::current_exe().unwrap()).env("TELEHAND_BENCH_ROLE", role).spawn().unwrap()
 }
 
 fn main() {
@@ -55,58 +73,46 @@ fn main() {
         _ => {}
     }
     teleopd::clock::precise_timers();
-    // iceoryx2 across processes.
     let t = Transport::new("bench-sub", NAMESPACE).unwrap();
     let sub = t.subscriber::<Intent>(services::INTENT_TX).unwrap();
-    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .env("TELEHAND_BENCH_ROLE", "publisher")
-        .spawn()
-        .unwrap();
-    let mut w = Window::new(N);
-    let mut got = 0;
+    let mut listener = t.wake_listener("bench-sub").unwrap();
+
+    // iceoryx2 across processes, busy-polled.
+    let mut child = spawn_publisher("publisher");
+    let mut polled = Window::new(N);
     let deadline = now_ns() + 60_000_000_000;
-    while got < N && now_ns() < deadline {
-        sub.drain(|i| {
-            w.push((now_ns() - i.header.stamp_ns) as f64);
-            got += 1;
-        })
-        .unwrap();
+    let cpu0 = cpu_ns();
+    while polled.len() < N && now_ns() < deadline {
+        sub.drain(|i| polled.push((now_ns() - i.header.stamp_ns) as f64)).unwrap();
         std::hint::spin_loop();
     }
+    let polled_cpu = cpu_ns() - cpu0;
     child.wait().unwrap();
-    report("iceoryx2 hop (processes)", &mut w);
+    report("iceoryx2 hop, busy-polled", &mut polled, polled_cpu);
 
-    // The same, woken instead of busy-polling (the daemon's stages).
-    let woken = teleopd::transport::WakeThread::spawn("bench-sub", std::thread::current()).unwrap();
-    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .env("TELEHAND_BENCH_ROLE", "publisher-wake")
-        .spawn()
-        .unwrap();
-    let rate = teleopd::clock::RateLoop::new(1.0); // its tick (1 s) never comes first
-    let mut e = Window::new(N);
-    let mut got = 0;
+    // The same, woken as the daemon's link and slave are.
+    let mut child = spawn_publisher("publisher-wake");
+    let mut woken = Window::new(N);
     let deadline = now_ns() + 60_000_000_000;
-    while got < N && now_ns() < deadline {
-        rate.park_until(u64::MAX);
-        sub.drain(|i| {
-            e.push((now_ns() - i.header.stamp_ns) as f64);
-            got += 1;
-        })
-        .unwrap();
+    let cpu0 = cpu_ns();
+    while woken.len() < N && now_ns() < deadline {
+        listener.wait_until(deadline);
+        sub.drain(|i| woken.push((now_ns() - i.header.stamp_ns) as f64)).unwrap();
     }
+    let woken_cpu = cpu_ns() - cpu0;
     child.wait().unwrap();
-    drop(woken);
-    report("iceoryx2 hop, woken", &mut e);
+    report("iceoryx2 hop, woken", &mut woken, woken_cpu);
 
-    // mpsc between threads, the same way.
+    // mpsc between threads, busy-polled.
     let (tx, rx) = std::sync::mpsc::channel::<u64>();
     let h = std::thread::spawn(move || {
         for _ in 0..N {
-            std::thread::sleep(Duration::from_millis(1));
+            std::thread::sleep(gap());
             tx.send(now_ns()).unwrap();
         }
     });
     let mut m = Window::new(N);
+    let cpu0 = cpu_ns();
     for _ in 0..N {
         loop {
             if let Ok(stamp) = rx.try_recv() {
@@ -116,8 +122,10 @@ fn main() {
             std::hint::spin_loop();
         }
     }
+    let m_cpu = cpu_ns() - cpu0; // both threads: the sender's share is small
     h.join().unwrap();
-    report("std mpsc hop (threads)", &mut m);
-    println!("ratio p50 iceoryx2 / mpsc: {:.2}", w.percentile(50.0) / m.percentile(50.0));
-    println!("ratio p50 woken / busy-polled: {:.2}", e.percentile(50.0) / w.percentile(50.0));
+    report("std mpsc hop (threads)", &mut m, m_cpu);
+    println!("ratio p50 iceoryx2 / mpsc: {:.2}", polled.percentile(50.0) / m.percentile(50.0));
+    println!("ratio p50 woken / busy-polled: {:.2}", woken.percentile(50.0) / polled.percentile(50.0));
+    println!("ratio p99 busy-polled / mpsc: {:.2}", polled.percentile(99.0) / m.percentile(99.0));
 }

@@ -45,17 +45,6 @@ impl RateLoop {
         self.next_ns
     }
 
-    /// Parks the thread until the next tick or `deadline_ns`, whichever is
-    /// first, or until it is unparked (a [`crate::transport::WakeThread`]
-    /// saw a sample arrive); may return early. Then call [`take_tick`](Self::take_tick).
-    pub fn park_until(&self, deadline_ns: u64) {
-        let until = self.next_ns.min(deadline_ns);
-        let now = now_ns();
-        if now < until {
-            std::thread::park_timeout(Duration::from_nanos(until - now));
-        }
-    }
-
     /// If the next tick is due at `now`, counts it (and any missed ones)
     /// and returns its scheduled time.
     pub fn take_tick(&mut self, now: u64) -> Option<u64> {

@@ -164,7 +164,7 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
     let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
     let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
     let wake_slave = t.waker("slave")?;
-    let _woken = crate::transport::WakeThread::spawn("link", std::thread::current())?;
+    let mut woken = t.wake_listener("link")?;
     let mut vitals = Vitals::new(&t, Stage::Link)?;
     handshake_all(
         config,
@@ -175,14 +175,14 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
         ],
     )?;
     let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-    // Event-driven: woken when the master or the slave sends (WakeThread),
-    // and timed to the next delivery the channel model schedules; the 2 kHz
-    // tick is a fallback poll and the statistics' cadence.
+    // Event-driven: woken when the master or the slave sends (its
+    // `WakeListener`), and timed to the next delivery the channel model
+    // schedules; the 2 kHz tick is a fallback poll and the statistics' cadence.
     let mut rate = RateLoop::new(2000.0);
     let mut out_i = Vec::new();
     let mut out_s = Vec::new();
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        rate.park_until(link.next_delivery().unwrap_or(u64::MAX));
+        woken.wait_until(rate.next_ns().min(link.next_delivery().unwrap_or(u64::MAX)));
         let now = now_ns();
         intents_in.drain(|i| link.push_intent(i, now))?;
         states_in.drain(|s| link.push_state(s, now))?;
@@ -220,7 +220,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
     let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
     let wake_link = t.waker("link")?;
-    let _woken = crate::transport::WakeThread::spawn("slave", std::thread::current())?;
+    let mut woken = t.wake_listener("slave")?;
     let mut vitals = Vitals::new(&t, Stage::Slave)?;
     handshake_all(
         config,
@@ -237,7 +237,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
         // Woken as soon as the link delivers an intent (applied at once, so
         // its latency is the hops', not the 1 kHz period's), else at the tick.
-        rate.park_until(u64::MAX);
+        woken.wait_until(rate.next_ns());
         let now = now_ns();
         intents.drain(|i| {
             slave.on_intent(&i, now);

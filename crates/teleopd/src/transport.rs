@@ -216,16 +216,17 @@ fn open_wake_service(
         .map_err(|e| anyhow::anyhow!("opening event service {name}: {e:?}"))
 }
 
-/// Wakes another stage's loop as soon as a sample for it is out, instead
-/// of leaving it to find the sample at its next poll. Best effort: a lost
-/// wake-up costs at most one loop period, the poll still runs.
+/// Wakes another stage's loop (blocked in its [`WakeListener`]) as soon as
+/// a sample for it is out, instead of leaving it to find the sample at its
+/// next poll. Best effort: a lost wake-up costs at most one loop period,
+/// the poll still runs.
 pub struct Waker {
     notifier: iceoryx2::port::notifier::Notifier<ipc::Service>,
     _service: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
 }
 
 impl Transport {
-    /// A [`Waker`] of `stage` (its loop runs a [`WakeThread`]).
+    /// A [`Waker`] of `stage` (its loop waits in a [`WakeListener`]).
     pub fn waker(&self, stage: &str) -> Result<Waker> {
         let service = open_wake_service(&self.node, stage)?;
         let notifier =
@@ -241,71 +242,78 @@ impl Waker {
     }
 }
 
-/// A thread blocked on a stage's wake-up events that unparks the stage's
-/// loop thread on each, so [`crate::clock::RateLoop::park_until`] returns
-/// within microseconds of a sample's arrival. It has its own iceoryx2 node
-/// (ports stay on the thread that made them) and stops when dropped.
-pub struct WakeThread {
-    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    handle: Option<std::thread::JoinHandle<()>>,
+/// A stage loop's own wake-up listener: [`wait_until`](Self::wait_until)
+/// blocks the loop thread itself on the stage's event service until a
+/// [`Waker`] fires or a deadline passes: one kernel wake-up per sample.
+/// (A listener thread that unparked the loop, as the stages had before,
+/// took two wake-ups and doubled the hop: `benches/ipc_hop`.)
+pub struct WakeListener {
+    listener: iceoryx2::port::listener::Listener<ipc::Service>,
+    _service: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+    stage: String,
+    failed: bool,
 }
 
-impl WakeThread {
-    /// Starts the listener for `stage`, waking `target` (usually
-    /// `std::thread::current()`); returns once it listens.
-    pub fn spawn(stage: &'static str, target: std::thread::Thread) -> Result<Self> {
-        use std::sync::atomic::{AtomicBool, Ordering};
-        let stop = std::sync::Arc::new(AtomicBool::new(false));
-        let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<()>>();
-        let stopping = stop.clone();
-        let handle = std::thread::Builder::new()
-            .name(format!("{stage}-wake"))
-            .spawn(move || {
-                let setup = || -> Result<_> {
-                    let node = NodeBuilder::new()
-                        .signal_handling_mode(SignalHandlingMode::Disabled)
-                        .create::<ipc::Service>()
-                        .map_err(|e| anyhow::anyhow!("creating the wake node of {stage}: {e:?}"))?;
-                    let service = open_wake_service(&node, stage)?;
-                    let listener = service
-                        .listener_builder()
-                        .create()
-                        .map_err(|e| anyhow::anyhow!("wake listener of {stage}: {e:?}"))?;
-                    Ok((node, service, listener))
-                };
-                let (_node, _service, listener) = match setup() {
-                    Ok(ports) => {
-                        let _ = ready_tx.send(Ok(()));
-                        ports
-                    }
-                    Err(e) => {
-                        let _ = ready_tx.send(Err(e));
-                        return;
-                    }
-                };
-                while !stopping.load(Ordering::Relaxed) {
-                    // the timeout only bounds how long a stop takes to be seen
-                    match listener.timed_wait(|_| {}, Duration::from_millis(100)) {
-                        Ok(0) => {}
-                        Ok(_) => target.unpark(),
-                        Err(e) => {
-                            tracing::warn!("wake listener of {stage} failed ({e:?}); the stage falls back to polling");
-                            return;
-                        }
-                    }
-                }
-            })
-            .context("starting the wake thread")?;
-        ready_rx.recv().context("the wake thread ended before listening")??;
-        Ok(Self { stop, handle: Some(handle) })
+impl Transport {
+    /// The [`WakeListener`] of `stage`, on this node (use it on the thread
+    /// that made the transport).
+    pub fn wake_listener(&self, stage: &str) -> Result<WakeListener> {
+        let service = open_wake_service(&self.node, stage)?;
+        let listener =
+            service.listener_builder().create().map_err(|e| anyhow::anyhow!("wake listener of {stage}: {e:?}"))?;
+        Ok(WakeListener { listener, _service: service, stage: stage.to_string(), failed: false })
     }
 }
 
-impl Drop for WakeThread {
-    fn drop(&mut self) {
-        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
-        if let Some(h) = self.handle.take() {
-            let _ = h.join();
+impl WakeListener {
+    /// Blocks until a wake-up (returns true) or `deadline_ns` on the
+    /// monotonic clock (false); every wake-up already pending is consumed.
+    /// A signal ends the wait early (false). Should the listener fail, it
+    /// says so once and sleeps to the deadline from then on: the loop
+    /// falls back to polling at its rate.
+    pub fn wait_until(&mut self, deadline_ns: u64) -> bool {
+        let now = crate::clock::now_ns();
+        if now >= deadline_ns {
+            return false;
         }
+        let timeout = deadline_ns - now;
+        if self.failed {
+            std::thread::sleep(Duration::from_nanos(timeout));
+            return false;
+        }
+        // The listener's own `timed_wait` is a socket receive timeout, which
+        // the kernel rounds up to whole scheduler ticks (4 ms at 250 Hz);
+        // `ppoll` on its descriptor ends on the deadline (an hrtimer), and
+        // `try_wait` then consumes what arrived.
+        // SAFETY: the descriptor is only polled, never closed; the listener
+        // that owns it outlives this call.
+        let raw = unsafe { self.listener.file_descriptor().native_handle() };
+        let mut fd = libc::pollfd { fd: raw, events: libc::POLLIN, revents: 0 };
+        let ts = libc::timespec {
+            tv_sec: (timeout / 1_000_000_000) as libc::time_t,
+            tv_nsec: (timeout % 1_000_000_000) as libc::c_long,
+        };
+        // SAFETY: one valid pollfd and a timespec, both ours; no signal mask.
+        let ready = unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
+        if ready < 0 {
+            let e = std::io::Error::last_os_error();
+            if e.kind() == std::io::ErrorKind::Interrupted {
+                return false; // a signal (a stop): the loop looks at its flag
+            }
+            return self.fail(&e);
+        }
+        if ready == 0 {
+            return false;
+        }
+        match self.listener.try_wait(|_| {}) {
+            Ok(n) => n > 0,
+            Err(e) => self.fail(&e),
+        }
+    }
+
+    fn fail(&mut self, e: &dyn Debug) -> bool {
+        tracing::warn!("wake listener of {} failed ({e:?}); the stage falls back to polling", self.stage);
+        self.failed = true;
+        false
     }
 }
