@@ -1,6 +1,8 @@
 //! Per-prediction time (push one sample + predict one lookahead) of every
 //! predictor, batch 1, one thread. The learned models run their full
 //! forward pass on each call (every push invalidates the cached output).
+//! The attention-CNN runs once per kernel this CPU has (`AttentionCnn::
+//! kernel`): the default (the widest), then each narrower one, in one run.
 //!
 //!     cargo bench -p telehand-predictor --bench predict
 //!
@@ -22,6 +24,23 @@ fn bench(c: &mut Criterion) {
         Box::new(Hold::default()),
     ];
     let mut g = c.benchmark_group("push_predict");
+    for kernel in ["avx2-fma-shipped-shape", "generic"] {
+        let mut m = AttentionCnn::from_file(dir.join("attention_cnn.safetensors")).unwrap();
+        if !m.use_kernel(kernel) {
+            continue;
+        }
+        for i in 0..64u64 {
+            m.push(i, (i as f64 * 0.05).sin()).unwrap();
+        }
+        let mut i = 64u64;
+        g.bench_function(format!("attention-cnn/{kernel}"), |b| {
+            b.iter(|| {
+                i += 1;
+                m.push(i, black_box((i as f64 * 0.05).sin())).unwrap();
+                black_box(m.predict(black_box(10)))
+            })
+        });
+    }
     for mut p in all {
         for i in 0..64u64 {
             p.push(i, (i as f64 * 0.05).sin()).unwrap();

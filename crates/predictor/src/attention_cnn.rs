@@ -224,11 +224,29 @@ impl AttentionCnn {
         self.generic_impl(window, out);
     }
 
-    /// Which code runs [`forward`](Self::forward): `"avx2-fma-shipped-shape"`
+    /// Which code runs [`forward`](Self::forward): `"avx512-shipped-shape"`
     /// (the hand-vectorised pass for the shipped model's shape on a CPU with
-    /// AVX2 and FMA) or `"generic"`.
+    /// AVX-512), `"avx2-fma-shipped-shape"` (the same on one with AVX2 and
+    /// FMA) or `"generic"`.
     pub fn kernel(&self) -> &'static str {
-        if self.fixed.is_some() { "avx2-fma-shipped-shape" } else { "generic" }
+        self.fixed.as_ref().map_or("generic", |f| f.isa().kernel_name())
+    }
+
+    /// Makes [`forward`](Self::forward) run `kernel` (a name
+    /// [`kernel`](Self::kernel) reports) if this model's shape and this CPU
+    /// allow it, for comparing the kernels; false (and nothing changed)
+    /// otherwise. `"generic"` is always allowed and drops the
+    /// hand-vectorised pass for good.
+    pub fn use_kernel(&mut self, kernel: &str) -> bool {
+        if kernel == "generic" {
+            self.fixed = None;
+            return true;
+        }
+        let isa = [fixed::Isa::Avx512, fixed::Isa::Avx2].into_iter().find(|i| i.kernel_name() == kernel);
+        match (isa, self.fixed.as_mut()) {
+            (Some(isa), Some(f)) => f.set_isa(isa),
+            _ => false,
+        }
     }
 
     crate::nn::avx2_forward!(

@@ -1,6 +1,7 @@
 //! The attention-CNN forward pass hand-vectorised for one shape, the
 //! shipped model's (r 20, d 16, 2 heads, ff 16, kernel 3, hidden 32, m 20,
-//! any number of blocks), on x86-64 CPUs with AVX2 and FMA.
+//! any number of blocks), on x86-64 CPUs with AVX2 and FMA, and on those
+//! with AVX-512 (`attention_cnn_avx512.rs`, chosen where the CPU has it).
 //!
 //! On a network this small the shape-generic code in [`crate::nn`] spends
 //! most of its time on loop bookkeeping and bounds checks around short
@@ -31,22 +32,64 @@ const K: usize = 3;
 const HID: usize = 32;
 /// Lookaheads m.
 pub(crate) const M: usize = 20;
-/// Keys (and outputs) padded to whole registers.
-const RP: usize = 24;
-const MP: usize = 24;
+/// Keys (and outputs) padded to whole registers (of either width).
+const RP: usize = 32;
+const MP: usize = 32;
 const _: () =
-    assert!(HD == 8 && R.is_multiple_of(4) && RP >= R && RP.is_multiple_of(8) && MP >= M && MP.is_multiple_of(8));
+    assert!(HD == 8 && R.is_multiple_of(4) && RP >= R && RP.is_multiple_of(16) && MP >= M && MP.is_multiple_of(16));
 
-/// Whether a config is the one this module is compiled for, and the CPU can run it.
-pub(crate) fn available(cfg: &AttentionCnnConfig) -> bool {
-    let shape = (cfg.r, cfg.d_model, cfg.heads, cfg.ff, cfg.kernel, cfg.hidden, cfg.m, cfg.channels)
-        == (R, D, HEADS, FF, K, HID, M, 1);
-    shape && crate::nn::has_avx2()
+/// Which instruction set runs the pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Isa {
+    /// AVX2 and FMA: 8 lanes.
+    Avx2,
+    /// AVX-512 (AVX512F, with AVX2 and FMA): 16 lanes.
+    Avx512,
 }
 
-/// `N` floats aligned to a register, loaded and stored 8 at a time.
+impl Isa {
+    /// The name `AttentionCnn::kernel` reports.
+    pub(crate) fn kernel_name(self) -> &'static str {
+        match self {
+            Isa::Avx2 => "avx2-fma-shipped-shape",
+            Isa::Avx512 => "avx512-shipped-shape",
+        }
+    }
+
+    /// Whether this CPU runs it.
+    pub(crate) fn supported(self) -> bool {
+        match self {
+            Isa::Avx2 => crate::nn::has_avx2(),
+            Isa::Avx512 => crate::nn::has_avx2() && has_avx512(),
+        }
+    }
+}
+
+fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether a config is the one this module is compiled for, and the CPU can
+/// run it: the widest instruction set it has, if any.
+pub(crate) fn available(cfg: &AttentionCnnConfig) -> Option<Isa> {
+    let shape = (cfg.r, cfg.d_model, cfg.heads, cfg.ff, cfg.kernel, cfg.hidden, cfg.m, cfg.channels)
+        == (R, D, HEADS, FF, K, HID, M, 1);
+    if !shape {
+        return None;
+    }
+    [Isa::Avx512, Isa::Avx2].into_iter().find(|isa| isa.supported())
+}
+
+/// `N` floats aligned to a cache line (and so to either register width).
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Al<const N: usize>([f32; N]);
 
 impl<const N: usize> Al<N> {
@@ -146,6 +189,7 @@ pub(crate) struct FixedNet {
     fc2: Vec<Al<MP>>,
     fc2_b: Al<MP>,
     act: Box<Activations>,
+    isa: Isa,
 }
 
 #[derive(Clone, Debug)]
@@ -161,11 +205,19 @@ struct Activations {
     kt: [Al<RP>; D],
     /// One head's attention weights, unnormalised (zero past r).
     p: [Al<RP>; R],
+    /// The AVX-512 pass's: convolution inputs with a zero row before and
+    /// after; Q^T (`[d]` rows of r queries), one head's attention weights
+    /// transposed (`[r]` key rows of r queries), and the context transposed.
+    ap: [Al<D>; R + 2],
+    cp: [Al<FF>; R + 2],
+    qt: [Al<RP>; D],
+    pt: [Al<RP>; R],
+    ctxt: [Al<RP>; D],
 }
 
 impl FixedNet {
     /// From PyTorch tensors (shapes already checked by the loader); `None`
-    /// where [`available`] is false.
+    /// where [`available`] is.
     pub(crate) fn new(
         cfg: &AttentionCnnConfig,
         inp: (&[f32], &[f32]),
@@ -174,7 +226,7 @@ impl FixedNet {
         fc1: (&[f32], &[f32]),
         fc2: (&[f32], &[f32]),
     ) -> Option<Self> {
-        available(cfg).then(|| Self {
+        available(cfg).map(|isa| Self {
             inp_w: Al::from(inp.0),
             inp_b: Al::from(inp.1),
             blocks: blocks.iter().map(FixedBlock::new).collect(),
@@ -193,21 +245,49 @@ impl FixedNet {
                 c: [Al::ZERO; R],
                 kt: [Al::ZERO; D],
                 p: [Al::ZERO; R],
+                ap: [Al::ZERO; R + 2],
+                cp: [Al::ZERO; R + 2],
+                qt: [Al::ZERO; D],
+                pt: [Al::ZERO; R],
+                ctxt: [Al::ZERO; D],
             }),
+            isa,
         })
+    }
+
+    /// The instruction set that runs [`forward`](Self::forward).
+    pub(crate) fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// Runs the pass on `isa` from now on, if this CPU has it (else false,
+    /// nothing changed).
+    pub(crate) fn set_isa(&mut self, isa: Isa) -> bool {
+        let ok = isa.supported();
+        if ok {
+            self.isa = isa;
+        }
+        ok
     }
 
     /// Normalised window `x` (r values) to normalised outputs `y` (m values).
     pub(crate) fn forward(&mut self, x: &[f32; R], y: &mut [f32; M]) {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: a `FixedNet` exists only where `available` found AVX2 and FMA.
+        // SAFETY: `isa` is set only to what `Isa::supported` found on this CPU.
         unsafe {
-            simd::forward(self, x, y)
+            match self.isa {
+                Isa::Avx2 => simd::forward(self, x, y),
+                Isa::Avx512 => avx512::forward(self, x, y),
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         unreachable!("FixedNet is built only on x86-64 ({x:?} {y:?})")
     }
 }
+
+#[cfg(target_arch = "x86_64")]
+#[path = "attention_cnn_avx512.rs"]
+mod avx512;
 
 #[cfg(target_arch = "x86_64")]
 mod simd {

@@ -41,47 +41,82 @@ fn check(forward: &mut dyn FnMut(&[f64], &mut [f64]), g: &Golden) -> f64 {
     worst
 }
 
+/// The hand-vectorised kernels, widest first.
+const FIXED_KERNELS: [&str; 2] = ["avx512-shipped-shape", "avx2-fma-shipped-shape"];
+
+/// The shipped model with `kernel` selected, or `None` where this CPU lacks it.
+fn shipped_with(kernel: &str) -> Option<AttentionCnn> {
+    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    m.use_kernel(kernel).then_some(m)
+}
+
 #[test]
 fn attention_cnn_matches_pytorch() {
     let g = golden("golden_attention_cnn.json");
     assert!(g.windows.len() >= 8);
-    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
-    let worst = check(&mut |w, o| m.forward(w, o), &g);
-    println!("{}: max |rust - torch| = {worst:e}", m.kernel());
-    assert!(worst < TOL, "{}: max |rust - torch| = {worst:e}", m.kernel());
-    let worst = check(&mut |w, o| m.forward_generic(w, o), &g);
-    println!("generic: max |rust - torch| = {worst:e}");
-    assert!(worst < TOL, "generic: max |rust - torch| = {worst:e}");
+    for kernel in FIXED_KERNELS.into_iter().chain(["generic"]) {
+        let Some(mut m) = shipped_with(kernel) else {
+            println!("{kernel}: not on this CPU");
+            continue;
+        };
+        assert_eq!(m.kernel(), kernel);
+        let worst = check(&mut |w, o| m.forward(w, o), &g);
+        println!("{kernel}: max |rust - torch| = {worst:e}");
+        assert!(worst < TOL, "{kernel}: max |rust - torch| = {worst:e}");
+    }
 }
 
-/// Where the CPU has AVX2 and FMA, the shipped model runs the hand-vectorised
-/// pass (so the test above checked it), and it agrees with the generic code
-/// to float rounding on windows far from the golden ones.
+/// The shipped model runs the widest hand-vectorised pass the CPU has (so
+/// the default is what the test above checked), and every such pass agrees
+/// with the generic code to float rounding on windows far from the golden ones.
 #[test]
-fn attention_cnn_shipped_kernel_matches_generic() {
-    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+fn attention_cnn_shipped_kernels_match_generic() {
+    let m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        assert_eq!(m.kernel(), "avx2-fma-shipped-shape");
+    {
+        let expected = if std::arch::is_x86_feature_detected!("avx512f") {
+            "avx512-shipped-shape"
+        } else if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            "avx2-fma-shipped-shape"
+        } else {
+            "generic"
+        };
+        assert_eq!(m.kernel(), expected);
     }
-    let (mut a, mut b) = (vec![0.0; 20], vec![0.0; 20]);
-    let mut worst = 0.0f64;
-    for case in 0..200u32 {
-        let amp = [0.01, 0.3, 2.0, 40.0][case as usize % 4];
-        let w: Vec<f64> = (0..20)
-            .map(|i| {
-                1.7 * case as f64
-                    + amp * ((i as f64 * (0.13 + 0.01 * case as f64)).sin() + 0.3 * ((i * i) as f64).cos())
-            })
-            .collect();
-        m.forward(&w, &mut a);
-        m.forward_generic(&w, &mut b);
-        for (x, y) in a.iter().zip(&b) {
-            worst = worst.max((x - y).abs() / (1.0 + y.abs()));
+    for kernel in FIXED_KERNELS {
+        let Some(mut m) = shipped_with(kernel) else { continue };
+        let (mut a, mut b) = (vec![0.0; 20], vec![0.0; 20]);
+        let mut worst = 0.0f64;
+        for case in 0..200u32 {
+            let amp = [0.01, 0.3, 2.0, 40.0][case as usize % 4];
+            let w: Vec<f64> = (0..20)
+                .map(|i| {
+                    1.7 * case as f64
+                        + amp * ((i as f64 * (0.13 + 0.01 * case as f64)).sin() + 0.3 * ((i * i) as f64).cos())
+                })
+                .collect();
+            m.forward(&w, &mut a);
+            m.forward_generic(&w, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                worst = worst.max((x - y).abs() / (1.0 + y.abs()));
+            }
         }
+        println!("{kernel}: max |shipped - generic| / (1 + |generic|) = {worst:e}");
+        assert!(worst < 1e-5, "{kernel}: max |shipped - generic| / (1 + |generic|) = {worst:e}");
     }
-    println!("max |shipped - generic| / (1 + |generic|) = {worst:e}");
-    assert!(worst < 1e-5, "max |shipped - generic| / (1 + |generic|) = {worst:e}");
+}
+
+/// A kernel name that does not exist, or `generic` once dropped, changes
+/// nothing it should not.
+#[test]
+fn use_kernel_refuses_unknown_names() {
+    let mut m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    let before = m.kernel();
+    assert!(!m.use_kernel("avx1024"));
+    assert_eq!(m.kernel(), before);
+    assert!(m.use_kernel("generic"));
+    assert_eq!(m.kernel(), "generic");
+    assert!(!m.use_kernel("avx2-fma-shipped-shape"), "the fixed pass is gone once generic was chosen");
 }
 
 #[test]
