@@ -84,15 +84,14 @@ pub fn vector(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>
 /// A float64 vector written into a preallocated buffer (the fast path of
 /// per-sample calls: no allocation when `obj` is a contiguous array).
 pub fn vector_into(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
-    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        if let Ok(ro) = a.try_readonly() {
-            if let Ok(s) = ro.as_slice() {
-                if ro.ndim() == 1 && s.len() == out.len() {
-                    out.copy_from_slice(s);
-                    return Ok(());
-                }
-            }
-        }
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
+        && let Ok(ro) = a.try_readonly()
+        && let Ok(s) = ro.as_slice()
+        && ro.ndim() == 1
+        && s.len() == out.len()
+    {
+        out.copy_from_slice(s);
+        return Ok(());
     }
     let v = vector(obj, name, out.len())?;
     out.copy_from_slice(&v);

@@ -176,12 +176,12 @@ impl<const N: usize> Problem<N> {
                 for k in 0..N {
                     y[k] -= alpha * dx[k];
                 }
-                if let Some(fy) = self.value(t, &y) {
-                    if fy <= fx - 0.25 * alpha * lambda2 {
-                        *x = y;
-                        fx = fy;
-                        break;
-                    }
+                if let Some(fy) = self.value(t, &y)
+                    && fy <= fx - 0.25 * alpha * lambda2
+                {
+                    *x = y;
+                    fx = fy;
+                    break;
                 }
                 alpha *= 0.5;
                 if alpha < 1e-12 {

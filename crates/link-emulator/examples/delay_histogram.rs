@@ -199,10 +199,10 @@ fn main() {
         let _ = writeln!(s, r#"<text x="{}" y="{}">{line}</text>"#, ml + 12.0, mt + 14.0 + 16.0 * i as f64);
     }
     s.push_str("</svg>\n");
-    if let Some(dir) = std::path::Path::new(&out).parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir).expect("create output directory");
-        }
+    if let Some(dir) = std::path::Path::new(&out).parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).expect("create output directory");
     }
     std::fs::write(&out, s).expect("write SVG");
     println!("wrote {out}");

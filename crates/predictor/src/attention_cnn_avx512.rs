@@ -240,8 +240,9 @@ pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
         }
     }
     let mut hid = Al::<HID>::ZERO;
-    for o in 0..2 {
-        let sum = _mm512_add_ps(_mm512_add_ps(acc[0][o], acc[1][o]), _mm512_add_ps(acc[2][o], acc[3][o]));
+    let [a0, a1, a2, a3] = acc;
+    for (o, (((p0, p1), p2), p3)) in a0.iter().zip(&a1).zip(&a2).zip(&a3).enumerate() {
+        let sum = _mm512_add_ps(_mm512_add_ps(*p0, *p1), _mm512_add_ps(*p2, *p3));
         st(&mut hid, o, _mm512_max_ps(sum, z));
     }
     // fc2: two partial sums (even and odd hidden units)

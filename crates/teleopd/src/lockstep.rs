@@ -62,10 +62,10 @@ pub fn run(config: &Config, input: GloveInput, duration_s: f64, record: Option<&
             }
         }
         let (command, state) = slave.tick(now)?;
-        if let Some(r) = recorder.as_mut() {
-            if command.header.seq % 3 == 0 {
-                r.write(services::HAND_COMMAND, now, command.header.stamp_ns, &command)?;
-            }
+        if let Some(r) = recorder.as_mut()
+            && command.header.seq % 3 == 0
+        {
+            r.write(services::HAND_COMMAND, now, command.header.stamp_ns, &command)?;
         }
         if let Some(state) = state {
             link.push_state(state, now);

@@ -110,12 +110,12 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             published += 2;
         }
         commands.drain(|c| latest_command = Some(c))?;
-        if let (Some(p), Some(c)) = (&command_pub, latest_command.take()) {
-            if now >= next_command {
-                next_command = now + command_every;
-                failures.check("commands", p.publish(convert::position_command(&c)));
-                published += 1;
-            }
+        if let (Some(p), Some(c)) = (&command_pub, latest_command.take())
+            && now >= next_command
+        {
+            next_command = now + command_every;
+            failures.check("commands", p.publish(convert::position_command(&c)));
+            published += 1;
         }
         stats.drain(|s| {
             latest_stats.insert(s.stage, (s, now));

@@ -215,11 +215,11 @@ impl MasterStage {
         let mut any = false;
         for (k, p) in self.predictors.iter_mut().enumerate() {
             p.push(estimate.stamp_ns, theta[k])?;
-            if m > 0 {
-                if let Some(v) = p.predict(m.min(p.max_lookahead())) {
-                    predicted[k] = v;
-                    any = true;
-                }
+            if m > 0
+                && let Some(v) = p.predict(m.min(p.max_lookahead()))
+            {
+                predicted[k] = v;
+                any = true;
             }
         }
         let mut intent = estimate.to_intent(self.intent_seq);
