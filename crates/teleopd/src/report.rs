@@ -4,6 +4,16 @@ use std::fmt::Write as _;
 
 use crate::pipeline::{LinkStage, MasterStage, SlaveStage};
 
+/// A latency pair (ms) for a table: in µs where the larger is under 1 ms
+/// (so the sub-millisecond figures keep their digits), else in ms.
+pub fn p50_p99(p50_ms: f64, p99_ms: f64) -> String {
+    if p99_ms < 1.0 {
+        format!("{:.0} / {:.0} µs", p50_ms * 1e3, p99_ms * 1e3)
+    } else {
+        format!("{p50_ms:.1} / {p99_ms:.1} ms")
+    }
+}
+
 /// What a run achieved.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Summary {
@@ -79,18 +89,18 @@ impl Summary {
         row("tracking error p99", format!("{:.4} rad", self.tracking_p99_rad));
         row(
             "round trip glove → hand state, p50 / p99",
-            format!("{:.1} / {:.1} ms", self.round_trip_ms.0, self.round_trip_ms.1),
+            p50_p99(self.round_trip_ms.0, self.round_trip_ms.1),
         );
         row(
             "link one-way intent delay, p50 / p99",
-            format!("{:.1} / {:.1} ms", self.link_delay_ms.0, self.link_delay_ms.1),
+            p50_p99(self.link_delay_ms.0, self.link_delay_ms.1),
         );
         row("link lost (to robot, to operator)", format!("{} / {}", self.link_lost.0, self.link_lost.1));
         row("link frames dropped as corrupted", self.link_corrupted.to_string());
         row("slave intents applied / rejected", format!("{} / {}", self.slave_applied, self.slave_rejected));
         row(
             "glove → applied latency, p50 / p99",
-            format!("{:.1} / {:.1} ms", self.slave_latency_ms.0, self.slave_latency_ms.1),
+            p50_p99(self.slave_latency_ms.0, self.slave_latency_ms.1),
         );
         row("object-to-goal error RMS (slave)", format!("{:.4} rad", self.goal_error_rms_rad));
         s

@@ -265,7 +265,7 @@ fn report(
         let lat = if *stage == Stage::Record {
             String::new()
         } else {
-            format!("{:.1} / {:.1} ms", x.latency_p50_ms, x.latency_p99_ms)
+            crate::report::p50_p99(x.latency_p50_ms, x.latency_p99_ms)
         };
         let _ = writeln!(
             s,
