@@ -206,7 +206,7 @@ fn attention(s: &mut Activations) {
 /// The whole pass; see [`FixedNet::forward`].
 #[target_feature(enable = "avx512f,avx2,fma")]
 pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
-    let s = &mut *net.act;
+    let (net, s) = (&*net.w, &mut *net.act);
     let (w, b) = (ld(&net.inp_w, 0), ld(&net.inp_b, 0));
     for (h, &xi) in s.h.iter_mut().zip(x) {
         st(h, 0, _mm512_fmadd_ps(_mm512_set1_ps(xi), w, b));

@@ -175,9 +175,9 @@ impl FixedBlock {
     }
 }
 
-/// The whole network's weights and activations.
-#[derive(Clone, Debug)]
-pub(crate) struct FixedNet {
+/// The whole network's weights, in the kernels' layouts.
+#[derive(Debug)]
+pub(crate) struct FixedWeights {
     inp_w: Al<D>,
     inp_b: Al<D>,
     blocks: Vec<FixedBlock>,
@@ -188,6 +188,14 @@ pub(crate) struct FixedNet {
     /// `[hidden]` rows of m (padded).
     fc2: Vec<Al<MP>>,
     fc2_b: Al<MP>,
+}
+
+/// The weights and one instance's activations. Clones share the weights
+/// (the daemon runs one model per rotation axis: one copy of 66 KB of
+/// weights instead of three, fewer cache lines to fetch after a sleep).
+#[derive(Clone, Debug)]
+pub(crate) struct FixedNet {
+    w: std::sync::Arc<FixedWeights>,
     act: Box<Activations>,
     isa: Isa,
 }
@@ -227,14 +235,16 @@ impl FixedNet {
         fc2: (&[f32], &[f32]),
     ) -> Option<Self> {
         available(cfg).map(|isa| Self {
-            inp_w: Al::from(inp.0),
-            inp_b: Al::from(inp.1),
-            blocks: blocks.iter().map(FixedBlock::new).collect(),
-            lnf: (Al::from(lnf.0), Al::from(lnf.1)),
-            fc1: input_major(fc1.0, R * D, HID),
-            fc1_b: Al::from(fc1.1),
-            fc2: input_major(fc2.0, HID, M),
-            fc2_b: Al::from(fc2.1),
+            w: std::sync::Arc::new(FixedWeights {
+                inp_w: Al::from(inp.0),
+                inp_b: Al::from(inp.1),
+                blocks: blocks.iter().map(FixedBlock::new).collect(),
+                lnf: (Al::from(lnf.0), Al::from(lnf.1)),
+                fc1: input_major(fc1.0, R * D, HID),
+                fc1_b: Al::from(fc1.1),
+                fc2: input_major(fc2.0, HID, M),
+                fc2_b: Al::from(fc2.1),
+            }),
             act: Box::new(Activations {
                 h: [Al::ZERO; R],
                 a: [Al::ZERO; R],
@@ -488,7 +498,7 @@ mod simd {
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
-        let s = &mut *net.act;
+        let (net, s) = (&*net.w, &mut *net.act);
         let (w0, w1, b0, b1) = (ld(&net.inp_w, 0), ld(&net.inp_w, 1), ld(&net.inp_b, 0), ld(&net.inp_b, 1));
         for (h, &xi) in s.h.iter_mut().zip(x) {
             let xi = _mm256_set1_ps(xi);

@@ -15,7 +15,8 @@ impl<P: Predictor> AxisPredictors<P> {
         Self { axes }
     }
 
-    /// Three copies of `p` (for a loaded model: the file is read once).
+    /// Three copies of `p` (for a loaded model: the file is read once; the
+    /// attention-CNN's copies share its hand-vectorised weights).
     pub fn replicate(p: P) -> Self
     where
         P: Clone,

@@ -106,6 +106,28 @@ fn attention_cnn_shipped_kernels_match_generic() {
     }
 }
 
+/// Clones share the hand-vectorised weights but not their state: two
+/// clones fed different signals predict what separately loaded models do.
+#[test]
+fn clones_keep_their_own_state() {
+    let m = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    let (mut a, mut b) = (m.clone(), m);
+    let mut fresh_b = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
+    for i in 0..40u64 {
+        let t = i as f64 * 0.05;
+        a.push(i, t.sin()).unwrap();
+        b.push(i, 2.0 * t.cos()).unwrap();
+        fresh_b.push(i, 2.0 * t.cos()).unwrap();
+        // interleaved forward passes: a's activations must not leak into b's
+        let (pa, pb, pf) = (a.predict(10), b.predict(10), fresh_b.predict(10));
+        assert_eq!(pb, pf, "sample {i}");
+        assert_eq!(pa.is_some(), pb.is_some());
+        if let (Some(pa), Some(pb)) = (pa, pb) {
+            assert!((pa - pb).abs() > 1e-3, "different signals, different predictions ({pa} {pb})");
+        }
+    }
+}
+
 /// A kernel name that does not exist, or `generic` once dropped, changes
 /// nothing it should not.
 #[test]

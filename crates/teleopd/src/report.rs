@@ -87,21 +87,12 @@ impl Summary {
         row("prediction error RMS", format!("{:.4} rad", self.prediction_rms_rad));
         row("tracking error RMS (object vs intent, same instant)", format!("{:.4} rad", self.tracking_rms_rad));
         row("tracking error p99", format!("{:.4} rad", self.tracking_p99_rad));
-        row(
-            "round trip glove → hand state, p50 / p99",
-            p50_p99(self.round_trip_ms.0, self.round_trip_ms.1),
-        );
-        row(
-            "link one-way intent delay, p50 / p99",
-            p50_p99(self.link_delay_ms.0, self.link_delay_ms.1),
-        );
+        row("round trip glove → hand state, p50 / p99", p50_p99(self.round_trip_ms.0, self.round_trip_ms.1));
+        row("link one-way intent delay, p50 / p99", p50_p99(self.link_delay_ms.0, self.link_delay_ms.1));
         row("link lost (to robot, to operator)", format!("{} / {}", self.link_lost.0, self.link_lost.1));
         row("link frames dropped as corrupted", self.link_corrupted.to_string());
         row("slave intents applied / rejected", format!("{} / {}", self.slave_applied, self.slave_rejected));
-        row(
-            "glove → applied latency, p50 / p99",
-            p50_p99(self.slave_latency_ms.0, self.slave_latency_ms.1),
-        );
+        row("glove → applied latency, p50 / p99", p50_p99(self.slave_latency_ms.0, self.slave_latency_ms.1));
         row("object-to-goal error RMS (slave)", format!("{:.4} rad", self.goal_error_rms_rad));
         s
     }
