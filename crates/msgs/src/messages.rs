@@ -266,8 +266,15 @@ pub struct Heartbeat {
     pub pid: u32,
 }
 
+/// A figure that may be NaN (no samples yet) from JSON, where NaN is
+/// written as `null` (the recorder's MCAP encoding): `null` reads back as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize as _;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// A stage's loop statistics since it started, and its live figures over
-/// a recent window (about the last thousand samples).
+/// a recent window (about the last thousand samples; NaN while empty).
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 #[type_name("telehand/StageStats")]
@@ -282,20 +289,26 @@ pub struct StageStats {
     /// corrupted on the link).
     pub rejected: u64,
     /// Mean time spent in one iteration (ns).
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_step_ns: f64,
     /// Longest iteration (ns).
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_step_ns: f64,
     /// Median latency (ms): master, glove sample to hand state back (round
     /// trip); link, one-way delay of intents; slave, glove sample to intent
     /// applied.
+    #[serde(deserialize_with = "nan_if_null")]
     pub latency_p50_ms: f64,
     /// 99th percentile of the same latency (ms).
+    #[serde(deserialize_with = "nan_if_null")]
     pub latency_p99_ms: f64,
     /// RMS error (rad): master, prediction error |θ̂(t+m) − θ(t+m)|; slave,
     /// object-to-goal angle.
+    #[serde(deserialize_with = "nan_if_null")]
     pub error_rms_rad: f64,
     /// Master only: RMS angle between the robot's object and the operator's
     /// intent at the same instant (rad).
+    #[serde(deserialize_with = "nan_if_null")]
     pub tracking_rms_rad: f64,
     /// Master only: the lookahead in use (samples).
     pub lookahead: u32,

@@ -133,3 +133,26 @@ pub fn read_topic<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> R
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stage's figures are NaN until it has samples; JSON writes NaN as
+    /// `null`, and the recording must still read back (as NaN).
+    #[test]
+    fn statistics_with_nan_figures_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("stats.mcap");
+        let mut r = Recorder::create(&path).unwrap();
+        let mut s = StageStats { iterations: 7, latency_p50_ms: f64::NAN, error_rms_rad: 0.25, ..Default::default() };
+        s.tracking_rms_rad = f64::NAN;
+        r.write(services::STAGE_STATS, 10, 10, &s).unwrap();
+        r.finish().unwrap();
+        let back = read_topic::<StageStats>(&path, services::STAGE_STATS).unwrap();
+        assert_eq!(back.len(), 1);
+        let b = back[0].1;
+        assert_eq!((b.iterations, b.error_rms_rad), (7, 0.25));
+        assert!(b.latency_p50_ms.is_nan() && b.tracking_rms_rad.is_nan());
+    }
+}
