@@ -9,6 +9,9 @@
 //! `WakeListener::wait_until`, blocked on the event until it comes; no
 //! busy-polling (the receiver's CPU time per sample is printed to show it).
 //!
+//! Last, iceoryx2's own way of measuring a hop: ping-pong, both processes
+//! busy-polling and hot, half of each round trip (no gaps, no sleeps).
+//!
 //! `cargo bench -p telehand-benches --bench ipc_hop` (`GAP_MS=10` sends
 //! every 10 ms instead of every 1 ms, the glove period: colder caches).
 
@@ -50,14 +53,19 @@ fn cpu_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// One line of figures; `cpu_ns` 0 leaves the CPU column out.
 fn report(name: &str, w: &mut Window, cpu_ns: u64) {
+    let cpu = if cpu_ns == 0 {
+        String::new()
+    } else {
+        format!("receiver CPU {:>6.1} µs/sample   ", cpu_ns as f64 * 1e-3 / w.len() as f64)
+    };
     println!(
-        "{name:<28} p50 {:>7.2} µs   p90 {:>7.2} µs   p99 {:>7.2} µs   max {:>8.2} µs   receiver CPU {:>6.1} µs/sample   (n = {})",
+        "{name:<28} p50 {:>7.2} µs   p90 {:>7.2} µs   p99 {:>7.2} µs   max {:>8.2} µs   {cpu}(n = {})",
         w.percentile(50.0) * 1e-3,
         w.percentile(90.0) * 1e-3,
         w.percentile(99.0) * 1e-3,
         w.percentile(100.0) * 1e-3,
-        cpu_ns as f64 * 1e-3 / w.len() as f64,
         w.len()
     );
 }
@@ -66,10 +74,27 @@ fn spawn_publisher(role: &str) -> std::process::Child {
     std::process::Command::new(std::env::current_exe().unwrap()).env("TELEHAND_BENCH_ROLE", role).spawn().unwrap()
 }
 
+/// Round trips of the ping-pong.
+const PINGS: usize = 20_000;
+
+/// The ping-pong's other end: sends every sample back at once.
+fn echo() {
+    let t = Transport::new("bench-echo", NAMESPACE).unwrap();
+    let sub = t.subscriber::<Intent>(services::INTENT_TX).unwrap();
+    let back = t.publisher::<Intent>(services::INTENT_RX).unwrap();
+    back.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    let mut n = 0;
+    while n < PINGS {
+        n += sub.drain(|i| back.send(i).unwrap()).unwrap();
+        std::hint::spin_loop();
+    }
+}
+
 fn main() {
     match std::env::var("TELEHAND_BENCH_ROLE").as_deref() {
         Ok("publisher") => return publisher(false),
         Ok("publisher-wake") => return publisher(true),
+        Ok("echo") => return echo(),
         _ => {}
     }
     teleopd::clock::precise_timers();
@@ -125,6 +150,57 @@ fn main() {
     let m_cpu = cpu_ns() - cpu0; // both threads: the sender's share is small
     h.join().unwrap();
     report("std mpsc hop (threads)", &mut m, m_cpu);
+
+    // Ping-pong: half of each round trip, both ends hot and busy-polling.
+    drop(listener);
+    drop(sub);
+    let ping = t.publisher::<Intent>(services::INTENT_TX).unwrap();
+    let pong = t.subscriber::<Intent>(services::INTENT_RX).unwrap();
+    let mut child = spawn_publisher("echo");
+    ping.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    let mut half = Window::new(PINGS);
+    let deadline = now_ns() + 60_000_000_000;
+    while half.len() < PINGS && now_ns() < deadline {
+        let mut i = Intent::default();
+        i.header.stamp_ns = now_ns();
+        ping.send(i).unwrap();
+        let mut got = 0;
+        while got == 0 && now_ns() < deadline {
+            got = pong.drain(|i| half.push((now_ns() - i.header.stamp_ns) as f64 / 2.0)).unwrap();
+        }
+    }
+    child.wait().unwrap();
+    report("iceoryx2 ping-pong, RTT / 2", &mut half, 0);
+
+    // The same ping-pong between two threads over mpsc.
+    let (tx, rx) = std::sync::mpsc::channel::<u64>();
+    let (back_tx, back_rx) = std::sync::mpsc::channel::<u64>();
+    let h = std::thread::spawn(move || {
+        for _ in 0..PINGS {
+            let v = loop {
+                if let Ok(v) = rx.try_recv() {
+                    break v;
+                }
+                std::hint::spin_loop();
+            };
+            back_tx.send(v).unwrap();
+        }
+    });
+    let mut mhalf = Window::new(PINGS);
+    for _ in 0..PINGS {
+        tx.send(now_ns()).unwrap();
+        let stamp = loop {
+            if let Ok(v) = back_rx.try_recv() {
+                break v;
+            }
+            std::hint::spin_loop();
+        };
+        mhalf.push((now_ns() - stamp) as f64 / 2.0);
+    }
+    h.join().unwrap();
+    report("std mpsc ping-pong, RTT / 2", &mut mhalf, 0);
+    println!("ratio p99 ping-pong iceoryx2 / mpsc: {:.2}", half.percentile(99.0) / mhalf.percentile(99.0));
+
     println!("ratio p50 iceoryx2 / mpsc: {:.2}", polled.percentile(50.0) / m.percentile(50.0));
     println!("ratio p50 woken / busy-polled: {:.2}", woken.percentile(50.0) / polled.percentile(50.0));
     println!("ratio p99 busy-polled / mpsc: {:.2}", polled.percentile(99.0) / m.percentile(99.0));
