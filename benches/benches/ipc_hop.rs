@@ -100,7 +100,7 @@ fn main() {
     teleopd::clock::precise_timers();
     let t = Transport::new("bench-sub", NAMESPACE).unwrap();
     let sub = t.subscriber::<Intent>(services::INTENT_TX).unwrap();
-    let mut listener = t.wake_listener("bench-sub").unwrap();
+    let mut listener = t.wake_listener("bench-sub", teleopd::transport::WaitMode::Event).unwrap();
 
     // iceoryx2 across processes, busy-polled.
     let mut child = spawn_publisher("publisher");

@@ -65,6 +65,9 @@ pub struct RunConfig {
     pub handshake_timeout_ms: u64,
     /// Shared-memory namespace of this daemon's services.
     pub ipc_namespace: String,
+    /// How the event-driven stages (link, slave) wait for samples.
+    #[serde(default)]
+    pub wait: crate::transport::WaitMode,
 }
 
 /// A stage process.
@@ -385,6 +388,12 @@ mod tests {
         assert!(Config::from_toml_str(&bad, "c").is_err());
         let bad = DEFAULT_TOML.replace("predictor = \"attention-cnn\"", "predictor = \"oracle\"");
         assert!(format!("{:#}", Config::from_toml_str(&bad, "c").unwrap_err()).contains("master.predictor"));
+        let bad = DEFAULT_TOML.replace("wait = \"event\"", "wait = \"busy\"");
+        let e = format!("{:#}", Config::from_toml_str(&bad, "cfg.toml").unwrap_err());
+        assert!(e.contains("unknown variant `busy`") && e.contains("cfg.toml"), "{e}");
+        let spin = DEFAULT_TOML.replace("wait = \"event\"", "wait = \"spin\"");
+        assert_eq!(Config::from_toml_str(&spin, "c").unwrap().run.wait, crate::transport::WaitMode::Spin);
+        assert_eq!(Config::default().run.wait, crate::transport::WaitMode::Event);
     }
 
     #[test]

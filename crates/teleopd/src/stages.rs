@@ -164,7 +164,7 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
     let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
     let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
     let wake_slave = t.waker("slave")?;
-    let mut woken = t.wake_listener("link")?;
+    let mut woken = t.wake_listener("link", config.run.wait)?;
     let mut vitals = Vitals::new(&t, Stage::Link)?;
     handshake_all(
         config,
@@ -220,7 +220,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
     let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
     let wake_link = t.waker("link")?;
-    let mut woken = t.wake_listener("slave")?;
+    let mut woken = t.wake_listener("slave", config.run.wait)?;
     let mut vitals = Vitals::new(&t, Stage::Slave)?;
     handshake_all(
         config,

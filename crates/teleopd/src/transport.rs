@@ -242,6 +242,20 @@ impl Waker {
     }
 }
 
+/// How a stage loop waits in [`WakeListener::wait_until`] (`run.wait`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WaitMode {
+    /// Blocked in the kernel until a wake-up or the deadline: no CPU while
+    /// idle, but every sample pays for waking an idle CPU.
+    #[default]
+    Event,
+    /// Polls the listener, yielding the CPU between polls (so stages that
+    /// share cores still run): the CPU never idles, for about a quarter of
+    /// the event mode's latency, and a whole core per stage.
+    Spin,
+}
+
 /// A stage loop's own wake-up listener: [`wait_until`](Self::wait_until)
 /// blocks the loop thread itself on the stage's event service until a
 /// [`Waker`] fires or a deadline passes: one kernel wake-up per sample.
@@ -252,21 +266,22 @@ pub struct WakeListener {
     _service: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
     stage: String,
     failed: bool,
+    mode: WaitMode,
 }
 
 impl Transport {
     /// The [`WakeListener`] of `stage`, on this node (use it on the thread
-    /// that made the transport).
-    pub fn wake_listener(&self, stage: &str) -> Result<WakeListener> {
+    /// that made the transport), waiting the `mode` way.
+    pub fn wake_listener(&self, stage: &str, mode: WaitMode) -> Result<WakeListener> {
         let service = open_wake_service(&self.node, stage)?;
         let listener =
             service.listener_builder().create().map_err(|e| anyhow::anyhow!("wake listener of {stage}: {e:?}"))?;
-        Ok(WakeListener { listener, _service: service, stage: stage.to_string(), failed: false })
+        Ok(WakeListener { listener, _service: service, stage: stage.to_string(), failed: false, mode })
     }
 }
 
 impl WakeListener {
-    /// Blocks until a wake-up (returns true) or `deadline_ns` on the
+    /// Waits until a wake-up (returns true) or `deadline_ns` on the
     /// monotonic clock (false); every wake-up already pending is consumed.
     /// A signal ends the wait early (false). Should the listener fail, it
     /// says so once and sleeps to the deadline from then on: the loop
@@ -280,6 +295,9 @@ impl WakeListener {
         if self.failed {
             std::thread::sleep(Duration::from_nanos(timeout));
             return false;
+        }
+        if self.mode == WaitMode::Spin {
+            return self.spin_until(deadline_ns);
         }
         // The listener's own `timed_wait` is a socket receive timeout, which
         // the kernel rounds up to whole scheduler ticks (4 ms at 250 Hz);
@@ -308,6 +326,20 @@ impl WakeListener {
         match self.listener.try_wait(|_| {}) {
             Ok(n) => n > 0,
             Err(e) => self.fail(&e),
+        }
+    }
+
+    fn spin_until(&mut self, deadline_ns: u64) -> bool {
+        loop {
+            match self.listener.try_wait(|_| {}) {
+                Ok(0) => {}
+                Ok(_) => return true,
+                Err(e) => return self.fail(&e),
+            }
+            if crate::clock::now_ns() >= deadline_ns {
+                return false;
+            }
+            std::thread::yield_now();
         }
     }
 

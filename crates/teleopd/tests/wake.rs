@@ -1,28 +1,35 @@
 //! The event-driven wake-up the link and slave loops use: a `Waker` in one
 //! node ends another's `WakeListener::wait_until` long before its deadline,
-//! and without one the wait lasts until the deadline. (Functional checks
+//! and without one the wait lasts until the deadline, in both wait modes
+//! (blocked and spinning). (Functional checks
 //! with wide margins; the latency itself is measured in `benches/ipc_hop`.)
 
 use std::time::{Duration, Instant};
 
 use teleopd::clock::now_ns;
-use teleopd::transport::Transport;
+use teleopd::transport::{Transport, WaitMode};
 
 #[test]
 fn a_waker_ends_a_wait_and_the_wait_otherwise_lasts() {
+    for mode in [WaitMode::Event, WaitMode::Spin] {
+        wait_in(mode);
+    }
+}
+
+fn wait_in(mode: WaitMode) {
     let t = Transport::new("wake-test", "test_wake").unwrap();
-    let mut listener = t.wake_listener("wake-test").unwrap();
+    let mut listener = t.wake_listener("wake-test", mode).unwrap();
 
     // no wake: waits until the deadline given (200 ms), in few waits (not a spin)
     let start = Instant::now();
     let deadline = now_ns() + 200_000_000;
     let mut waits = 0;
     while now_ns() < deadline {
-        assert!(!listener.wait_until(deadline), "woken with no waker");
+        assert!(!listener.wait_until(deadline), "{mode:?}: woken with no waker");
         waits += 1;
     }
     assert!(start.elapsed() >= Duration::from_millis(200));
-    assert!(waits < 20, "{waits} waits");
+    assert!(waits < 20, "{mode:?}: {waits} waits");
     // a deadline already past returns at once
     assert!(!listener.wait_until(now_ns() - 1));
 
@@ -42,7 +49,7 @@ fn a_waker_ends_a_wait_and_the_wait_otherwise_lasts() {
     }
     let took = start.elapsed();
     waker_thread.join().unwrap();
-    assert!(woken, "not woken within 10 s");
-    assert!(took >= Duration::from_millis(40) && took < Duration::from_secs(5), "{took:?}");
+    assert!(woken, "{mode:?}: not woken within 10 s");
+    assert!(took >= Duration::from_millis(40) && took < Duration::from_secs(5), "{mode:?}: {took:?}");
     drop(t);
 }
