@@ -251,7 +251,7 @@ pub enum WaitMode {
     #[default]
     Event,
     /// Polls the listener, yielding the CPU between polls (so stages that
-    /// share cores still run): the CPU never idles, for about a quarter of
+    /// share cores still run): the CPU never idles, for about a third of
     /// the event mode's latency, and a whole core per stage.
     Spin,
 }
