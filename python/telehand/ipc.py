@@ -62,6 +62,7 @@ class HandState(ctypes.Structure):
         ("object", PoseMsg),
         ("object_rotation", _F64 * 3),
         ("intent_stamp_ns", ctypes.c_uint64),
+        ("intent_held_ns", ctypes.c_uint64),
     ]
 
     @staticmethod

@@ -205,6 +205,10 @@ pub struct HandState {
     /// Glove-sample time (`header.stamp_ns`) of the intent last applied; the
     /// master derives the round trip from it.
     pub intent_stamp_ns: u64,
+    /// How long the slave had held that intent when this state left (ns,
+    /// on the slave's own clock): the master subtracts it from the round
+    /// trip, which leaves the link's share whichever clocks the hosts keep.
+    pub intent_held_ns: u64,
 }
 
 impl HandState {

@@ -106,6 +106,11 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
     let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
     let wake_link = t.waker("link")?;
+    // Woken when the link delivers a hand state, so its arrival time (and
+    // the round trip the lookahead comes from) is not rounded up to the
+    // next glove tick; the master's own wake-ups carry no latency target,
+    // so it never spins.
+    let mut woken = t.wake_listener("master", crate::transport::WaitMode::Event)?;
     let mut vitals = Vitals::new(&t, Stage::Master)?;
     handshake_all(
         config,
@@ -123,7 +128,12 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     let mut master = MasterStage::new(config, input)?;
     let mut rate = RateLoop::new(config.master.glove_rate_hz);
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        rate.wait();
+        woken.wait_until(rate.next_ns());
+        let arrived = now_ns();
+        states.drain(|s| master.on_hand_state(&s, arrived))?;
+        if rate.take_tick(now_ns()).is_none() {
+            continue;
+        }
         let now = now_ns();
         // The intent leaves first (and wakes the link); the glove sample
         // (for the recorder) and the returned hand states can wait.
@@ -135,8 +145,6 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         if let Some((glove, _)) = tick {
             glove_pub.send(glove)?;
         }
-        let back = now_ns();
-        states.drain(|s| master.on_hand_state(&s, back))?;
         vitals.step_took(now_ns() - now);
         // The figures (sorts and sums over the windows) are computed only
         // when the statistics go out, every 100 ms, not on every tick.
@@ -164,6 +172,7 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
     let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
     let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
     let wake_slave = t.waker("slave")?;
+    let wake_master = t.waker("master")?;
     let mut woken = t.wake_listener("link", config.run.wait)?;
     let mut vitals = Vitals::new(&t, Stage::Link)?;
     handshake_all(
@@ -193,8 +202,11 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
             }
             wake_slave.wake();
         }
-        for s in out_s.drain(..) {
-            states_out.send(s)?;
+        if !out_s.is_empty() {
+            for s in out_s.drain(..) {
+                states_out.send(s)?;
+            }
+            wake_master.wake();
         }
         if rate.take_tick(now).is_some() {
             vitals.step_took(now_ns() - now);

@@ -35,7 +35,8 @@ pub struct MasterStage {
     lookahead: Lookahead,
     /// Lookahead in samples used for the last intent.
     pub current_lookahead: usize,
-    rtt_ns_ewma: f64,
+    /// The link's round trip (ns), smoothed; `None` until a state came back.
+    rtt_ns_ewma: Option<f64>,
     glove_seq: u64,
     intent_seq: u64,
     /// (stamp, estimated θ) of recent samples, for tracking error.
@@ -126,7 +127,7 @@ impl MasterStage {
             estimator,
             predictors,
             current_lookahead: 0,
-            rtt_ns_ewma: 0.0,
+            rtt_ns_ewma: None,
             glove_seq: 0,
             intent_seq: 0,
             history: VecDeque::with_capacity(512),
@@ -241,17 +242,18 @@ impl MasterStage {
     }
 
     /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`
-    /// from the measured round trip (the one-way delay the intent suffers
-    /// plus the robot's response lag), capped at `max_lookahead`.
+    /// from the link's measured round trip (the one-way delay the intent
+    /// suffers plus the robot's response lag), capped at `max_lookahead`.
+    /// The link's round trip is the glove-to-state-back time less the time
+    /// the slave held the intent before the state left
+    /// (`HandState::intent_held_ns`: its state period, not the network).
     fn choose_lookahead(&self) -> usize {
         let max = self.config.master.max_lookahead;
         match self.lookahead {
             Lookahead::Fixed(m) => m.min(max),
             Lookahead::Auto => {
-                if self.rtt_ns_ewma <= 0.0 {
-                    return 0;
-                }
-                let seconds = self.rtt_ns_ewma * 0.5e-9 + self.config.master.response_lag_ms * 1e-3;
+                let Some(rtt_ns) = self.rtt_ns_ewma else { return 0 };
+                let seconds = rtt_ns * 0.5e-9 + self.config.master.response_lag_ms * 1e-3;
                 ((seconds * self.config.master.glove_rate_hz).ceil() as usize).min(max)
             }
         }
@@ -264,9 +266,10 @@ impl MasterStage {
             return;
         }
         if state.intent_stamp_ns > 0 && now > state.intent_stamp_ns {
-            let rtt = (now - state.intent_stamp_ns) as f64;
-            self.rtt_ns_ewma = if self.rtt_ns_ewma == 0.0 { rtt } else { 0.9 * self.rtt_ns_ewma + 0.1 * rtt };
-            self.round_trip_ms.push(rtt * 1e-6);
+            let total = now - state.intent_stamp_ns;
+            let link = total.saturating_sub(state.intent_held_ns) as f64;
+            self.rtt_ns_ewma = Some(self.rtt_ns_ewma.map_or(link, |r| 0.9 * r + 0.1 * link));
+            self.round_trip_ms.push(total as f64 * 1e-6);
         }
         // The operator's intent at the instant the robot measured its object.
         let t = state.header.stamp_ns;
@@ -274,5 +277,38 @@ impl MasterStage {
         let r_intent = rodrigues(&theta);
         let r_object = exp_so3(&Vector3::from(state.object_rotation));
         self.tracking_error.push(log_so3(&(r_intent.transpose() * r_object)).norm());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state_back(intent_stamp_ns: u64, intent_held_ns: u64) -> HandState {
+        HandState { intent_stamp_ns, intent_held_ns, ..HandState::default() }
+    }
+
+    /// The auto lookahead covers the link's one-way delay plus the response
+    /// lag: the time the slave held the intent before its state left is
+    /// not link delay and is taken out; the raw round trip is still reported.
+    #[test]
+    fn auto_lookahead_comes_from_the_links_round_trip() {
+        let config = Config::default(); // lookahead "auto", lag 50 ms, 100 Hz
+        assert_eq!(config.lookahead().unwrap(), Lookahead::Auto);
+        assert_eq!((config.master.response_lag_ms, config.master.glove_rate_hz), (50.0, 100.0));
+        let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        assert_eq!(master.choose_lookahead(), 0, "no round trip measured yet");
+        let t0 = 1_000_000_000;
+        // back 46 ms after the glove sample, of which the slave held it 8 ms:
+        // link round trip 38 ms, one way 19 ms, + 50 ms lag = 6.9 samples -> 7
+        // (the whole 46 ms would give 23 + 50 = 7.3 -> 8)
+        master.on_hand_state(&state_back(t0, 8_000_000), t0 + 46_000_000);
+        assert_eq!(master.choose_lookahead(), 7);
+        assert!((master.round_trip_ms.percentile(50.0) - 46.0).abs() < 1e-9);
+        // a hold longer than the round trip (clock skew between hosts)
+        // counts as no link delay: the lag alone, 5 samples
+        let mut m2 = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        m2.on_hand_state(&state_back(t0, 90_000_000), t0 + 46_000_000);
+        assert_eq!(m2.choose_lookahead(), 5);
     }
 }

@@ -35,6 +35,8 @@ pub struct SlaveStage {
     start_ns: Option<u64>,
     last_intent_seq: Option<u64>,
     last_intent_stamp: u64,
+    /// When (slave clock) the last intent was applied.
+    last_intent_applied_ns: u64,
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -94,6 +96,7 @@ impl SlaveStage {
             start_ns: None,
             last_intent_seq: None,
             last_intent_stamp: 0,
+            last_intent_applied_ns: 0,
             state_seq: 0,
             command_seq: 0,
             rejected: 0,
@@ -149,6 +152,7 @@ impl SlaveStage {
         }
         self.last_intent_seq = Some(intent.header.seq);
         self.last_intent_stamp = intent.header.stamp_ns;
+        self.last_intent_applied_ns = now;
         self.applied += 1;
         if now >= intent.header.stamp_ns {
             self.latency_ms.push((now - intent.header.stamp_ns) as f64 * 1e-6);
@@ -229,6 +233,7 @@ impl SlaveStage {
             },
             object_rotation: rotation.into(),
             intent_stamp_ns: self.last_intent_stamp,
+            intent_held_ns: now.saturating_sub(self.last_intent_applied_ns),
             ..HandState::default()
         };
         s.q.copy_from_slice(q);
