@@ -136,7 +136,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         }
         let now = now_ns();
         // The intent leaves first (and wakes the link); the glove sample
-        // (for the recorder) and the returned hand states can wait.
+        // (for the recorder) can wait. Hand states are read as they arrive.
         let tick = master.tick(now)?;
         if let Some((_, Some(i))) = &tick {
             intent_pub.send(*i)?;
