@@ -131,7 +131,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         woken.wait_until(rate.next_ns());
         let arrived = now_ns();
         states.drain(|s| master.on_hand_state(&s, arrived))?;
-        if rate.take_tick(now_ns()).is_none() {
+        if rate.take_tick(arrived).is_none() {
             continue;
         }
         let now = now_ns();
