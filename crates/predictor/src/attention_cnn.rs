@@ -242,7 +242,7 @@ impl AttentionCnn {
             self.fixed = None;
             return true;
         }
-        let isa = [fixed::Isa::Avx512, fixed::Isa::Avx2].into_iter().find(|i| i.kernel_name() == kernel);
+        let isa = fixed::Isa::WIDEST_FIRST.into_iter().find(|i| i.kernel_name() == kernel);
         match (isa, self.fixed.as_mut()) {
             (Some(isa), Some(f)) => f.set_isa(isa),
             _ => false,

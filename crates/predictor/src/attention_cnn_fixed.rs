@@ -48,6 +48,9 @@ pub(crate) enum Isa {
 }
 
 impl Isa {
+    /// Every instruction set the pass is written for, widest first.
+    pub(crate) const WIDEST_FIRST: [Isa; 2] = [Isa::Avx512, Isa::Avx2];
+
     /// The name `AttentionCnn::kernel` reports.
     pub(crate) fn kernel_name(self) -> &'static str {
         match self {
@@ -60,19 +63,8 @@ impl Isa {
     pub(crate) fn supported(self) -> bool {
         match self {
             Isa::Avx2 => crate::nn::has_avx2(),
-            Isa::Avx512 => crate::nn::has_avx2() && has_avx512(),
+            Isa::Avx512 => crate::nn::has_avx2() && crate::nn::has_avx512(),
         }
-    }
-}
-
-fn has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
     }
 }
 
@@ -84,7 +76,7 @@ pub(crate) fn available(cfg: &AttentionCnnConfig) -> Option<Isa> {
     if !shape {
         return None;
     }
-    [Isa::Avx512, Isa::Avx2].into_iter().find(|isa| isa.supported())
+    Isa::WIDEST_FIRST.into_iter().find(|isa| isa.supported())
 }
 
 /// `N` floats aligned to a cache line (and so to either register width).

@@ -415,6 +415,18 @@ pub(crate) fn has_avx2() -> bool {
     }
 }
 
+/// Whether the CPU has AVX-512 (AVX512F).
+pub(crate) fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// `forward` (the public entry) and `forward_avx2` for a network type with a
 /// `forward_impl(&mut self, &[f64], &mut [f64])` and an `avx2: bool` field
 /// (or, given `doc name, avx2_name, body`, the same for another body):
