@@ -15,6 +15,13 @@ if ! command -v ip >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
   (apt-get update -qq && apt-get install -y -qq iproute2) >/dev/null
 fi
 
+# Disk is what a CI machine runs out of first (PyTorch's CUDA wheels are
+# about 4 GB installed), so say up front how much there is.
+echo "== disk: $(df -h . | awk 'NR==2 {print $4 " free of " $2}')"
+
+# One-shot builds gain nothing from incremental state, which is gigabytes.
+export CARGO_INCREMENTAL=${CARGO_INCREMENTAL:-0}
+
 echo "== Rust: cargo test (workspace default members)"
 cargo test --workspace --no-fail-fast
 
@@ -26,8 +33,9 @@ echo "== Python: venv at $VENV"
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"
 fi
-"$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null
-"$VENV/bin/python" -m pip install -q -r python/requirements-test.txt
+# No wheel cache: it would keep a second copy of PyTorch's wheels on disk.
+"$VENV/bin/python" -m pip install -q --no-cache-dir --upgrade pip >/dev/null
+"$VENV/bin/python" -m pip install -q --no-cache-dir -r python/requirements-test.txt
 
 echo "== Python: build and install the bindings (maturin, release)"
 (cd python && VIRTUAL_ENV="$VENV" PATH="$VENV/bin:$PATH" maturin develop --release --quiet)
@@ -37,3 +45,5 @@ echo "== Python: fixtures still match Pinocchio"
 
 echo "== Python: pytest"
 "$VENV/bin/python" -m pytest python/tests tests -q
+
+echo "== disk: $(df -h . | awk 'NR==2 {print $4 " free of " $2}') after the tests"
