@@ -113,8 +113,9 @@ for site in operator robot; do
 done
 
 # | stage | iterations | misses | rejected | mean | max | p50 / p99 ms | ...
-field() { # file stage -> "p50 p99" of the latency column
-  awk -F'|' -v s=" $2 " '$2 == s { gsub(/ ms/, "", $8); split($8, a, "/"); printf "%.3f %.3f", a[1], a[2] }' "$1"
+# The report writes "p50 / p99 ms", or "p50 / p99 µs" when both are under 1 ms.
+field() { # file stage -> "p50 p99" of the latency column, in ms
+  awk -F'|' -v s=" $2 " '$2 == s { f = $8; k = (f ~ /µs/) ? 0.001 : 1; gsub(/ ms| µs/, "", f); split(f, a, "/"); printf "%.3f %.3f", a[1] * k, a[2] * k }' "$1"
 }
 read -r HOP50 HOP99 <<<"$(field "$WORK/robot/report.md" link 2>/dev/null || echo "0 0")"
 read -r RTT50 RTT99 <<<"$(field "$WORK/operator/report.md" master 2>/dev/null || echo "0 0")"

@@ -17,7 +17,7 @@
 //!
 //! solved by the standard barrier method (Boyd & Vandenberghe §11.3):
 //! Newton's method on `t‖z‖² − Σ log(b − a·z) − Σ log(u² − ‖v‖²)` with `t`
-//! raised 20-fold per stage until the duality-gap bound `m / t` (m = 27 + 2·3)
+//! raised 50-fold per stage until the duality-gap bound `m / t` (m = 27 + 2·3)
 //! is below the tolerance, from a strictly feasible start found by a phase I
 //! (the same method minimising the largest violation `s` over `(z, s)`).
 //! The previous solve's early central point, well inside the constraints,

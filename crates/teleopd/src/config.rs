@@ -347,7 +347,7 @@ impl Config {
             bail!("master.operator {:?} is not a known profile ({})", self.master.operator, names.join(", "));
         }
         for (key, name) in [("link.to_robot", &self.link.to_robot), ("link.to_operator", &self.link.to_operator)] {
-            telehand_link_emulator::Profile::builtin(name).map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
+            telehand_link_emulator::Profile::by_name_or_path(name).map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
         }
         self.lookahead()?;
         self.bridge.validate()?;
@@ -394,6 +394,23 @@ mod tests {
         let spin = DEFAULT_TOML.replace("wait = \"event\"", "wait = \"spin\"");
         assert_eq!(Config::from_toml_str(&spin, "c").unwrap().run.wait, crate::transport::WaitMode::Spin);
         assert_eq!(Config::default().run.wait, crate::transport::WaitMode::Event);
+    }
+
+    #[test]
+    fn a_link_profile_is_a_name_or_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("measured.toml");
+        let lan = telehand_link_emulator::Profile::builtin_toml("lan").unwrap();
+        std::fs::write(&good, lan.replace("mean_ms = 0.2", "mean_ms = 7.5")).unwrap();
+        let c = DEFAULT_TOML.replace("to_robot = \"5g\"", &format!("to_robot = {:?}", good.display().to_string()));
+        let c = Config::from_toml_str(&c, "cfg.toml").unwrap();
+        assert!(crate::pipeline::LinkStage::new(&c.link.to_robot, &c.link.to_operator, 1).is_ok());
+        // A file that is not a valid profile: the error names the key and the file.
+        let bad = dir.path().join("broken.toml");
+        std::fs::write(&bad, lan.replace("mean_ms = 0.2", "mean_ms = -1.0")).unwrap();
+        let c = DEFAULT_TOML.replace("to_operator = \"5g\"", &format!("to_operator = {:?}", bad.display().to_string()));
+        let e = format!("{:#}", Config::from_toml_str(&c, "cfg.toml").unwrap_err());
+        assert!(e.contains("link.to_operator") && e.contains("broken.toml"), "{e}");
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub struct LinkStage {
 }
 
 impl LinkStage {
-    /// Channels from named (or file) profiles.
+    /// Channels from built-in profile names or profile files (`Profile::by_name_or_path`).
     pub fn new(to_robot: &str, to_operator: &str, seed: u64) -> Result<Self> {
         let up = Profile::by_name_or_path(to_robot).map_err(|e| anyhow::anyhow!("link.to_robot: {e}"))?;
         let down = Profile::by_name_or_path(to_operator).map_err(|e| anyhow::anyhow!("link.to_operator: {e}"))?;
