@@ -334,4 +334,7 @@ impl Predictor for AttentionCnn {
         self.history.clear();
         self.fresh = false;
     }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        Box::new(self.clone())
+    }
 }

@@ -75,4 +75,7 @@ impl Predictor for ConstantVelocity {
     fn reset(&mut self) {
         self.history.clear();
     }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        Box::new(self.clone())
+    }
 }

@@ -46,4 +46,7 @@ impl Predictor for Hold {
     fn reset(&mut self) {
         self.last = None;
     }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        Box::new(self.clone())
+    }
 }

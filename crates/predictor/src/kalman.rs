@@ -113,4 +113,7 @@ impl Predictor for Kalman {
     fn reset(&mut self) {
         self.n = 0;
     }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        Box::new(self.clone())
+    }
 }

@@ -213,4 +213,7 @@ impl Predictor for Lstm {
         self.history.clear();
         self.fresh = false;
     }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        Box::new(self.clone())
+    }
 }

@@ -37,6 +37,11 @@ pub trait Predictor {
 
     /// Forgets every pushed sample.
     fn reset(&mut self);
+
+    /// A copy behind a box, with this one's state: how a caller holding
+    /// `Box<dyn Predictor>` makes one predictor per axis from one loaded
+    /// model (the attention CNN's copies share its hand-vectorised weights).
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send>;
 }
 
 impl<P: Predictor + ?Sized> Predictor for Box<P> {
@@ -57,6 +62,9 @@ impl<P: Predictor + ?Sized> Predictor for Box<P> {
     }
     fn reset(&mut self) {
         (**self).reset()
+    }
+    fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
+        (**self).clone_boxed()
     }
 }
 

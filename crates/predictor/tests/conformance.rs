@@ -111,6 +111,20 @@ fn suite(mut p: Box<dyn Predictor>, tol: Tol) {
     feed(&mut *p, 100, |i| (i as f64 * 0.05).sin());
     let b: Vec<_> = lookaheads(&*p).map(|m| p.predict(m).unwrap().to_bits()).collect();
     assert_eq!(a, b, "{name}: not deterministic across reset");
+
+    // clone_boxed copies the state, and from then on each copy keeps its own
+    let mut c = p.clone_boxed();
+    assert_eq!(c.name(), name);
+    let copied: Vec<_> = lookaheads(&*c).map(|m| c.predict(m).unwrap().to_bits()).collect();
+    assert_eq!(copied, a, "{name}: the clone does not start from the original's state");
+    c.push(100 * DT, 2.0).unwrap();
+    let kept: Vec<_> = lookaheads(&*p).map(|m| p.predict(m).unwrap().to_bits()).collect();
+    assert_eq!(kept, a, "{name}: pushing into the clone changed the original");
+    p.push(100 * DT, 2.0).unwrap();
+    let both = |q: &mut dyn Predictor| lookaheads(&*q).map(|m| q.predict(m).unwrap().to_bits()).collect::<Vec<_>>();
+    assert_eq!(both(&mut *c), both(&mut *p), "{name}: the clone and the original diverged on the same input");
+    c.reset();
+    assert!(p.predict(1).is_some(), "{name}: resetting the clone reset the original");
 }
 
 const EXACT: f64 = 1e-9;

@@ -117,7 +117,9 @@ impl MasterStage {
             ..EstimatorConfig::default()
         };
         let estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
-        let predictors = [make_predictor(config)?, make_predictor(config)?, make_predictor(config)?];
+        // One model loaded, one copy per axis (x, y, z), each with its own history.
+        let z = make_predictor(config)?;
+        let predictors = [z.clone_boxed(), z.clone_boxed(), z];
         Ok(Self {
             lookahead: config.lookahead()?,
             config: config.clone(),
