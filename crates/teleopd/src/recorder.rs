@@ -26,6 +26,9 @@ pub struct Recorder {
     path: PathBuf,
     channels: BTreeMap<&'static str, (u16, u32)>,
     last_flush_ns: u64,
+    /// The JSON encoding of the message being written, reused: nothing
+    /// allocates per message once it has grown to the largest.
+    json: Vec<u8>,
     /// Messages written.
     pub messages: u64,
 }
@@ -65,7 +68,14 @@ impl Recorder {
             .profile("telehand")
             .create(BufWriter::new(file))
             .with_context(|| format!("{}: starting MCAP", path.display()))?;
-        let mut r = Self { writer, path: path.to_path_buf(), channels: BTreeMap::new(), last_flush_ns: 0, messages: 0 };
+        let mut r = Self {
+            writer,
+            path: path.to_path_buf(),
+            channels: BTreeMap::new(),
+            last_flush_ns: 0,
+            json: Vec::with_capacity(4096),
+            messages: 0,
+        };
         r.add::<GloveSample>(services::GLOVE)?;
         r.add::<Intent>(services::INTENT_TX)?;
         r.add::<Intent>(services::INTENT_RX)?;
@@ -98,11 +108,12 @@ impl Recorder {
         msg: &T,
     ) -> Result<()> {
         let (channel_id, seq) = self.channels.get_mut(topic).with_context(|| format!("no MCAP channel {topic}"))?;
-        let data = serde_json::to_vec(msg)?;
+        self.json.clear();
+        serde_json::to_writer(&mut self.json, msg)?;
         let header = mcap::records::MessageHeader { channel_id: *channel_id, sequence: *seq, log_time, publish_time };
         *seq = seq.wrapping_add(1);
         self.writer
-            .write_to_known_channel(&header, &data)
+            .write_to_known_channel(&header, &self.json)
             .with_context(|| format!("{}: write", self.path.display()))?;
         self.messages += 1;
         if log_time.saturating_sub(self.last_flush_ns) >= CHUNK_MAX_AGE_NS {

@@ -285,6 +285,13 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     Ok(())
 }
 
+/// Runs `write` unless `result` already holds an error, and keeps its error.
+fn keep_first_error(result: &mut Result<()>, write: impl FnOnce() -> Result<()>) {
+    if result.is_ok() {
+        *result = write();
+    }
+}
+
 /// `teleopd record`: every stream to `path` until stopped, then the MCAP
 /// summary is written.
 pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result<()> {
@@ -304,21 +311,38 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let mut rec = Recorder::create(path)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
     let mut rate = RateLoop::new(200.0);
+    // The step's first write error: its later messages are not written (the
+    // file is finished and the stage restarts with a new one).
     let mut result = Ok(());
     while !stop.load(Ordering::Relaxed) {
         rate.wait();
         let now = now_ns();
         let mut step = || -> Result<()> {
-            glove.drain(|m| result = rec.write(services::GLOVE, now, m.header.stamp_ns, &m))?;
-            intent_tx.drain(|m| result = rec.write(services::INTENT_TX, now, m.header.stamp_ns, &m))?;
-            intent_rx.drain(|m| result = rec.write(services::INTENT_RX, now, m.header.stamp_ns, &m))?;
-            command.drain(|m| result = rec.write(services::HAND_COMMAND, now, m.header.stamp_ns, &m))?;
-            state_tx.drain(|m| result = rec.write(services::HAND_STATE_TX, now, m.header.stamp_ns, &m))?;
-            state_rx.drain(|m| result = rec.write(services::HAND_STATE_RX, now, m.header.stamp_ns, &m))?;
+            glove
+                .drain(|m| keep_first_error(&mut result, || rec.write(services::GLOVE, now, m.header.stamp_ns, &m)))?;
+            intent_tx.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::INTENT_TX, now, m.header.stamp_ns, &m))
+            })?;
+            intent_rx.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::INTENT_RX, now, m.header.stamp_ns, &m))
+            })?;
+            command.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::HAND_COMMAND, now, m.header.stamp_ns, &m))
+            })?;
+            state_tx.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::HAND_STATE_TX, now, m.header.stamp_ns, &m))
+            })?;
+            state_rx.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::HAND_STATE_RX, now, m.header.stamp_ns, &m))
+            })?;
             if let Some(p) = &plant {
-                p.drain(|m| result = rec.write(services::PLANT_STATE, now, m.header.stamp_ns, &m))?;
+                p.drain(|m| {
+                    keep_first_error(&mut result, || rec.write(services::PLANT_STATE, now, m.header.stamp_ns, &m))
+                })?;
             }
-            stats.drain(|m| result = rec.write(services::STAGE_STATS, now, m.header.stamp_ns, &m))?;
+            stats.drain(|m| {
+                keep_first_error(&mut result, || rec.write(services::STAGE_STATS, now, m.header.stamp_ns, &m))
+            })?;
             std::mem::replace(&mut result, Ok(()))
         };
         if let Err(e) = step() {

@@ -215,6 +215,12 @@ fn kill_9_of_each_stage_in_turn_is_survived() {
     assert!(mcap::Summary::read(&bytes).unwrap().is_some());
     let states = read_topic::<HandState>(&recordings[1], services::HAND_STATE_TX).unwrap();
     assert!(states.iter().any(|(_, s)| s.intent_seq > 0));
+    // The slave followed the restarted master at once, though its intents
+    // are numbered from 0 again: the hand answers intents tens of ms old
+    // (the 5g link), not the old master's last one.
+    let fresh =
+        states.iter().filter(|(_, s)| s.header.stamp_ns.saturating_sub(s.intent_stamp_ns) < 250_000_000).count();
+    assert!(fresh * 10 > states.len() * 8, "{fresh} of {} hand states answer a fresh intent", states.len());
 }
 
 #[test]

@@ -41,9 +41,11 @@ pub struct MasterStage {
     intent_seq: u64,
     /// (stamp, estimated θ) of recent samples, for tracking error.
     history: VecDeque<(u64, Vector3<f64>)>,
-    /// (glove seq the prediction is for, predicted θ).
+    /// (glove seq the prediction is for, predicted θ), in that seq's order
+    /// (a shrinking lookahead makes a prediction for an earlier sample).
     pending: VecDeque<(u64, Vector3<f64>)>,
-    /// Glove samples the estimator rejected.
+    /// Glove samples the estimator rejected, and hand states that failed
+    /// validation.
     pub rejected: u64,
     /// |θ̂(t+m) − θ(t+m)| (rad) over recent samples.
     pub prediction_error: Window,
@@ -237,7 +239,9 @@ impl MasterStage {
             if self.pending.len() == self.pending.capacity() {
                 self.pending.pop_front();
             }
-            self.pending.push_back((estimate.seq + m as u64, predicted));
+            let target = estimate.seq + m as u64;
+            let at = self.pending.partition_point(|&(s, _)| s <= target);
+            self.pending.insert(at, (target, predicted));
         }
         self.current_lookahead = m;
         Ok(Some((sample, Some(intent))))
@@ -312,5 +316,32 @@ mod tests {
         let mut m2 = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
         m2.on_hand_state(&state_back(t0, 90_000_000), t0 + 46_000_000);
         assert_eq!(m2.choose_lookahead(), 5);
+    }
+
+    /// Every prediction is scored when the sample it was for arrives, also
+    /// when the lookahead shrinks and a later intent predicts an earlier
+    /// sample than the one before it did.
+    #[test]
+    fn every_prediction_is_scored_when_the_lookahead_changes() {
+        let mut config = Config::default();
+        config.master.predictor = "constant-velocity".into();
+        let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        let mut targets = Vec::new();
+        let mut last_seq = 0;
+        let mut now = 1_000_000_000;
+        for (ticks, m) in [(40, 8), (30, 3), (30, 6), (30, 1)] {
+            master.lookahead = Lookahead::Fixed(m);
+            for _ in 0..ticks {
+                now += 10_000_000;
+                let Some((_, Some(intent))) = master.tick(now).unwrap() else { continue };
+                if intent.is_predicted == 1 {
+                    targets.push(intent.glove_seq + u64::from(intent.lookahead_steps));
+                }
+                last_seq = intent.glove_seq;
+            }
+        }
+        let due = targets.iter().filter(|&&t| t <= last_seq).count();
+        assert!(due > 100, "{due} predictions due");
+        assert_eq!(master.prediction_error.len(), due, "predictions scored");
     }
 }

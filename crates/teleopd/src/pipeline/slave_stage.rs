@@ -114,11 +114,16 @@ impl SlaveStage {
     }
 
     /// An external plant's measured state arrived at `now` (ignored with the
-    /// Rust plant). Rejected if not finite or older than the latest.
+    /// Rust plant). Rejected if not finite, if its object orientation is not
+    /// a rotation (the controller could not use it), or if not stamped later
+    /// than the latest: ordered by the plant's clock, not its sequence
+    /// numbers, which a restarted plant starts again from 0.
     pub fn on_plant_state(&mut self, state: &HandState, now: u64) -> bool {
         let Plant::External { latest, .. } = &mut self.plant else { return false };
-        let older = latest.as_ref().is_some_and(|l| state.header.seq <= l.0.header.seq);
-        if state.validate().is_err() || older {
+        let older = latest.as_ref().is_some_and(|l| state.header.stamp_ns <= l.0.header.stamp_ns);
+        let q = state.object.orientation;
+        let not_a_rotation = q.iter().map(|c| c * c).sum::<f64>() <= 1e-18; // NaN: `validate` refuses it
+        if state.validate().is_err() || not_a_rotation || older {
             self.plant_rejected += 1;
             return false;
         }
@@ -134,10 +139,13 @@ impl SlaveStage {
         (now.saturating_sub(start)) as f64 * 1e-9
     }
 
-    /// An intent arrived at `now`. Applied only if newer than every intent
-    /// applied so far (the link may reorder or duplicate) and finite.
+    /// An intent arrived at `now`. Applied only if finite and stamped later
+    /// than every intent applied so far: the link may reorder or duplicate.
+    /// Ordered by the master's clock (the glove sample's time), not by
+    /// sequence number: a restarted master numbers its intents from 0 again.
     pub fn on_intent(&mut self, intent: &Intent, now: u64) -> bool {
-        if intent.validate().is_err() || self.last_intent_seq.is_some_and(|s| intent.header.seq <= s) {
+        let older = self.last_intent_seq.is_some() && intent.header.stamp_ns <= self.last_intent_stamp;
+        if intent.validate().is_err() || older {
             self.rejected += 1;
             return false;
         }
@@ -208,8 +216,15 @@ impl SlaveStage {
         command.q_des.copy_from_slice(self.ctrl.q_des());
         command.qd_des.copy_from_slice(&out.qd_des);
         self.command_seq += 1;
-        let state = if now >= self.next_state_ns && !never_measured {
-            self.next_state_ns = now + self.state_period_ns;
+        // Due within half a plant period: a tick that wakes a little early
+        // must not hold the state for a whole extra period.
+        let half_tick = (self.plant_dt * 0.5e9) as u64;
+        let state = if now + half_tick >= self.next_state_ns && !never_measured {
+            // On the state rate's own grid, not `now + period`, so the rate
+            // does not drift by the wake-up jitter; after a stall the grid
+            // starts again from `now`.
+            let next = self.next_state_ns + self.state_period_ns;
+            self.next_state_ns = if next + half_tick <= now { now + self.state_period_ns } else { next };
             Some(self.state(now)?)
         } else {
             None
@@ -261,9 +276,12 @@ mod tests {
         SlaveStage::new(&c).unwrap()
     }
 
-    /// The measured state of a hand at rest in the reference grasp.
+    const MS: u64 = 1_000_000;
+
+    /// The measured state of a hand at rest in the reference grasp, the
+    /// plant's `seq`-th, stamped on its clock `seq` + 1 ms.
     fn at_rest(stage: &SlaveStage, seq: u64) -> HandState {
-        let mut s = HandState { header: Header { seq, stamp_ns: 0 }, ..HandState::default() };
+        let mut s = HandState { header: Header { seq, stamp_ns: (seq + 1) * MS }, ..HandState::default() };
         s.q.copy_from_slice(&stage.ctrl.grasp().q_ref);
         s.object = PoseMsg {
             position: stage.reference.translation.into(),
@@ -300,9 +318,70 @@ mod tests {
         let mut bad = at_rest(&s, 6);
         bad.qd[3] = f64::NAN;
         assert!(!s.on_plant_state(&bad, 4));
-        assert_eq!(s.plant_rejected, 3);
+        let mut bad = at_rest(&s, 6);
+        bad.object.orientation = [0.0; 4];
+        assert!(!s.on_plant_state(&bad, 5), "a zero quaternion is no orientation");
+        assert_eq!(s.plant_rejected, 4);
+        assert!(s.tick(6).is_ok(), "the controller still runs on the last good state");
+        // A restarted plant numbers its states from 0 again; its clock goes on.
+        let mut restarted = at_rest(&s, 0);
+        restarted.header.stamp_ns = 100 * MS;
+        assert!(s.on_plant_state(&restarted, 7), "a restarted plant is followed at once");
         // the Rust plant ignores them
         let mut rust = SlaveStage::new(&Config::default()).unwrap();
         assert!(!rust.has_external_plant() && !rust.on_plant_state(&at_rest(&s, 7), 5));
+    }
+
+    fn intent(seq: u64, stamp_ns: u64) -> Intent {
+        Intent {
+            header: Header { seq, stamp_ns },
+            glove_seq: seq,
+            lookahead_ns: 0,
+            estimated: PoseMsg::default(),
+            predicted: PoseMsg::default(),
+            theta: [0.0; 3],
+            theta_predicted: [0.0; 3],
+            lookahead_steps: 0,
+            is_predicted: 0,
+        }
+    }
+
+    #[test]
+    fn intents_are_ordered_by_the_masters_clock_so_a_restarted_master_is_followed() {
+        let mut s = SlaveStage::new(&Config::default()).unwrap();
+        assert!(s.on_intent(&intent(500, 5_000 * MS), 5_001 * MS));
+        assert!(!s.on_intent(&intent(500, 5_000 * MS), 5_002 * MS), "duplicate");
+        assert!(!s.on_intent(&intent(499, 4_990 * MS), 5_003 * MS), "reordered by the link");
+        // The master restarts: it numbers its intents from 0 again, on the same clock.
+        assert!(s.on_intent(&intent(0, 6_000 * MS), 6_001 * MS), "a restarted master is followed at once");
+        assert!(s.on_intent(&intent(1, 6_010 * MS), 6_011 * MS));
+        // The old master's intent, still in flight, is older than both.
+        assert!(!s.on_intent(&intent(501, 5_010 * MS), 6_012 * MS));
+        assert_eq!((s.applied, s.rejected), (3, 3));
+        let (command, _) = s.tick(6_013 * MS).unwrap();
+        assert_eq!(command.intent_seq, 1, "the command names the intent it follows");
+    }
+
+    #[test]
+    fn hand_states_leave_at_the_state_rate_whatever_the_wake_up_jitter() {
+        // The Rust plant at 1 kHz, states at 100 Hz; each tick wakes 0-0.3 ms late.
+        let mut s = SlaveStage::new(&Config::default()).unwrap();
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut stamps = Vec::new();
+        for k in 0..2000u64 {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            let now = 1_000 * MS + k * MS + rng % (3 * MS / 10);
+            if let (_, Some(state)) = s.tick(now).unwrap() {
+                stamps.push(state.header.stamp_ns);
+            }
+        }
+        // 2 s at 100 Hz; every state ten ticks after the one before.
+        assert!((199..=201).contains(&stamps.len()), "{} states in 2 s", stamps.len());
+        for w in stamps.windows(2) {
+            let gap = w[1] - w[0];
+            assert!((97 * MS / 10..=103 * MS / 10).contains(&gap), "a state {gap} ns after the one before");
+        }
     }
 }
