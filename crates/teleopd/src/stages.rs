@@ -14,7 +14,7 @@ use crate::clock::{RateLoop, now_ns};
 use crate::config::{Config, Stage};
 use crate::pipeline::{GloveInput, LinkStage, MasterStage, SlaveStage};
 use crate::recorder::Recorder;
-use crate::transport::{Pub, Transport};
+use crate::transport::{Pub, Sub, Transport};
 
 /// Subscribers each publisher waits for before its first sample, given the
 /// stages configured.
@@ -285,11 +285,21 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
     Ok(())
 }
 
-/// Runs `write` unless `result` already holds an error, and keeps its error.
-fn keep_first_error(result: &mut Result<()>, write: impl FnOnce() -> Result<()>) {
-    if result.is_ok() {
-        *result = write();
-    }
+/// Writes every message queued on `sub` to `topic`, stamped by `stamp`.
+/// After a write error the rest are drained unwritten and the first error
+/// is returned: the caller finishes the file and the stage restarts with a
+/// new one.
+fn record_queued<T>(sub: &Sub<T>, rec: &mut Recorder, topic: &'static str, now: u64, stamp: fn(&T) -> u64) -> Result<()>
+where
+    T: std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + Copy + serde::Serialize + 'static,
+{
+    let mut result = Ok(());
+    sub.drain(|m| {
+        if result.is_ok() {
+            result = rec.write(topic, now, stamp(&m), &m);
+        }
+    })?;
+    result
 }
 
 /// `teleopd record`: every stream to `path` until stopped, then the MCAP
@@ -311,39 +321,20 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let mut rec = Recorder::create(path)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
     let mut rate = RateLoop::new(200.0);
-    // The step's first write error: its later messages are not written (the
-    // file is finished and the stage restarts with a new one).
-    let mut result = Ok(());
     while !stop.load(Ordering::Relaxed) {
         rate.wait();
         let now = now_ns();
         let mut step = || -> Result<()> {
-            glove
-                .drain(|m| keep_first_error(&mut result, || rec.write(services::GLOVE, now, m.header.stamp_ns, &m)))?;
-            intent_tx.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::INTENT_TX, now, m.header.stamp_ns, &m))
-            })?;
-            intent_rx.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::INTENT_RX, now, m.header.stamp_ns, &m))
-            })?;
-            command.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::HAND_COMMAND, now, m.header.stamp_ns, &m))
-            })?;
-            state_tx.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::HAND_STATE_TX, now, m.header.stamp_ns, &m))
-            })?;
-            state_rx.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::HAND_STATE_RX, now, m.header.stamp_ns, &m))
-            })?;
+            record_queued(&glove, &mut rec, services::GLOVE, now, |m| m.header.stamp_ns)?;
+            record_queued(&intent_tx, &mut rec, services::INTENT_TX, now, |m| m.header.stamp_ns)?;
+            record_queued(&intent_rx, &mut rec, services::INTENT_RX, now, |m| m.header.stamp_ns)?;
+            record_queued(&command, &mut rec, services::HAND_COMMAND, now, |m| m.header.stamp_ns)?;
+            record_queued(&state_tx, &mut rec, services::HAND_STATE_TX, now, |m| m.header.stamp_ns)?;
+            record_queued(&state_rx, &mut rec, services::HAND_STATE_RX, now, |m| m.header.stamp_ns)?;
             if let Some(p) = &plant {
-                p.drain(|m| {
-                    keep_first_error(&mut result, || rec.write(services::PLANT_STATE, now, m.header.stamp_ns, &m))
-                })?;
+                record_queued(p, &mut rec, services::PLANT_STATE, now, |m| m.header.stamp_ns)?;
             }
-            stats.drain(|m| {
-                keep_first_error(&mut result, || rec.write(services::STAGE_STATS, now, m.header.stamp_ns, &m))
-            })?;
-            std::mem::replace(&mut result, Ok(()))
+            record_queued(&stats, &mut rec, services::STAGE_STATS, now, |m| m.header.stamp_ns)
         };
         if let Err(e) = step() {
             // Keep what is recorded: finish the file before reporting.
