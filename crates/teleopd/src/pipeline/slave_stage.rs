@@ -332,18 +332,11 @@ mod tests {
         assert!(!rust.has_external_plant() && !rust.on_plant_state(&at_rest(&s, 7), 5));
     }
 
+    /// An intent for the identity rotation (`Intent::default` is all zeros,
+    /// whose quaternion is no rotation).
     fn intent(seq: u64, stamp_ns: u64) -> Intent {
-        Intent {
-            header: Header { seq, stamp_ns },
-            glove_seq: seq,
-            lookahead_ns: 0,
-            estimated: PoseMsg::default(),
-            predicted: PoseMsg::default(),
-            theta: [0.0; 3],
-            theta_predicted: [0.0; 3],
-            lookahead_steps: 0,
-            is_predicted: 0,
-        }
+        let identity = PoseMsg::default();
+        Intent { header: Header { seq, stamp_ns }, estimated: identity, predicted: identity, ..Intent::default() }
     }
 
     #[test]
