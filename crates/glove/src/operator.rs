@@ -164,6 +164,36 @@ impl Operator {
         Ok(op)
     }
 
+    /// An operator following prompts instead of moving at random: at each
+    /// `(t, angle)` (s from the task start, rad about the task's axis) it
+    /// reacts after the profile's `reaction_s` and turns to `angle` at the
+    /// profile's speed and onset, then holds it (with the profile's tremor
+    /// and noise) until the next prompt. This is how the synthetic operator
+    /// performs a calibration routine.
+    pub fn scripted(
+        profile: OperatorProfile,
+        object: ObjectSpec,
+        task: TaskSpec,
+        seed: u64,
+        prompts: &[(f64, f64)],
+    ) -> Result<Self> {
+        let mut op = Self::new(profile, object, task, seed)?;
+        let p = &op.profile;
+        let mut a = 0.0f64;
+        op.moves = prompts
+            .iter()
+            .map(|&(t, to)| {
+                let start = t + p.reaction_s;
+                let dur = (1.875 * (to - a).abs() / p.peak_speed).max(p.min_move_s);
+                let m = Move { start, end: start + dur, from: a, to };
+                a = to;
+                m
+            })
+            .collect();
+        op.move_idx = 0;
+        Ok(op)
+    }
+
     /// The profile.
     pub fn profile(&self) -> &OperatorProfile {
         &self.profile

@@ -6,13 +6,15 @@
 
 use nalgebra::Vector3;
 use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Sequence, Split};
-use telehand_intent::{Binding, EstimatorConfig, Integration, IntentEstimator};
+use telehand_intent::{Binding, ContactModel, EstimatorConfig, Integration, IntentEstimator};
 
 /// Estimated θ (hand frame) and true θ (mirrored into the hand frame,
 /// relative to the first sample) per sample.
-fn estimate(seq: &Sequence, integration: Integration) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+fn estimate(seq: &Sequence, variant: (Integration, ContactModel)) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
     let binding = Binding::dexmo_to_allegro();
-    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() }).unwrap();
+    let (integration, contacts) = variant;
+    let mut est =
+        IntentEstimator::dexmo_allegro(EstimatorConfig { integration, contacts, ..Default::default() }).unwrap();
     let t0 = binding.mirror_rotation(&Vector3::from(seq.samples[0].truth_rotation));
     let mut e = Vec::with_capacity(seq.samples.len());
     let mut t = Vec::with_capacity(seq.samples.len());
@@ -40,11 +42,16 @@ fn main() {
     let test = DatasetSpec { repeats: 3, ..spec.clone() }.generate(|s| s == Split::Test).expect("generate test");
     let objects = ObjectSpec::catalogue();
     let roster = spec.roster();
-    let variants = [Integration::Paper, Integration::So3];
+    let variants = [
+        (Integration::Paper, ContactModel::Paper),
+        (Integration::So3, ContactModel::Paper),
+        (Integration::Paper, ContactModel::Glove),
+    ];
+    let names = ["paper", "SO(3)", "glove grasp"];
 
     // Per-axis calibration gain, fitted on the TRAIN operators and objects
     // only: k = Σ e·t / Σ e² (through the origin).
-    let mut gains = [[0.0f64; 3]; 2];
+    let mut gains = [[0.0f64; 3]; 3];
     for (v, &integ) in variants.iter().enumerate() {
         let mut num = [0.0; 3];
         let mut den = [0.0; 3];
@@ -65,7 +72,7 @@ fn main() {
     // and the raw (uncalibrated) correlation.
     let test_objects: Vec<usize> = (0..objects.len()).filter(|&j| Split::of_object(j) == Split::Test).collect();
     let mut rows = Vec::new();
-    let mut overall = [[(0.0f64, 0.0f64); 3]; 2]; // (Σ err², Σ amp² · n)
+    let mut overall = [[(0.0f64, 0.0f64); 3]; 3]; // (Σ err², Σ amp² · n)
     for &j in &test_objects {
         for axis in Axis::ALL {
             let a = axis.index();
@@ -122,7 +129,7 @@ fn main() {
     ));
     md.push_str("Calibration gain per axis (θ_true ≈ k · θ_est, least squares on the TRAIN split only):\n\n");
     md.push_str("| variant | k_x | k_y | k_z |\n|---|---|---|---|\n");
-    for (v, name) in ["paper", "SO(3)"].iter().enumerate() {
+    for (v, name) in names.iter().enumerate() {
         md.push_str(&format!("| {name} | {:.3} | {:.3} | {:.3} |\n", gains[v][0], gains[v][1], gains[v][2]));
     }
     md.push_str(
@@ -131,19 +138,20 @@ fn main() {
          amplitude; **corr** = correlation of the raw estimate with the truth on the task axis.\n\n",
     );
     md.push_str(
-        "| object | axis | seqs | paper err | paper leak | paper corr | SO(3) err | SO(3) leak | SO(3) corr |\n",
+        "| object | axis | seqs | paper err | paper leak | paper corr | SO(3) err | SO(3) leak | SO(3) corr | glove err | glove leak | glove corr |\n",
     );
-    md.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (obj, ax, n, c) in &rows {
-        md.push_str(&format!(
-            "| {obj} | {ax} | {n} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
-            c[0].0, c[0].1, c[0].2, c[1].0, c[1].1, c[1].2
-        ));
+        md.push_str(&format!("| {obj} | {ax} | {n} |"));
+        for cell in c {
+            md.push_str(&format!(" {:.3} | {:.3} | {:.3} |", cell.0, cell.1, cell.2));
+        }
+        md.push('\n');
     }
     md.push_str(
         "\nOverall per axis (RMS over the test objects of err):\n\n| variant | x | y | z |\n|---|---|---|---|\n",
     );
-    for (v, name) in ["paper", "SO(3)"].iter().enumerate() {
+    for (v, name) in names.iter().enumerate() {
         let f = |a: usize| (overall[v][a].0 / overall[v][a].1).sqrt();
         md.push_str(&format!("| {name} | {:.3} | {:.3} | {:.3} |\n", f(0), f(1), f(2)));
     }

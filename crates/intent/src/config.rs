@@ -21,12 +21,36 @@ pub enum Integration {
     So3,
 }
 
+/// Where the contacts and fingertip motion of the object Jacobian `J_o`
+/// come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactModel {
+    /// The paper: the glove's joint rates superposed on the *hand's* screws
+    /// at one fixed reference grasp (`J_HG`), contacts = the hand's
+    /// fingertips there. θ is the rotation the Allegro's fingertips would
+    /// give the object, not the operator's: its scale depends on the two
+    /// hands' sizes and on the object (docs/intent-accuracy.md).
+    #[default]
+    Paper,
+    /// The operator's own grasp, measured by the glove at every sample:
+    /// fingertip positions and velocities from the glove's kinematics at
+    /// the current encoders (all five tips), `[v; ω]` by least squares over
+    /// the rigid-body contact model, then mirrored into the hand's frame.
+    /// The contacts are wherever the operator's fingertips are, so the
+    /// object's size and shape need not be known; θ is the operator's
+    /// rotation (up to the glove's projection, which calibration removes).
+    Glove,
+}
+
 /// Configuration of [`crate::IntentEstimator`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EstimatorConfig {
     /// Paper or SO(3) integration.
     pub integration: Integration,
+    /// The paper's reference-grasp `J_o` or the glove-measured grasp.
+    pub contacts: ContactModel,
     /// The paper's rotation-only mode: v = 0, d stays 0.
     pub rotation_only: bool,
     /// Rank threshold of pinv(J_o), relative to the largest singular value.
@@ -44,6 +68,7 @@ impl Default for EstimatorConfig {
     fn default() -> Self {
         Self {
             integration: Integration::Paper,
+            contacts: ContactModel::Paper,
             rotation_only: true,
             rcond: 1e-6,
             range_margin: 0.05,

@@ -45,6 +45,14 @@ pub enum IntentError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A calibration file is unreadable, malformed or does not match.
+    #[error("{file}: {why}")]
+    Calibration {
+        /// The file.
+        file: String,
+        /// What is wrong, naming the key.
+        why: String,
+    },
     /// A configuration value is invalid.
     #[error("invalid {what}: {why}")]
     Config {

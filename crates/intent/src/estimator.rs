@@ -1,18 +1,109 @@
 //! Algorithm 2 of the paper: glove joint rates to the object's goal pose.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use telehand_kinematics::linalg::pseudo_inverse;
 use telehand_kinematics::spatial::{exp_so3, log_so3, skew};
-use telehand_kinematics::{Data, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
+use telehand_kinematics::{Data, FrameId, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
 use telehand_msgs::{GLOVE_ENCODERS, GloveSample};
 
 use crate::rodrigues::rodrigues;
-use crate::{Binding, Estimate, EstimatorConfig, Integration, IntentError, RejectCounts, Result};
+use crate::{Binding, ContactModel, Estimate, EstimatorConfig, Integration, IntentError, RejectCounts, Result};
 
 /// The glove model, embedded.
 pub const GLOVE_URDF: &str = include_str!("../../../urdf/dexmo_glove_left.urdf");
 /// The hand model, embedded.
 pub const HAND_URDF: &str = include_str!("../../../urdf/allegro_hand_right.urdf");
+
+/// The glove's fingertip frames, one per chain: index, middle, ring,
+/// little, thumb ([`ContactModel::Glove`] uses all five).
+pub const GLOVE_TIPS: [&str; 5] = ["index_tip", "middle_tip", "ring_tip", "little_tip", "thumb_tip"];
+
+/// Rows of the glove-measured object Jacobian: three per fingertip.
+const TIP_ROWS: usize = 3 * GLOVE_TIPS.len();
+
+/// [`ContactModel::Glove`]: the glove's own kinematics and the buffers of
+/// the per-sample least-squares fit.
+#[derive(Clone, Debug)]
+struct GloveGrasp {
+    model: Model,
+    data: Data,
+    tips: [FrameId; 5],
+    jac: DMatrix<f64>,
+    q_mid: Vec<f64>,
+    /// Per-component signs that take a glove-frame vector and rotation
+    /// vector (a pseudo-vector) into the hand's frame: the binding's mirror.
+    mirror_vector: Vector3<f64>,
+    mirror_rotation: Vector3<f64>,
+}
+
+impl GloveGrasp {
+    fn new(glove: &Model, binding: &Binding) -> Result<Self> {
+        let mut tips = [0; 5];
+        for (t, name) in tips.iter_mut().zip(GLOVE_TIPS) {
+            *t = glove.frame_id(name)?;
+        }
+        Ok(Self {
+            model: glove.clone(),
+            data: Data::new(glove),
+            tips,
+            jac: DMatrix::zeros(6, glove.nv),
+            q_mid: vec![0.0; glove.nv],
+            mirror_vector: binding.mirror_vector(&Vector3::repeat(1.0)),
+            mirror_rotation: binding.mirror_rotation(&Vector3::repeat(1.0)),
+        })
+    }
+
+    /// The operator's object twist `[v; ω]` (hand frame) from two
+    /// successive encoder readings `dt` apart: fingertip positions and
+    /// Jacobians at the midpoint configuration, fingertip velocities
+    /// `J_c q̇`, and the least-squares rigid twist `v_c = v + ω × (r_c − p̄)`
+    /// (the centroid p̄ only shifts v, never ω).
+    fn twist(&mut self, prev: &[f64; GLOVE_ENCODERS], now: &[f64; GLOVE_ENCODERS], dt: f64, rcond: f64) -> Result<[f64; 6]> {
+        for i in 0..GLOVE_ENCODERS {
+            self.q_mid[i] = 0.5 * (prev[i] + now[i]);
+        }
+        frames_forward_kinematics(&self.model, &mut self.data, &self.q_mid)?;
+        let centroid = self.tips.iter().map(|&f| self.data.omf[f].translation).sum::<Vector3<f64>>() / 5.0;
+        let mut a = SMatrix::<f64, TIP_ROWS, 6>::zeros();
+        let mut b = SVector::<f64, TIP_ROWS>::zeros();
+        for (c, &f) in self.tips.iter().enumerate() {
+            frame_jacobian(&self.model, &self.data, f, ReferenceFrame::LocalWorldAligned, self.jac.as_view_mut())?;
+            // The glove sees a fingertip's motion only within the span of
+            // its chain's Jacobian (a 2-DoF finger moves on a surface): the
+            // rigid-body rows are projected onto that span, so the part of
+            // the object's motion the finger cannot follow is not read as
+            // "no motion" (which would shrink ω).
+            let lin = self.jac.fixed_view::<3, GLOVE_ENCODERS>(0, 0);
+            let jjt: Matrix3<f64> = lin * lin.transpose();
+            let eig = jjt.symmetric_eigen();
+            let top = eig.eigenvalues.max();
+            let mut proj = Matrix3::zeros();
+            for k in 0..3 {
+                if eig.eigenvalues[k] > 1e-3 * top {
+                    let u = eig.eigenvectors.column(k);
+                    proj += u * u.transpose();
+                }
+            }
+            let mut row = SMatrix::<f64, 3, 6>::zeros();
+            row.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(self.data.omf[f].translation - centroid))));
+            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(proj * row));
+            for r in 0..3 {
+                let mut v = 0.0;
+                for i in 0..GLOVE_ENCODERS {
+                    v += lin[(r, i)] * (now[i] - prev[i]);
+                }
+                b[3 * c + r] = v / dt;
+            }
+        }
+        let svd = a.svd(true, true);
+        let smax = svd.singular_values.max();
+        let x = svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
+        let v = self.mirror_vector.component_mul(&Vector3::new(x[0], x[1], x[2]));
+        let w = self.mirror_rotation.component_mul(&Vector3::new(x[3], x[4], x[5]));
+        Ok([v.x, v.y, v.z, w.x, w.y, w.z])
+    }
+}
 
 /// The intent estimator (the paper's Algorithm 2, without the predictor).
 ///
@@ -53,6 +144,9 @@ pub struct IntentEstimator {
     displacement: Vector3<f64>,
     estimate: Estimate,
     counts: RejectCounts,
+    glove_grasp: Option<Box<GloveGrasp>>,
+    calibration: Matrix3<f64>,
+    glove_name: String,
 }
 
 impl IntentEstimator {
@@ -123,7 +217,14 @@ impl IntentEstimator {
             lower[i] = j.limits.lower - config.range_margin;
             upper[i] = j.limits.upper + config.range_margin;
         }
+        let glove_grasp = match config.contacts {
+            ContactModel::Paper => None,
+            ContactModel::Glove => Some(Box::new(GloveGrasp::new(glove, binding)?)),
+        };
         Ok(Self {
+            glove_grasp,
+            calibration: Matrix3::identity(),
+            glove_name: glove.name.clone(),
             config,
             lower,
             upper,
@@ -147,6 +248,23 @@ impl IntentEstimator {
     /// The configuration.
     pub fn config(&self) -> &EstimatorConfig {
         &self.config
+    }
+
+    /// The glove model's name (its URDF robot name), which a calibration
+    /// file must name.
+    pub fn glove_name(&self) -> &str {
+        &self.glove_name
+    }
+
+    /// Applies an operator's calibration `M` from now on: every angular
+    /// velocity becomes `M ω` before it is integrated (identity: none).
+    pub fn set_calibration(&mut self, m: Matrix3<f64>) {
+        self.calibration = m;
+    }
+
+    /// The calibration applied.
+    pub fn calibration(&self) -> &Matrix3<f64> {
+        &self.calibration
     }
 
     /// `J_HG`: glove joint rates to hypothetical hand fingertip velocities
@@ -248,9 +366,14 @@ impl IntentEstimator {
                 for i in 0..GLOVE_ENCODERS {
                     self.qdot[i] = (s.encoders[i] - last_q[i]) / dt;
                 }
-                self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
-                self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
-                omega = Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
+                if let Some(g) = self.glove_grasp.as_mut() {
+                    let x = g.twist(&last_q, &s.encoders, dt, self.config.rcond)?;
+                    self.twist.copy_from_slice(&x);
+                } else {
+                    self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
+                    self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
+                }
+                omega = self.calibration * Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
                 if !self.config.rotation_only {
                     velocity = Vector3::new(self.twist[0], self.twist[1], self.twist[2]);
                     self.displacement += velocity * dt;

@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 mod binding;
+mod calibration;
 mod config;
 mod counters;
 mod error;
@@ -36,11 +37,14 @@ mod estimator;
 mod rodrigues;
 
 pub use binding::{Binding, ChainBinding, DEXMO_TO_ALLEGRO_TOML, JointBinding, ResolvedBinding};
-pub use config::{ALLEGRO_REFERENCE, EstimatorConfig, Integration};
+pub use calibration::{
+    CALIBRATION_FORMAT, CALIBRATION_VERSION, Calibration, CalibrationFit, Prompt, Routine, fit_matrix,
+};
+pub use config::{ALLEGRO_REFERENCE, ContactModel, EstimatorConfig, Integration};
 pub use counters::RejectCounts;
 pub use error::{IntentError, Result};
 pub use estimate::Estimate;
-pub use estimator::{GLOVE_URDF, HAND_URDF, IntentEstimator};
+pub use estimator::{GLOVE_TIPS, GLOVE_URDF, HAND_URDF, IntentEstimator};
 pub use rodrigues::{quaternion_xyzw, rodrigues, rotation_vector};
 
 /// A glove configuration inside every encoder's range (fingers half

@@ -59,4 +59,44 @@ pub enum Command {
     },
     /// Print the default configuration.
     Config,
+    /// Calibrate an operator: the guided routine (turn a reference object
+    /// to prompted angles about x, y and z and hold), then write the
+    /// calibration file that master.calibration loads.
+    Calibrate {
+        /// Who performs it: a synthetic operator profile, or with --live
+        /// the person's name.
+        #[arg(long, default_value = "steady")]
+        operator: String,
+        /// The reference object (synthetic operator): cube, cylinder or
+        /// sphere.
+        #[arg(long, default_value = "cube")]
+        shape: String,
+        /// Its size (m).
+        #[arg(long, default_value_t = 0.06)]
+        size: f64,
+        /// Read a person's live glove (bridge.glove_topic over ROS 2)
+        /// instead of running the synthetic operator; prompts are printed.
+        #[arg(long)]
+        live: bool,
+        /// The calibration file to write.
+        #[arg(long)]
+        output: PathBuf,
+    },
+    /// The operator's view: run the evaluation grid on the simulated clock
+    /// and write the fidelity page and tables.
+    Eval {
+        /// The markdown page (the CSV tables go beside it).
+        #[arg(long, default_value = "docs/fidelity.md")]
+        output: PathBuf,
+        /// A small grid (two operators, four objects, the 5g link) for a
+        /// quick look.
+        #[arg(long)]
+        quick: bool,
+        /// Worker threads (default: the CPUs).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Length of each task (s).
+        #[arg(long, default_value_t = 8.0)]
+        task_s: f64,
+    },
 }

@@ -1,6 +1,6 @@
 //! The daemon's configuration: one TOML file with an embedded default.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
@@ -140,6 +140,11 @@ pub struct MasterConfig {
     pub tasks: Vec<TaskConfig>,
     /// "paper" or "so3".
     pub integration: String,
+    /// Intent estimator: "glove" (the operator's grasp measured by the
+    /// glove) or "paper" (the hand's reference grasp).
+    pub estimator: String,
+    /// Operator calibration file ("" = none).
+    pub calibration: String,
     /// Predictor kind.
     pub predictor: String,
     /// Model weights.
@@ -266,6 +271,28 @@ impl Config {
         Ok(config)
     }
 
+    /// The estimator's contact model (`master.estimator`).
+    pub fn contact_model(&self) -> telehand_intent::ContactModel {
+        match self.master.estimator.as_str() {
+            "paper" => telehand_intent::ContactModel::Paper,
+            _ => telehand_intent::ContactModel::Glove,
+        }
+    }
+
+    /// The operator calibration `master.calibration` names (the file, as
+    /// found, and its contents), checked against the glove model and
+    /// `master.estimator`; `None` when the key is empty.
+    pub fn calibration(&self) -> Result<Option<(PathBuf, telehand_intent::Calibration)>> {
+        if self.master.calibration.is_empty() {
+            return Ok(None);
+        }
+        let path = crate::pipeline::resolve_model_path(&self.master.calibration);
+        let c = telehand_intent::Calibration::from_file(&path)?;
+        let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)?;
+        c.check_matches(&glove.name, self.contact_model(), &path.display().to_string())?;
+        Ok(Some((path, c)))
+    }
+
     /// The lookahead setting.
     pub fn lookahead(&self) -> Result<Lookahead> {
         match &self.master.lookahead {
@@ -334,6 +361,12 @@ impl Config {
         }
         if self.plant.command.is_empty() {
             bail!("plant.command is empty");
+        }
+        if !["glove", "paper"].contains(&self.master.estimator.as_str()) {
+            bail!("master.estimator must be \"glove\" or \"paper\", not {:?}", self.master.estimator);
+        }
+        if !self.master.calibration.is_empty() {
+            self.calibration().context("master.calibration")?;
         }
         if !["paper", "so3"].contains(&self.master.integration.as_str()) {
             bail!("master.integration must be \"paper\" or \"so3\", not {:?}", self.master.integration);

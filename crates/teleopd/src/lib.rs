@@ -6,9 +6,11 @@
 //! tests can drive the same code.
 
 pub mod bridge;
+pub mod calibrate;
 pub mod cli;
 pub mod clock;
 pub mod config;
+pub mod eval;
 pub mod lockstep;
 pub mod pipeline;
 pub mod recorder;

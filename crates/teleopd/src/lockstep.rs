@@ -6,16 +6,40 @@
 use std::path::Path;
 
 use anyhow::Result;
-use telehand_msgs::services;
+use telehand_msgs::{GloveSample, HandState, Intent, services};
 
 use crate::config::Config;
 use crate::pipeline::{GloveInput, LinkStage, MasterStage, SlaveStage};
 use crate::recorder::Recorder;
 use crate::report::Summary;
 
+/// What happened at one instant of a simulated run, for callers that score
+/// it (`teleopd eval`); times are the simulated clock's (ns).
+#[derive(Clone, Copy, Debug)]
+pub enum Event<'a> {
+    /// A glove sample the master read.
+    Glove(&'a GloveSample),
+    /// An intent the slave received (applied or not).
+    IntentArrived(&'a Intent),
+    /// A hand state the slave published (before the link).
+    HandState(&'a HandState),
+}
+
 /// Runs `duration_s` of simulated time (or until a recorded input ends),
 /// recording to `record` if given. Simulated time starts at 1 s.
 pub fn run(config: &Config, input: GloveInput, duration_s: f64, record: Option<&Path>) -> Result<Summary> {
+    run_observed(config, input, duration_s, record, |_| {})
+}
+
+/// [`run`], telling `observe` of every glove sample, arriving intent and
+/// published hand state.
+pub fn run_observed(
+    config: &Config,
+    input: GloveInput,
+    duration_s: f64,
+    record: Option<&Path>,
+    mut observe: impl FnMut(Event<'_>),
+) -> Result<Summary> {
     let mut master = MasterStage::new(config, input)?;
     let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
     let mut slave = SlaveStage::new(config)?;
@@ -34,6 +58,7 @@ pub fn run(config: &Config, input: GloveInput, duration_s: f64, record: Option<&
             next_glove += glove_ns;
             match master.tick(now)? {
                 Some((glove, intent)) => {
+                    observe(Event::Glove(&glove));
                     if let Some(r) = recorder.as_mut() {
                         r.write(services::GLOVE, now, glove.header.stamp_ns, &glove)?;
                     }
@@ -50,6 +75,7 @@ pub fn run(config: &Config, input: GloveInput, duration_s: f64, record: Option<&
         }
         link.pop(now, |i| intents_rx.push(i), |s| states_rx.push(s));
         for i in intents_rx.drain(..) {
+            observe(Event::IntentArrived(&i));
             slave.on_intent(&i, now);
             if let Some(r) = recorder.as_mut() {
                 r.write(services::INTENT_RX, now, i.header.stamp_ns, &i)?;
@@ -68,6 +94,7 @@ pub fn run(config: &Config, input: GloveInput, duration_s: f64, record: Option<&
             r.write(services::HAND_COMMAND, now, command.header.stamp_ns, &command)?;
         }
         if let Some(state) = state {
+            observe(Event::HandState(&state));
             link.push_state(state, now);
             if let Some(r) = recorder.as_mut() {
                 r.write(services::HAND_STATE_TX, now, state.header.stamp_ns, &state)?;

@@ -64,6 +64,36 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let s = lockstep::run(&config, GloveInput::Synthetic, config.run.duration_s, record.as_deref())?;
             print!("{}", s.to_markdown("teleopd sim (simulated clock)"));
         }
+        Command::Calibrate { operator, shape, size, live, output } => {
+            // The routine fits the uncalibrated estimator.
+            config.master.calibration = String::new();
+            let routine = telehand_intent::Routine::default();
+            let calibration = if live {
+                let mut glove = teleopd::bridge::RosGlove::open(&config)?;
+                teleopd::calibrate::live(&config, &operator, &mut glove, &routine, |line| eprintln!("{line}"))?
+            } else {
+                let profile = telehand_glove::OperatorProfile::by_name(&operator)
+                    .with_context(|| format!("--operator {operator:?} is not a synthetic operator profile"))?;
+                let shape = match shape.as_str() {
+                    "cube" => telehand_glove::Shape::Cube,
+                    "cylinder" => telehand_glove::Shape::Cylinder,
+                    "sphere" => telehand_glove::Shape::Sphere,
+                    other => anyhow::bail!("--shape {other:?}: expected cube, cylinder or sphere"),
+                };
+                let object = telehand_glove::ObjectSpec::new(shape, size);
+                teleopd::calibrate::synthetic(&config, &profile, object, config.run.seed, &routine)?
+            };
+            calibration.write(&output)?;
+            eprintln!(
+                "calibration: {} holds, residual {:.4} rad RMS; wrote {}",
+                calibration.fit.holds,
+                calibration.fit.residual_rms_rad,
+                output.display()
+            );
+        }
+        Command::Eval { output, quick, threads, task_s } => {
+            teleopd::eval::main(&config, &output, quick, threads, task_s)?;
+        }
         Command::Replay { input, record } => {
             let replay = telehand_glove::McapReplay::open(&input).with_context(|| format!("{}", input.display()))?;
             let s = lockstep::run(&config, GloveInput::Recorded(Box::new(replay)), f64::INFINITY, record.as_deref())?;

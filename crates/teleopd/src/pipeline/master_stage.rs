@@ -116,9 +116,15 @@ impl MasterStage {
     pub fn new(config: &Config, input: GloveInput) -> Result<Self> {
         let estimator_config = EstimatorConfig {
             integration: if config.master.integration == "so3" { Integration::So3 } else { Integration::Paper },
+            contacts: config.contact_model(),
             ..EstimatorConfig::default()
         };
-        let estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
+        let mut estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
+        // The operator's calibration, before prediction: the predictor and
+        // the robot see the rotation the operator meant.
+        if let Some((_, calibration)) = config.calibration()? {
+            estimator.set_calibration(calibration.matrix());
+        }
         // One model loaded, one copy per axis (x, y, z), each with its own history.
         let z = make_predictor(config)?;
         let predictors = [z.clone_boxed(), z.clone_boxed(), z];

@@ -9,5 +9,5 @@ mod slave_stage;
 
 pub use framed::Framed;
 pub use link_stage::LinkStage;
-pub use master_stage::{GloveInput, MasterStage, make_predictor};
+pub use master_stage::{GloveInput, MasterStage, make_predictor, resolve_model_path};
 pub use slave_stage::{SlaveStage, object_model};

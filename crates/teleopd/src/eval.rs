@@ -1,0 +1,658 @@
+//! `teleopd eval`: the operator's view. Does the object in the robot hand
+//! do what the object in the operator's hand does, and when?
+//!
+//! Each run is one single-axis task of the synthetic operator, through the
+//! whole pipeline on the simulated clock ([`crate::lockstep`]): glove →
+//! estimator → calibration → predictor → link → controller → the Rust hand
+//! plant. The operator's true rotation (`GloveSample::truth_rotation`,
+//! mirrored into the hand's frame) is read only here, to score; it never
+//! feeds the pipeline.
+//!
+//! Per run, on the task's axis `a`, with `o(t)` the robot object's rotation
+//! (hand states as the slave publishes them, before the link) and `u(t)`
+//! the operator's:
+//! - **gain k and lag L**: the least-squares fit `o(t) = k·u(t − L) + c`,
+//!   `u` linearly interpolated between glove samples, for every L from
+//!   −100 to 500 ms in 1 ms steps; the L with the smallest residual wins;
+//! - **RMS at zero lag**: `sqrt(mean((o − u)²))` over the run, as a share of
+//!   the motion's range `max u − min u`;
+//! - **p99**: the 99th percentile of the angle between the two rotations
+//!   (all three axes, rad);
+//! - **leak**: RMS of the object's rotation about the two other axes, as a
+//!   share of the range;
+//! - **dropped**: the object's pose was lost or it moved more than 15 mm.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result};
+use nalgebra::Vector3;
+use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Operator, OperatorProfile, Shape, Split, TaskSpec};
+use telehand_intent::Binding;
+use telehand_kinematics::spatial::{exp_so3, log_so3};
+
+use crate::config::Config;
+use crate::lockstep::{self, Event};
+use crate::pipeline::GloveInput;
+
+/// One of the paper's twelve objects, as `python/telehand/sim/objects.py`
+/// holds them: shape and characteristic size (edge of a cube, diameter of
+/// a cylinder or sphere).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvalObject {
+    /// O1 … O12.
+    pub key: &'static str,
+    /// What it is.
+    pub name: &'static str,
+    /// cube, cylinder or sphere.
+    pub shape: &'static str,
+    /// Size (m).
+    pub size_m: f64,
+}
+
+/// O1-O12 (shapes and sizes of `python/telehand/sim/objects.py`; the Rust
+/// plant's cylinder is as long as it is wide).
+pub const OBJECTS: [EvalObject; 12] = [
+    EvalObject { key: "O1", name: "hollow metal cube", shape: "cube", size_m: 0.050 },
+    EvalObject { key: "O2", name: "hollow metal cylinder", shape: "cylinder", size_m: 0.050 },
+    EvalObject { key: "O3", name: "hollow metal sphere", shape: "sphere", size_m: 0.054 },
+    EvalObject { key: "O4", name: "solid plastic cube", shape: "cube", size_m: 0.045 },
+    EvalObject { key: "O5", name: "hollow plastic cylinder", shape: "cylinder", size_m: 0.050 },
+    EvalObject { key: "O6", name: "solid plastic sphere", shape: "sphere", size_m: 0.050 },
+    EvalObject { key: "O7", name: "solid wooden cube", shape: "cube", size_m: 0.050 },
+    EvalObject { key: "O8", name: "solid wooden cylinder", shape: "cylinder", size_m: 0.044 },
+    EvalObject { key: "O9", name: "solid wooden sphere", shape: "sphere", size_m: 0.060 },
+    EvalObject { key: "O10", name: "hollow cardboard cube", shape: "cube", size_m: 0.060 },
+    EvalObject { key: "O11", name: "rubber ball", shape: "sphere", size_m: 0.050 },
+    EvalObject { key: "O12", name: "plastic bottle", shape: "cylinder", size_m: 0.060 },
+];
+
+impl EvalObject {
+    /// The operator's object of the same shape and size.
+    pub fn spec(&self) -> ObjectSpec {
+        let shape = match self.shape {
+            "cylinder" => Shape::Cylinder,
+            "sphere" => Shape::Sphere,
+            _ => Shape::Cube,
+        };
+        ObjectSpec::new(shape, self.size_m)
+    }
+}
+
+/// The operators of the evaluation: every named profile (calibration runs
+/// use `steady` only), and the dataset's two test-split operators, which no
+/// model was trained on.
+pub fn operators() -> Vec<OperatorProfile> {
+    let spec = DatasetSpec::default();
+    let roster = spec.roster();
+    let mut v = OperatorProfile::named();
+    v.extend(roster.iter().enumerate().filter(|(i, _)| Split::of_operator(*i, spec.operators) == Split::Test).map(|(_, p)| p.clone()));
+    v
+}
+
+/// One run of the grid.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// The operator.
+    pub operator: OperatorProfile,
+    /// The object (operator's and robot's).
+    pub object: EvalObject,
+    /// The task's axis.
+    pub axis: Axis,
+    /// Link profile, both ways.
+    pub link: String,
+    /// Predictor kind.
+    pub predictor: String,
+    /// `master.estimator` and whether `master.calibration` is applied.
+    pub variant: Variant,
+    /// Task length (s).
+    pub duration_s: f64,
+    /// Seed of the operator and the link.
+    pub seed: u64,
+}
+
+/// Estimator variant of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// The configured estimator and calibration (the product).
+    Calibrated,
+    /// The paper's estimator, uncalibrated.
+    Paper,
+}
+
+impl Variant {
+    /// Name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Calibrated => "calibrated",
+            Variant::Paper => "paper",
+        }
+    }
+}
+
+/// The scores of one run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// What ran.
+    pub spec: RunSpec,
+    /// Gain k of the fit.
+    pub gain: f64,
+    /// Lag L of the fit (ms).
+    pub lag_ms: f64,
+    /// RMS error at zero lag / range.
+    pub rms_share: f64,
+    /// 99th percentile of the rotation error (rad).
+    pub p99_rad: f64,
+    /// Off-axis rotation RMS / range.
+    pub leak_share: f64,
+    /// Range of the operator's rotation (rad).
+    pub range_rad: f64,
+    /// The object was lost or moved away.
+    pub dropped: bool,
+    /// Lookahead the master chose at the end (samples).
+    pub lookahead: usize,
+    /// The time series (s; operator and object rotation, hand frame), kept
+    /// for plots.
+    pub trace: Trace,
+}
+
+/// Time series of one run.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// Glove sample times (s).
+    pub t_truth: Vec<f64>,
+    /// The operator's rotation, mirrored into the hand frame.
+    pub truth: Vec<Vector3<f64>>,
+    /// Hand state times (s).
+    pub t_object: Vec<f64>,
+    /// The robot's object rotation since the grasp.
+    pub object: Vec<Vector3<f64>>,
+}
+
+/// `u(t)` by linear interpolation (clamped at the ends).
+fn interpolate(t: &[f64], u: &[f64], at: f64) -> f64 {
+    let i = t.partition_point(|&x| x <= at);
+    if i == 0 {
+        return u[0];
+    }
+    if i >= t.len() {
+        return u[t.len() - 1];
+    }
+    let (t0, t1) = (t[i - 1], t[i]);
+    let s = (at - t0) / (t1 - t0);
+    u[i - 1] + s * (u[i] - u[i - 1])
+}
+
+/// The fit `o(t) = k·u(t − L) + c` over lags from −100 to 500 ms (1 ms
+/// steps): returns (k, L in ms, c). Samples of `o` earlier than the first
+/// `u` sample plus L are left out.
+pub fn fit_gain_lag(t_u: &[f64], u: &[f64], t_o: &[f64], o: &[f64]) -> (f64, f64, f64) {
+    let mut best = (f64::INFINITY, 0.0, 0.0, 0.0);
+    if t_u.len() < 2 || t_o.len() < 2 {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    for lag_ms in -100..=500 {
+        let lag = lag_ms as f64 * 1e-3;
+        let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for (&t, &y) in t_o.iter().zip(o) {
+            let at = t - lag;
+            if at < t_u[0] || at > t_u[t_u.len() - 1] {
+                continue;
+            }
+            let x = interpolate(t_u, u, at);
+            n += 1.0;
+            sx += x;
+            sy += y;
+            sxx += x * x;
+            sxy += x * y;
+            syy += y * y;
+        }
+        if n < 10.0 {
+            continue;
+        }
+        let vx = sxx - sx * sx / n;
+        if vx <= 1e-12 {
+            continue;
+        }
+        let k = (sxy - sx * sy / n) / vx;
+        let c = (sy - k * sx) / n;
+        let sse = syy - 2.0 * k * sxy - 2.0 * c * sy + k * k * sxx + 2.0 * k * c * sx + n * c * c;
+        let mse = sse / n;
+        if mse < best.0 {
+            best = (mse, k, lag_ms as f64, c);
+        }
+    }
+    (best.1, best.2, best.3)
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let i = ((p / 100.0) * (v.len() - 1) as f64).round() as usize;
+    v[i.min(v.len() - 1)]
+}
+
+/// The configuration of one run: `base` with the run's task, object, link
+/// and predictor (and, for [`Variant::Paper`], the paper's estimator
+/// without calibration).
+pub fn run_config(base: &Config, spec: &RunSpec) -> Config {
+    let mut c = base.clone();
+    c.master.tasks = vec![crate::config::TaskConfig {
+        axis: spec.axis.name().to_string(),
+        shape: spec.object.shape.to_string(),
+        size_m: spec.object.size_m,
+        duration_s: spec.duration_s,
+    }];
+    c.slave.shape = spec.object.shape.to_string();
+    c.slave.size_m = spec.object.size_m;
+    c.link.to_robot = spec.link.clone();
+    c.link.to_operator = spec.link.clone();
+    c.master.predictor = spec.predictor.clone();
+    match spec.predictor.as_str() {
+        "attention-cnn" => c.master.model = "models/attention_cnn.safetensors".into(),
+        "lstm" => c.master.model = "models/lstm.safetensors".into(),
+        _ => {}
+    }
+    c.run.seed = spec.seed;
+    if spec.variant == Variant::Paper {
+        c.master.estimator = "paper".into();
+        c.master.calibration = String::new();
+    }
+    c
+}
+
+/// Runs one task through the pipeline and scores it.
+pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
+    let config = run_config(base, spec);
+    let t0: u64 = 1_000_000_000;
+    let task = TaskSpec::new(spec.axis).with_duration(spec.duration_s).with_rate(config.master.glove_rate_hz);
+    let task = TaskSpec { start_ns: t0, ..task };
+    let operator = Operator::new(spec.operator.clone(), spec.object.spec(), task, spec.seed)
+        .with_context(|| format!("operator {}", spec.operator.name))?;
+    let binding = Binding::dexmo_to_allegro();
+    let mut trace = Trace::default();
+    let mut first_position: Option<Vector3<f64>> = None;
+    let mut moved = 0.0f64;
+    let outcome = lockstep::run_observed(&config, GloveInput::Recorded(Box::new(operator)), f64::INFINITY, None, |e| {
+        match e {
+            Event::Glove(g) if g.has_truth == 1 => {
+                trace.t_truth.push((g.header.stamp_ns - t0) as f64 * 1e-9);
+                trace.truth.push(binding.mirror_rotation(&Vector3::from(g.truth_rotation)));
+            }
+            Event::HandState(s) => {
+                trace.t_object.push((s.header.stamp_ns.saturating_sub(t0)) as f64 * 1e-9);
+                trace.object.push(Vector3::from(s.object_rotation));
+                let p = Vector3::from(s.object.position);
+                let p0 = *first_position.get_or_insert(p);
+                moved = moved.max((p - p0).norm());
+            }
+            _ => {}
+        }
+    });
+    let (summary_lookahead, lost) = match outcome {
+        Ok(summary) => (summary.lookahead, false),
+        // The Rust plant loses the object's pose when its contacts fail.
+        Err(e) if format!("{e:#}").contains("object pose lost") => (0, true),
+        Err(e) => return Err(e),
+    };
+    let a = spec.axis.index();
+    let u: Vec<f64> = trace.truth.iter().map(|v| v[a]).collect();
+    let o: Vec<f64> = trace.object.iter().map(|v| v[a]).collect();
+    let (gain, lag_ms, _) = fit_gain_lag(&trace.t_truth, &u, &trace.t_object, &o);
+    let range = u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min);
+    let mut se = 0.0;
+    let mut leak = 0.0;
+    let mut angles = Vec::with_capacity(o.len());
+    for (&t, v) in trace.t_object.iter().zip(&trace.object) {
+        // The operator's rotation is about the task's axis only.
+        let mut w = Vector3::zeros();
+        w[a] = interpolate(&trace.t_truth, &u, t);
+        se += (v[a] - w[a]).powi(2);
+        leak += (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>();
+        angles.push(log_so3(&(exp_so3(&w).transpose() * exp_so3(v))).norm());
+    }
+    let n = o.len().max(1) as f64;
+    Ok(RunResult {
+        spec: spec.clone(),
+        gain,
+        lag_ms,
+        rms_share: (se / n).sqrt() / range,
+        p99_rad: percentile(&mut angles, 99.0),
+        leak_share: (leak / n).sqrt() / range,
+        range_rad: range,
+        dropped: lost || moved > 0.015,
+        lookahead: summary_lookahead,
+        trace,
+    })
+}
+
+/// Runs every spec on `threads` threads; results in the specs' order.
+pub fn run_grid(base: &Config, specs: &[RunSpec], threads: usize, progress: bool) -> Result<Vec<RunResult>> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunResult>>>> = Mutex::new((0..specs.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= specs.len() {
+                        break;
+                    }
+                    let r = run_one(base, &specs[i]);
+                    if progress && (i + 1) % 100 == 0 {
+                        eprintln!("eval: {} of {} runs", i + 1, specs.len());
+                    }
+                    results.lock().expect("no thread panics holding it")[i] = Some(r);
+                }
+            });
+        }
+    });
+    results
+        .into_inner()
+        .expect("no thread panics holding it")
+        .into_iter()
+        .zip(specs)
+        .map(|(r, s)| {
+            r.expect("every run ran").with_context(|| {
+                format!("run {} / {} / {} / {} / {}", s.operator.name, s.object.key, s.axis.name(), s.link, s.predictor)
+            })
+        })
+        .collect()
+}
+
+/// The grid: every operator × object × axis for each (link, predictor),
+/// with the configured (calibrated) estimator; and the paper's estimator,
+/// uncalibrated, on `paper_links` with the default predictor.
+pub fn grid(
+    operators: &[OperatorProfile],
+    objects: &[EvalObject],
+    links: &[&str],
+    predictors: &[&str],
+    default_predictor: &str,
+    paper_links: &[&str],
+    duration_s: f64,
+) -> Vec<RunSpec> {
+    let mut v = Vec::new();
+    let mut push = |variant: Variant, link: &str, predictor: &str| {
+        for (i, op) in operators.iter().enumerate() {
+            for (j, obj) in objects.iter().enumerate() {
+                for axis in Axis::ALL {
+                    v.push(RunSpec {
+                        operator: op.clone(),
+                        object: *obj,
+                        axis,
+                        link: link.to_string(),
+                        predictor: predictor.to_string(),
+                        variant,
+                        duration_s,
+                        seed: 1000 + 97 * i as u64 + 13 * j as u64 + axis.index() as u64,
+                    });
+                }
+            }
+        }
+    };
+    for link in links {
+        for p in predictors {
+            push(Variant::Calibrated, link, p);
+        }
+    }
+    for link in paper_links {
+        push(Variant::Paper, link, default_predictor);
+    }
+    v
+}
+
+fn stats(v: &mut [f64]) -> (f64, f64, f64) {
+    let med = percentile(v, 50.0);
+    let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    (med, lo, hi)
+}
+
+/// Every run as CSV (one header line).
+pub fn csv(results: &[RunResult]) -> String {
+    let mut s = String::from(
+        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead\n",
+    );
+    for r in results {
+        let p = &r.spec;
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{}\n",
+            p.variant.name(),
+            p.link,
+            p.predictor,
+            p.operator.name,
+            p.object.key,
+            p.object.shape,
+            p.object.size_m,
+            p.axis.name(),
+            r.gain,
+            r.lag_ms,
+            r.rms_share,
+            r.p99_rad,
+            r.leak_share,
+            r.range_rad,
+            r.dropped,
+            r.lookahead
+        ));
+    }
+    s
+}
+
+/// The traces of the given runs as CSV (run index, t, axis value of the
+/// operator, of the object), for plots.
+pub fn traces_csv(results: &[RunResult], pick: &[usize]) -> String {
+    let mut s = String::from("run,label,series,t,value\n");
+    for &i in pick {
+        let r = &results[i];
+        let a = r.spec.axis.index();
+        let label = format!(
+            "{} {} {} about {} ({}, {})",
+            r.spec.variant.name(),
+            r.spec.operator.name,
+            r.spec.object.key,
+            r.spec.axis.name(),
+            r.spec.link,
+            r.spec.predictor
+        );
+        for (t, v) in r.trace.t_truth.iter().zip(&r.trace.truth) {
+            s.push_str(&format!("{i},{label},operator,{t:.3},{:.5}\n", v[a]));
+        }
+        for (t, v) in r.trace.t_object.iter().zip(&r.trace.object) {
+            s.push_str(&format!("{i},{label},robot,{t:.3},{:.5}\n", v[a]));
+        }
+    }
+    s
+}
+
+/// What a group of runs must show (docs/fidelity.md's criteria).
+fn passes(r: &RunResult) -> (bool, bool) {
+    let gain_ok = (0.9..=1.1).contains(&r.gain) && r.leak_share < 0.10 && !r.dropped;
+    let lag_ok = r.lag_ms <= 15.0 && r.rms_share <= 0.10 && !r.dropped;
+    (gain_ok, lag_ok)
+}
+
+/// The markdown page.
+pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default_predictor: &str) -> String {
+    let mut md = String::new();
+    md.push_str("# The operator's view: fidelity (generated)\n\n");
+    md.push_str(&format!("Generated by `{command}`. Calibration: {calibration}.\n\n"));
+    md.push_str(
+        "Each run is one single-axis task of a synthetic operator, through the whole pipeline on the \
+         simulated clock (`teleopd::lockstep`: glove → estimator → calibration → predictor → link → \
+         resolved-rate and impedance controller → the Rust hand plant). The operator's true rotation \
+         (`GloveSample::truth_rotation`, mirrored into the right hand's frame: x and z change sign) is \
+         read only to score; it never feeds the pipeline.\n\n\
+         Per run, on the task's axis, with o(t) the robot object's rotation since the grasp (hand states \
+         as the slave publishes them, before the link back) and u(t) the operator's:\n\n\
+         - **gain k, lag L**: least squares `o(t) = k·u(t − L) + c` (u linearly interpolated between glove \
+         samples) for every L from −100 to 500 ms in 1 ms steps; the L with the smallest mean squared \
+         residual and its k;\n\
+         - **RMS**: `sqrt(mean((o − u)²))` at zero lag, as a share of the motion's range `max u − min u`;\n\
+         - **p99**: 99th percentile of the angle between the two rotations (all axes, rad);\n\
+         - **leak**: RMS of the object's rotation about the two other axes, as a share of the range;\n\
+         - **dropped**: the object's pose was lost or it moved more than 15 mm.\n\n\
+         Criteria: *gain* = k in [0.9, 1.1] and leak < 10 % (issue 14); *lag* = L ≤ 15 ms and RMS ≤ 10 % \
+         (issue 15, 5g link); neither holds for a dropped object. Every run is in `docs/fidelity.csv`.\n\n",
+    );
+    // Groups by (variant, link, predictor).
+    let mut keys: Vec<(Variant, String, String)> = Vec::new();
+    for r in results {
+        let k = (r.spec.variant, r.spec.link.clone(), r.spec.predictor.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    md.push_str("## Every group\n\n");
+    md.push_str(
+        "| estimator | link | predictor | runs | gain median [min, max] | lag ms median [min, max] | RMS median / max | p99 rad median | leak max | dropped | gain ok | lag ok |\n",
+    );
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (variant, link, pred) in &keys {
+        let g: Vec<&RunResult> =
+            results.iter().filter(|r| r.spec.variant == *variant && &r.spec.link == link && &r.spec.predictor == pred).collect();
+        let (gm, gl, gh) = stats(&mut g.iter().map(|r| r.gain).collect::<Vec<_>>());
+        let (lm, ll, lh) = stats(&mut g.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
+        let (rm, _, rh) = stats(&mut g.iter().map(|r| r.rms_share).collect::<Vec<_>>());
+        let (pm, _, _) = stats(&mut g.iter().map(|r| r.p99_rad).collect::<Vec<_>>());
+        let (_, _, kh) = stats(&mut g.iter().map(|r| r.leak_share).collect::<Vec<_>>());
+        let dropped = g.iter().filter(|r| r.dropped).count();
+        let gain_ok = g.iter().filter(|r| passes(r).0).count();
+        let lag_ok = g.iter().filter(|r| passes(r).1).count();
+        md.push_str(&format!(
+            "| {} | {link} | {pred} | {} | {gm:.2} [{gl:.2}, {gh:.2}] | {lm:.0} [{ll:.0}, {lh:.0}] | {:.1} % / {:.1} % | {pm:.3} | {:.1} % | {dropped} | {gain_ok} | {lag_ok} |\n",
+            variant.name(),
+            g.len(),
+            100.0 * rm,
+            100.0 * rh,
+            100.0 * kh
+        ));
+    }
+    // Per axis and object on the 5g link, default predictor, both estimators.
+    for variant in [Variant::Calibrated, Variant::Paper] {
+        let g: Vec<&RunResult> = results
+            .iter()
+            .filter(|r| r.spec.variant == variant && r.spec.link == "5g" && r.spec.predictor == default_predictor)
+            .collect();
+        if g.is_empty() {
+            continue;
+        }
+        md.push_str(&format!(
+            "\n## 5g, {default_predictor}, {} estimator: per object and axis (over every operator)\n\n",
+            variant.name()
+        ));
+        md.push_str("| object | axis | gain [min, max] | lag ms [min, max] | RMS max | leak max | dropped |\n|---|---|---|---|---|---|---|\n");
+        for obj in OBJECTS {
+            for axis in Axis::ALL {
+                let h: Vec<&&RunResult> = g.iter().filter(|r| r.spec.object.key == obj.key && r.spec.axis == axis).collect();
+                if h.is_empty() {
+                    continue;
+                }
+                let (_, gl, gh) = stats(&mut h.iter().map(|r| r.gain).collect::<Vec<_>>());
+                let (_, ll, lh) = stats(&mut h.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
+                let (_, _, rh) = stats(&mut h.iter().map(|r| r.rms_share).collect::<Vec<_>>());
+                let (_, _, kh) = stats(&mut h.iter().map(|r| r.leak_share).collect::<Vec<_>>());
+                md.push_str(&format!(
+                    "| {} {} ({} {:.0} mm) | {} | [{gl:.2}, {gh:.2}] | [{ll:.0}, {lh:.0}] | {:.1} % | {:.1} % | {} |\n",
+                    obj.key,
+                    obj.name,
+                    obj.shape,
+                    obj.size_m * 1e3,
+                    axis.name(),
+                    100.0 * rh,
+                    100.0 * kh,
+                    h.iter().filter(|r| r.dropped).count()
+                ));
+            }
+        }
+        md.push_str("\nPer operator (every object and axis):\n\n| operator | gain [min, max] | lag ms [min, max] | RMS max | leak max |\n|---|---|---|---|---|\n");
+        let mut names: Vec<String> = Vec::new();
+        for r in &g {
+            if !names.contains(&r.spec.operator.name) {
+                names.push(r.spec.operator.name.clone());
+            }
+        }
+        for name in names {
+            let h: Vec<&&RunResult> = g.iter().filter(|r| r.spec.operator.name == name).collect();
+            let (_, gl, gh) = stats(&mut h.iter().map(|r| r.gain).collect::<Vec<_>>());
+            let (_, ll, lh) = stats(&mut h.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
+            let (_, _, rh) = stats(&mut h.iter().map(|r| r.rms_share).collect::<Vec<_>>());
+            let (_, _, kh) = stats(&mut h.iter().map(|r| r.leak_share).collect::<Vec<_>>());
+            md.push_str(&format!(
+                "| {name} | [{gl:.2}, {gh:.2}] | [{ll:.0}, {lh:.0}] | {:.1} % | {:.1} % |\n",
+                100.0 * rh,
+                100.0 * kh
+            ));
+        }
+    }
+    md
+}
+
+/// `teleopd eval`: runs the grid, writes `output` (markdown), `*.csv`
+/// beside it (every run) and `*-traces.csv` (a few runs' time series, for
+/// `python -m telehand.fidelity_plots`).
+pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Option<usize>, task_s: f64) -> Result<()> {
+    let all_ops = operators();
+    let default_predictor = config.master.predictor.clone();
+    let (ops, objects, links, predictors): (Vec<OperatorProfile>, Vec<EvalObject>, Vec<&str>, Vec<&str>) = if quick {
+        let ops = all_ops.iter().filter(|p| ["steady", "fast"].contains(&p.name.as_str()) || p.name.contains('#')).take(3).cloned().collect();
+        let objects = OBJECTS.iter().filter(|o| ["O1", "O3", "O5", "O10"].contains(&o.key)).copied().collect();
+        (ops, objects, vec!["5g"], vec!["hold", default_predictor.as_str()])
+    } else {
+        (all_ops, OBJECTS.to_vec(), vec!["ideal", "5g", "satellite"], vec!["hold", "constant-velocity", default_predictor.as_str()])
+    };
+    let mut predictors = predictors;
+    predictors.dedup();
+    let specs = grid(&ops, &objects, &links, &predictors, &default_predictor, &["5g"], task_s);
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    eprintln!("eval: {} runs on {threads} threads", specs.len());
+    let started = std::time::Instant::now();
+    let results = run_grid(config, &specs, threads, true)?;
+    eprintln!("eval: done in {:.0} s", started.elapsed().as_secs_f64());
+    let calibration = match config.calibration()? {
+        Some((path, c)) => format!(
+            "`{}` (operator `{}`, {} holds, residual {:.4} rad; {})",
+            config.master.calibration, c.operator, c.fit.holds, c.fit.residual_rms_rad, c.routine
+        )
+        .replace(&path.display().to_string(), &config.master.calibration),
+        None => "none".into(),
+    };
+    let command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" };
+    let md = markdown(&results, command, &calibration, &default_predictor);
+    let csv_path = output.with_extension("csv");
+    let traces_path = output.with_file_name(format!(
+        "{}-traces.csv",
+        output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")
+    ));
+    let find = |variant: Variant, op: &str, obj: &str, axis: Axis| {
+        results.iter().position(|r| {
+            r.spec.variant == variant
+                && r.spec.operator.name == op
+                && r.spec.object.key == obj
+                && r.spec.axis == axis
+                && r.spec.link == "5g"
+                && r.spec.predictor == default_predictor
+        })
+    };
+    let picks: Vec<usize> = [
+        find(Variant::Calibrated, "steady", "O1", Axis::Z),
+        find(Variant::Calibrated, "steady", "O5", Axis::X),
+        find(Variant::Calibrated, "steady", "O3", Axis::Y),
+        find(Variant::Paper, "steady", "O1", Axis::Z),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if let Some(dir) = output.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    }
+    std::fs::write(output, &md).with_context(|| format!("{}: cannot write", output.display()))?;
+    std::fs::write(&csv_path, csv(&results)).with_context(|| format!("{}: cannot write", csv_path.display()))?;
+    std::fs::write(&traces_path, traces_csv(&results, &picks))
+        .with_context(|| format!("{}: cannot write", traces_path.display()))?;
+    print!("{md}");
+    eprintln!("wrote {}, {}, {}", output.display(), csv_path.display(), traces_path.display());
+    Ok(())
+}
