@@ -63,6 +63,8 @@ class HandState(ctypes.Structure):
         ("object_rotation", _F64 * 3),
         ("intent_stamp_ns", ctypes.c_uint64),
         ("intent_held_ns", ctypes.c_uint64),
+        ("response_lag_ns", ctypes.c_uint64),
+        ("goal_lookahead_ns", ctypes.c_uint64),
     ]
 
     @staticmethod

@@ -46,6 +46,7 @@ pub struct HandController {
     data: Data,
     jbuf: DMatrix<f64>,
     goal: Option<Se3>,
+    goal_rate: Vector3<f64>,
     seg_start: Vec<f64>,
     seg_qd: Vec<f64>,
     seg_t0: f64,
@@ -100,6 +101,7 @@ impl HandController {
             next_rr: None,
             next_imp: None,
             goal: None,
+            goal_rate: Vector3::zeros(),
             model,
             grasp,
             config,
@@ -122,6 +124,21 @@ impl HandController {
         true
     }
 
+    /// Moves the current goal to `goal`, turning at `rate` (rad/s, world
+    /// axes; fed forward with `resolved_rate.feed_forward`), without
+    /// counting as a fresh goal for the watchdog: for a goal that follows a
+    /// trajectory between the messages that deliver it
+    /// ([`HandController::set_goal`] refreshes). Ignored before the first
+    /// goal, or when not finite.
+    pub fn track(&mut self, goal: &Se3, rate: &Vector3<f64>) -> bool {
+        if self.goal.is_none() || !goal.is_finite() || !rate.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        self.goal = Some(*goal);
+        self.goal_rate = *rate;
+        true
+    }
+
     /// The resolved-rate step at time `now`: `q` the measured joints,
     /// `object` the measured object pose `T`.
     pub fn resolved_rate_step(&mut self, now: f64, q: &[f64], object: &Se3) -> Result<&ResolvedRateOutput> {
@@ -135,7 +152,7 @@ impl HandController {
         let state = self.wd.step(now);
         match (state, self.goal) {
             (WatchdogState::Tracking, Some(goal)) => {
-                self.rr.step(&self.model, q, object, &goal, period)?;
+                self.rr.step_with_rate(&self.model, q, object, &goal, &self.goal_rate, period)?;
             }
             _ => {
                 self.rr.hold();

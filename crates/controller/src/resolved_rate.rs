@@ -93,6 +93,21 @@ impl ResolvedRate {
     /// (for the Jacobians), `object` the measured object pose `T`, `goal`
     /// the goal pose `T_o`.
     pub fn step(&mut self, model: &Model, q: &[f64], object: &Se3, goal: &Se3, dt: f64) -> Result<&ResolvedRateOutput> {
+        self.step_with_rate(model, q, object, goal, &Vector3::zeros(), dt)
+    }
+
+    /// [`ResolvedRate::step`] toward a goal that moves at `goal_rate`
+    /// (rad/s, world axes): with [`ResolvedRateConfig::feed_forward`] the
+    /// commanded object twist is `goal_rate + η · error`, capped in speed.
+    pub fn step_with_rate(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        object: &Se3,
+        goal: &Se3,
+        goal_rate: &Vector3<f64>,
+        dt: f64,
+    ) -> Result<&ResolvedRateOutput> {
         let nv = self.out.q_des.len();
         check_len("q", nv, q.len())?;
         check_finite("q", q)?;
@@ -107,8 +122,15 @@ impl ResolvedRate {
         let e_body = log_so3(&(object.rotation.transpose() * goal.rotation));
         let e_world = object.rotation * e_body;
         let e_pos = if c.track_position { goal.translation - object.translation } else { Vector3::zeros() };
-        // The commanded object twist is η · error, capped in speed.
+        // The commanded object twist is η · error (plus the goal's own rate
+        // when fed forward), capped in speed.
+        if !goal_rate.iter().all(|x| x.is_finite()) {
+            return Err(ControllerError::NonFinite { what: "goal rate" });
+        }
         let mut w = e_world * c.eta;
+        if c.feed_forward {
+            w += goal_rate;
+        }
         let wn = w.norm();
         if wn > c.max_angular_speed {
             w *= c.max_angular_speed / wn;

@@ -27,6 +27,10 @@ pub struct ResolvedRateConfig {
     pub velocity_fraction: f64,
     /// Margin kept inside the URDF position limits (rad).
     pub position_margin: f64,
+    /// Add the goal's own angular velocity to the commanded object twist
+    /// (`ω = ω_goal + η · log(Rᵀ R_o)`), so a moving goal is followed
+    /// without the first-order lag `1/η`; the paper has none (false).
+    pub feed_forward: bool,
 }
 
 impl Default for ResolvedRateConfig {
@@ -41,6 +45,7 @@ impl Default for ResolvedRateConfig {
             singular_epsilon: 0.01,
             velocity_fraction: 1.0,
             position_margin: 0.01,
+            feed_forward: false,
         }
     }
 }

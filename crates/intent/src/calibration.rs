@@ -93,7 +93,7 @@ impl Calibration {
             }
             None => return Err(err("key `version` is missing".into())),
         }
-        let c: Calibration = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| err(e.message().to_string()))?;
+        let c: Calibration = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| err(e.to_string().trim().replace('\n', " ")))?;
         for (r, row) in c.fit.matrix.iter().enumerate() {
             for (k, x) in row.iter().enumerate() {
                 if !x.is_finite() {

@@ -64,6 +64,11 @@ impl Estimate {
             theta_predicted: self.theta.into(),
             lookahead_steps: 0,
             is_predicted: 0,
+            omega: self.omega.into(),
+            horizon: [[0.0; 3]; telehand_msgs::INTENT_HORIZON],
+            horizon_period_ns: 0,
+            horizon_len: 0,
+            reserved: 0,
         }
     }
 }

@@ -31,6 +31,8 @@ pub use wire::{Wire, WireError};
 pub const GLOVE_ENCODERS: usize = 11;
 /// Joints of the Allegro hand.
 pub const HAND_JOINTS: usize = 16;
+/// Samples of the predicted trajectory an [`Intent`] carries.
+pub const INTENT_HORIZON: usize = 20;
 
 /// The MCAP message encoding telehand records with: JSON of the message's
 /// fields (field names as in the Rust structs), which Foxglove opens with the

@@ -122,6 +122,19 @@ pub struct Intent {
     pub lookahead_steps: u32,
     /// 1 when `predicted` differs from `estimated` (a predictor ran).
     pub is_predicted: u32,
+    /// The goal's angular velocity ω at the sample, as estimated (rad/s,
+    /// hand frame).
+    pub omega: [f64; 3],
+    /// The predicted trajectory: `horizon[k - 1]` = θ̂(t + k · period) for
+    /// k = 1 ..= `horizon_len` (rad); the rest is zero. The slave picks the
+    /// sample that matches this message's own delay.
+    pub horizon: [[f64; 3]; crate::INTENT_HORIZON],
+    /// The horizon's time step (ns): the glove's sample period.
+    pub horizon_period_ns: u64,
+    /// Valid samples in `horizon` (0: none, no predictor ran).
+    pub horizon_len: u32,
+    /// Zero (keeps the struct free of padding).
+    pub reserved: u32,
 }
 
 impl Intent {
@@ -132,6 +145,12 @@ impl Intent {
         }
         if !self.predicted.is_finite() {
             return Err(SampleError::NonFinite("predicted"));
+        }
+        if !self.omega.iter().chain(self.horizon.iter().flatten()).all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("horizon"));
+        }
+        if self.horizon_len as usize > crate::INTENT_HORIZON || (self.horizon_len > 0 && self.horizon_period_ns == 0) {
+            return Err(SampleError::OutOfRange("horizon_len"));
         }
         Ok(())
     }
@@ -209,6 +228,13 @@ pub struct HandState {
     /// on the slave's own clock): the master subtracts it from the round
     /// trip, which leaves the link's share whichever clocks the hosts keep.
     pub intent_held_ns: u64,
+    /// The robot's own response lag as the slave measures it online (ns):
+    /// how far its object trails the goal it is given.
+    pub response_lag_ns: u64,
+    /// How far ahead of the applied intent's glove sample the slave's goal
+    /// was taken from the predicted trajectory (ns): that intent's delay
+    /// plus the response lag, capped by the horizon.
+    pub goal_lookahead_ns: u64,
 }
 
 impl HandState {

@@ -98,5 +98,11 @@ pub enum Command {
         /// Length of each task (s).
         #[arg(long, default_value_t = 8.0)]
         task_s: f64,
+        /// Only these link profiles (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        links: Option<Vec<String>>,
+        /// Only these predictors (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        predictors: Option<Vec<String>>,
     },
 }

@@ -200,11 +200,20 @@ pub struct SlaveConfig {
     /// whose contacts stick).
     #[serde(default)]
     pub grasp_inset_m: f64,
+    /// "shared": the master's and slave's clocks agree (one host, or PTP),
+    /// so each intent's delay is read from its stamp; "independent": from
+    /// the master's own estimate.
+    #[serde(default = "default_clock")]
+    pub clock: String,
     /// Controller settings (`[slave.controller]`, the sections of
     /// `telehand_controller::ControllerConfig`, each key optional); the
     /// rates and the goal timeout above take precedence.
     #[serde(default)]
     pub controller: telehand_controller::ControllerConfig,
+}
+
+fn default_clock() -> String {
+    "shared".into()
 }
 
 fn default_plant() -> String {
@@ -352,6 +361,9 @@ impl Config {
             bail!("slave.plant must be \"rust\" or \"external\", not {:?}", self.slave.plant);
         }
         positive("slave.plant_timeout_ms", self.slave.plant_timeout_ms)?;
+        if !["shared", "independent"].contains(&self.slave.clock.as_str()) {
+            bail!("slave.clock must be \"shared\" or \"independent\", not {:?}", self.slave.clock);
+        }
         if !(self.slave.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.slave.grasp_inset_m)) {
             bail!("slave.grasp_inset_m must be in [0, 0.01) m, not {}", self.slave.grasp_inset_m);
         }

@@ -151,6 +151,13 @@ pub struct RunResult {
     pub dropped: bool,
     /// Lookahead the master chose at the end (samples).
     pub lookahead: usize,
+    /// The estimator alone: gain of the estimated intent θ against the
+    /// operator's rotation (same fit, at the glove sample's time).
+    pub intent_gain: f64,
+    /// The estimator alone: off-axis RMS of θ / range.
+    pub intent_leak: f64,
+    /// The estimator alone: lag of θ behind the operator (ms).
+    pub intent_lag_ms: f64,
     /// The time series (s; operator and object rotation, hand frame), kept
     /// for plots.
     pub trace: Trace,
@@ -167,6 +174,13 @@ pub struct Trace {
     pub t_object: Vec<f64>,
     /// The robot's object rotation since the grasp.
     pub object: Vec<Vector3<f64>>,
+    /// Intent arrival times at the slave (s).
+    pub t_intent: Vec<f64>,
+    /// The estimated intent θ those intents carried (at their glove
+    /// sample's time, `t_intent_sample`).
+    pub intent: Vec<Vector3<f64>>,
+    /// Their glove samples' times (s).
+    pub t_intent_sample: Vec<f64>,
 }
 
 /// `u(t)` by linear interpolation (clamped at the ends).
@@ -281,6 +295,11 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
                 trace.t_truth.push((g.header.stamp_ns - t0) as f64 * 1e-9);
                 trace.truth.push(binding.mirror_rotation(&Vector3::from(g.truth_rotation)));
             }
+            Event::IntentArrived(i) => {
+                trace.t_intent.push(0.0);
+                trace.t_intent_sample.push((i.header.stamp_ns.saturating_sub(t0)) as f64 * 1e-9);
+                trace.intent.push(Vector3::from(i.theta));
+            }
             Event::HandState(s) => {
                 trace.t_object.push((s.header.stamp_ns.saturating_sub(t0)) as f64 * 1e-9);
                 trace.object.push(Vector3::from(s.object_rotation));
@@ -314,7 +333,16 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
         angles.push(log_so3(&(exp_so3(&w).transpose() * exp_so3(v))).norm());
     }
     let n = o.len().max(1) as f64;
+    let iu: Vec<f64> = trace.intent.iter().map(|v| v[a]).collect();
+    let (intent_gain, intent_lag_ms, _) = fit_gain_lag(&trace.t_truth, &u, &trace.t_intent_sample, &iu);
+    let intent_leak = (trace.intent.iter().map(|v| (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>()).sum::<f64>()
+        / trace.intent.len().max(1) as f64)
+        .sqrt()
+        / range;
     Ok(RunResult {
+        intent_lag_ms,
+        intent_gain,
+        intent_leak,
         spec: spec.clone(),
         gain,
         lag_ms,
@@ -414,12 +442,12 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 /// Every run as CSV (one header line).
 pub fn csv(results: &[RunResult]) -> String {
     let mut s = String::from(
-        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead\n",
+        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead,intent_gain,intent_leak,intent_lag_ms\n",
     );
     for r in results {
         let p = &r.spec;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{}\n",
+            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:.4},{:.0}\n",
             p.variant.name(),
             p.link,
             p.predictor,
@@ -435,7 +463,10 @@ pub fn csv(results: &[RunResult]) -> String {
             r.leak_share,
             r.range_rad,
             r.dropped,
-            r.lookahead
+            r.lookahead,
+            r.intent_gain,
+            r.intent_leak,
+            r.intent_lag_ms
         ));
     }
     s
@@ -593,7 +624,16 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
 /// `teleopd eval`: runs the grid, writes `output` (markdown), `*.csv`
 /// beside it (every run) and `*-traces.csv` (a few runs' time series, for
 /// `python -m telehand.fidelity_plots`).
-pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Option<usize>, task_s: f64) -> Result<()> {
+/// Restrictions of the grid (`teleopd eval --links … --predictors …`).
+#[derive(Clone, Debug, Default)]
+pub struct Only {
+    /// Link profiles to keep.
+    pub links: Option<Vec<String>>,
+    /// Predictors to keep.
+    pub predictors: Option<Vec<String>>,
+}
+
+pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Option<usize>, task_s: f64, only: &Only) -> Result<()> {
     let all_ops = operators();
     let default_predictor = config.master.predictor.clone();
     let (ops, objects, links, predictors): (Vec<OperatorProfile>, Vec<EvalObject>, Vec<&str>, Vec<&str>) = if quick {
@@ -605,7 +645,16 @@ pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Opt
     };
     let mut predictors = predictors;
     predictors.dedup();
-    let specs = grid(&ops, &objects, &links, &predictors, &default_predictor, &["5g"], task_s);
+    let links: Vec<&str> = match &only.links {
+        Some(l) => l.iter().map(String::as_str).collect(),
+        None => links,
+    };
+    let predictors: Vec<&str> = match &only.predictors {
+        Some(p) => p.iter().map(String::as_str).collect(),
+        None => predictors,
+    };
+    let paper: &[&str] = if only.links.is_some() || only.predictors.is_some() { &[] } else { &["5g"] };
+    let specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!("eval: {} runs on {threads} threads", specs.len());
     let started = std::time::Instant::now();

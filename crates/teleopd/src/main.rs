@@ -91,8 +91,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.display()
             );
         }
-        Command::Eval { output, quick, threads, task_s } => {
-            teleopd::eval::main(&config, &output, quick, threads, task_s)?;
+        Command::Eval { output, quick, threads, task_s, links, predictors } => {
+            let only = teleopd::eval::Only { links, predictors };
+            teleopd::eval::main(&config, &output, quick, threads, task_s, &only)?;
         }
         Command::Replay { input, record } => {
             let replay = telehand_glove::McapReplay::open(&input).with_context(|| format!("{}", input.display()))?;

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, Shape, TaskSpec};
 use telehand_intent::{EstimatorConfig, Integration, IntentEstimator, quaternion_xyzw, rodrigues};
 use telehand_kinematics::spatial::{exp_so3, log_so3};
-use telehand_msgs::{GloveSample, HandState, Intent};
+use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
 use telehand_predictor::{ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor};
 
 use crate::clock::Window;
@@ -37,6 +37,9 @@ pub struct MasterStage {
     pub current_lookahead: usize,
     /// The link's round trip (ns), smoothed; `None` until a state came back.
     rtt_ns_ewma: Option<f64>,
+    /// The robot's response lag as the slave measured it (ns); `None`
+    /// until it reported one (then `master.response_lag_ms` stands in).
+    pub response_lag_ns: Option<f64>,
     glove_seq: u64,
     intent_seq: u64,
     /// (stamp, estimated θ) of recent samples, for tracking error.
@@ -138,6 +141,7 @@ impl MasterStage {
             predictors,
             current_lookahead: 0,
             rtt_ns_ewma: None,
+            response_lag_ns: None,
             glove_seq: 0,
             intent_seq: 0,
             history: VecDeque::with_capacity(512),
@@ -235,6 +239,30 @@ impl MasterStage {
         }
         let mut intent = estimate.to_intent(self.intent_seq);
         self.intent_seq += 1;
+        // The whole predicted trajectory, so the slave can take the sample
+        // that matches each message's own delay (none for hold: its
+        // trajectory would only repeat θ).
+        if self.config.master.predictor != "hold" {
+            let h = self.predictors.iter().map(|p| p.max_lookahead()).min().unwrap_or(0).min(INTENT_HORIZON);
+            let mut len = 0;
+            for k in 1..=h {
+                let mut row = theta;
+                let mut all = true;
+                for (a, p) in self.predictors.iter_mut().enumerate() {
+                    match p.predict(k) {
+                        Some(v) => row[a] = v,
+                        None => all = false,
+                    }
+                }
+                if !all {
+                    break;
+                }
+                intent.horizon[k - 1] = row.into();
+                len = k;
+            }
+            intent.horizon_len = len as u32;
+            intent.horizon_period_ns = (1e9 / self.config.master.glove_rate_hz).round() as u64;
+        }
         if any {
             let r: Matrix3<f64> = rodrigues(&predicted);
             intent.predicted.orientation = quaternion_xyzw(&r);
@@ -265,7 +293,8 @@ impl MasterStage {
             Lookahead::Fixed(m) => m.min(max),
             Lookahead::Auto => {
                 let Some(rtt_ns) = self.rtt_ns_ewma else { return 0 };
-                let seconds = rtt_ns * 0.5e-9 + self.config.master.response_lag_ms * 1e-3;
+                let lag_s = self.response_lag_ns.map_or(self.config.master.response_lag_ms * 1e-3, |l| l * 1e-9);
+                let seconds = rtt_ns * 0.5e-9 + lag_s;
                 ((seconds * self.config.master.glove_rate_hz).ceil() as usize).min(max)
             }
         }
@@ -282,6 +311,9 @@ impl MasterStage {
             let link = total.saturating_sub(state.intent_held_ns) as f64;
             self.rtt_ns_ewma = Some(self.rtt_ns_ewma.map_or(link, |r| 0.9 * r + 0.1 * link));
             self.round_trip_ms.push(total as f64 * 1e-6);
+        }
+        if state.response_lag_ns > 0 {
+            self.response_lag_ns = Some(state.response_lag_ns as f64);
         }
         // The operator's intent at the instant the robot measured its object.
         let t = state.header.stamp_ns;
@@ -305,23 +337,28 @@ mod tests {
     /// not link delay and is taken out; the raw round trip is still reported.
     #[test]
     fn auto_lookahead_comes_from_the_links_round_trip() {
-        let config = Config::default(); // lookahead "auto", lag 50 ms, 100 Hz
+        let config = Config::default(); // lookahead "auto", first guess of the lag 20 ms, 100 Hz
         assert_eq!(config.lookahead().unwrap(), Lookahead::Auto);
-        assert_eq!((config.master.response_lag_ms, config.master.glove_rate_hz), (50.0, 100.0));
+        assert_eq!((config.master.response_lag_ms, config.master.glove_rate_hz), (20.0, 100.0));
         let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
         assert_eq!(master.choose_lookahead(), 0, "no round trip measured yet");
         let t0 = 1_000_000_000;
         // back 46 ms after the glove sample, of which the slave held it 8 ms:
-        // link round trip 38 ms, one way 19 ms, + 50 ms lag = 6.9 samples -> 7
-        // (the whole 46 ms would give 23 + 50 = 7.3 -> 8)
+        // link round trip 38 ms, one way 19 ms, + 20 ms lag = 3.9 samples -> 4
+        // (the whole 46 ms would give 23 + 20 = 4.3 -> 5)
         master.on_hand_state(&state_back(t0, 8_000_000), t0 + 46_000_000);
-        assert_eq!(master.choose_lookahead(), 7);
+        assert_eq!(master.choose_lookahead(), 4);
         assert!((master.round_trip_ms.percentile(50.0) - 46.0).abs() < 1e-9);
+        // the slave's measured response lag replaces the guess: 19 + 35 ms -> 6
+        let measured = HandState { response_lag_ns: 35_000_000, ..state_back(t0, 8_000_000) };
+        master.rtt_ns_ewma = None;
+        master.on_hand_state(&measured, t0 + 46_000_000);
+        assert_eq!(master.choose_lookahead(), 6);
         // a hold longer than the round trip (clock skew between hosts)
-        // counts as no link delay: the lag alone, 5 samples
+        // counts as no link delay: the lag alone, 2 samples
         let mut m2 = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
         m2.on_hand_state(&state_back(t0, 90_000_000), t0 + 46_000_000);
-        assert_eq!(m2.choose_lookahead(), 5);
+        assert_eq!(m2.choose_lookahead(), 2);
     }
 
     /// Every prediction is scored when the sample it was for arrives, also

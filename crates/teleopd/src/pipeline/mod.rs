@@ -5,9 +5,11 @@
 mod framed;
 mod link_stage;
 mod master_stage;
+mod response_lag;
 mod slave_stage;
 
 pub use framed::Framed;
 pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor, resolve_model_path};
+pub use response_lag::ResponseLag;
 pub use slave_stage::{SlaveStage, object_model};

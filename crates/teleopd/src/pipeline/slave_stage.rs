@@ -9,11 +9,12 @@ use telehand_controller::{
     ControllerConfig, Grasp, HandController, HandPlant, ObjectModel, ObjectShape, PlantConfig, WatchdogState,
 };
 use telehand_kinematics::Model;
-use telehand_kinematics::spatial::{Se3, log_so3};
+use telehand_kinematics::spatial::{Se3, exp_so3, log_so3};
 use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Intent, PoseMsg};
 
 use crate::clock::Window;
 use crate::config::Config;
+use crate::pipeline::ResponseLag;
 
 /// Where the hand's measured state comes from.
 enum Plant {
@@ -37,6 +38,19 @@ pub struct SlaveStage {
     last_intent_stamp: u64,
     /// When (slave clock) the last intent was applied.
     last_intent_applied_ns: u64,
+    /// The last intent applied: its predicted trajectory is followed
+    /// between messages.
+    latest: Option<Intent>,
+    /// Whether the master's and the slave's clocks agree (one host, or
+    /// hosts kept in step by PTP): each intent's delay is then read from
+    /// its stamp; otherwise from the master's estimate.
+    shared_clock: bool,
+    /// The goal in force (rotation vector since the grasp, palm frame).
+    goal_theta: Vector3<f64>,
+    /// How far ahead of the intent's sample the goal was taken (ns).
+    goal_lookahead_ns: u64,
+    /// The robot's response lag, measured online.
+    pub response_lag: ResponseLag,
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -97,6 +111,11 @@ impl SlaveStage {
             last_intent_seq: None,
             last_intent_stamp: 0,
             last_intent_applied_ns: 0,
+            latest: None,
+            shared_clock: config.slave.clock == "shared",
+            goal_theta: Vector3::zeros(),
+            goal_lookahead_ns: 0,
+            response_lag: ResponseLag::new(config.master.response_lag_ms * 1e6),
             state_seq: 0,
             command_seq: 0,
             rejected: 0,
@@ -149,15 +168,16 @@ impl SlaveStage {
             self.rejected += 1;
             return false;
         }
-        let q = intent.predicted.orientation;
-        let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]));
-        let goal =
-            Se3::new(rot.to_rotation_matrix().into_inner() * self.reference.rotation, self.reference.translation);
         let t = self.seconds(now);
-        if !self.ctrl.set_goal(&goal, t) {
+        let (goal, rate, ahead) = self.goal_from(intent, now, now);
+        if !self.ctrl.set_goal(&self.goal_pose(&goal), t) {
             self.rejected += 1;
             return false;
         }
+        self.ctrl.track(&self.goal_pose(&goal), &rate);
+        self.goal_theta = goal;
+        self.goal_lookahead_ns = ahead;
+        self.latest = Some(*intent);
         self.last_intent_seq = Some(intent.header.seq);
         self.last_intent_stamp = intent.header.stamp_ns;
         self.last_intent_applied_ns = now;
@@ -168,12 +188,61 @@ impl SlaveStage {
         true
     }
 
+    fn goal_pose(&self, theta: &Vector3<f64>) -> Se3 {
+        Se3::new(exp_so3(theta) * self.reference.rotation, self.reference.translation)
+    }
+
+    /// The goal at `now` from `intent` (which arrived at `arrived`): the
+    /// sample of its predicted trajectory that lies the intent's delay plus
+    /// the robot's response lag ahead of its glove sample (linearly
+    /// interpolated), and the trajectory's rate there; past the horizon's
+    /// end, its last sample at rest (the hand follows late, never
+    /// extrapolates). Without a trajectory (no predictor, or hold), the
+    /// intent's goal and its estimated rate. Returns (θ, ω, how far ahead
+    /// in ns).
+    fn goal_from(&self, intent: &Intent, now: u64, arrived: u64) -> (Vector3<f64>, Vector3<f64>, u64) {
+        let n = intent.horizon_len as usize;
+        if n == 0 || intent.horizon_period_ns == 0 {
+            return (Vector3::from(intent.theta_predicted), Vector3::from(intent.omega), intent.lookahead_ns);
+        }
+        let delay = if self.shared_clock {
+            now.saturating_sub(intent.header.stamp_ns) as f64
+        } else {
+            // The master's one-way estimate (its lookahead less the response
+            // lag it assumed is not known here: use it whole) plus the time
+            // since arrival.
+            intent.lookahead_ns as f64 + now.saturating_sub(arrived) as f64
+        };
+        let ahead = delay + if self.shared_clock { self.response_lag.lag_ns() } else { 0.0 };
+        let k = ahead / intent.horizon_period_ns as f64;
+        let period_s = intent.horizon_period_ns as f64 * 1e-9;
+        let at = |i: usize| -> Vector3<f64> {
+            if i == 0 { Vector3::from(intent.theta) } else { Vector3::from(intent.horizon[i - 1]) }
+        };
+        if k >= n as f64 {
+            return (at(n), Vector3::zeros(), (n as u64) * intent.horizon_period_ns);
+        }
+        let i = k.floor() as usize;
+        let s = k - i as f64;
+        let (a, b) = (at(i), at(i + 1));
+        (a + (b - a) * s, (b - a) / period_s, ahead as u64)
+    }
+
     /// Advances the controller (and the Rust plant) by one plant period at
     /// `now`; returns the command and, when due, the hand state to publish.
     /// With an external plant and no fresh measured state, the command is
     /// zero torque in `Hold` (or `Idle` before the first state).
     pub fn tick(&mut self, now: u64) -> Result<(HandCommand, Option<HandState>)> {
         let t = self.seconds(now);
+        // Between intents the goal moves on along the latest one's
+        // predicted trajectory.
+        if let Some(intent) = self.latest {
+            let (goal, rate, ahead) = self.goal_from(&intent, now, self.last_intent_applied_ns);
+            if self.ctrl.track(&self.goal_pose(&goal), &rate) {
+                self.goal_theta = goal;
+                self.goal_lookahead_ns = ahead;
+            }
+        }
         let tau: Option<[f64; HAND_JOINTS]> = match &mut self.plant {
             Plant::Rust(plant) => {
                 let pose = plant.object_pose().context("object pose lost")?;
@@ -249,8 +318,13 @@ impl SlaveStage {
             object_rotation: rotation.into(),
             intent_stamp_ns: self.last_intent_stamp,
             intent_held_ns: now.saturating_sub(self.last_intent_applied_ns),
+            response_lag_ns: self.response_lag.lag_ns() as u64,
+            goal_lookahead_ns: self.goal_lookahead_ns,
             ..HandState::default()
         };
+        if self.latest.is_some() && matches!(self.ctrl.watchdog_state(), WatchdogState::Tracking) {
+            self.response_lag.push(now, self.goal_theta, rotation);
+        }
         s.q.copy_from_slice(q);
         s.qd.copy_from_slice(qd);
         s.tau.copy_from_slice(tau);
@@ -376,5 +450,99 @@ mod tests {
             let gap = w[1] - w[0];
             assert!((97 * MS / 10..=103 * MS / 10).contains(&gap), "a state {gap} ns after the one before");
         }
+    }
+
+    /// An intent whose trajectory turns about z at 1 rad/s: θ(t + k·10 ms)
+    /// = 0.01·k rad, from θ = 0 at its glove sample.
+    fn moving_intent(stamp_ns: u64) -> Intent {
+        let identity = PoseMsg::default();
+        let mut i = Intent { header: Header { seq: 1, stamp_ns }, estimated: identity, predicted: identity, ..Intent::default() };
+        for k in 1..=10 {
+            i.horizon[k - 1] = [0.0, 0.0, 0.01 * k as f64];
+        }
+        i.horizon_len = 10;
+        i.horizon_period_ns = 10 * MS;
+        i
+    }
+
+    /// The slave takes the sample of the trajectory that lies the intent's
+    /// own delay plus the measured response lag ahead (interpolated), with
+    /// the trajectory's rate; past the horizon, its end at rest.
+    #[test]
+    fn the_goal_is_the_trajectory_sample_that_matches_each_intents_delay() {
+        let s = SlaveStage::new(&Config::default()).unwrap();
+        let lag = s.response_lag.lag_ns(); // the configured first guess, 20 ms
+        assert_eq!(lag, 20e6);
+        let stamp = 1_000 * MS;
+        let i = moving_intent(stamp);
+        // arrived 25 ms after its sample: 25 + 20 = 45 ms ahead -> 0.045 rad
+        let (g, w, ahead) = s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS);
+        assert!((g.z - 0.045).abs() < 1e-12 && g.x == 0.0, "{g}");
+        assert!((w.z - 1.0).abs() < 1e-9, "{w}");
+        assert_eq!(ahead, 45 * MS);
+        // the same intent 10 ms later: the goal has moved on 10 ms
+        let (g2, _, _) = s.goal_from(&i, stamp + 35 * MS, stamp + 25 * MS);
+        assert!((g2.z - 0.055).abs() < 1e-12);
+        // 200 ms late: beyond the 100 ms horizon, its end, not moving
+        let (g3, w3, _) = s.goal_from(&i, stamp + 200 * MS, stamp + 25 * MS);
+        assert_eq!((g3.z, w3.norm()), (0.1, 0.0));
+        // no trajectory: the intent's goal and its estimated rate
+        let mut plain = moving_intent(stamp);
+        plain.horizon_len = 0;
+        plain.theta_predicted = [0.0, 0.2, 0.0];
+        plain.omega = [0.0, 0.5, 0.0];
+        let (g4, w4, _) = s.goal_from(&plain, stamp + 25 * MS, stamp + 25 * MS);
+        assert_eq!((g4.y, w4.y), (0.2, 0.5));
+    }
+
+    /// On the Rust plant the object follows a goal turning at 0.5 rad/s
+    /// about z within 30 ms with the product's controller (feed-forward,
+    /// 100 Hz; measured here: 23 ms ahead), where the paper's 20 Hz loop
+    /// without it trails by 156 ms; the slave's own online measurement of
+    /// its lag agrees.
+    #[test]
+    fn the_object_follows_a_moving_goal_with_little_lag() {
+        let run = |paper: bool| -> (f64, f64) {
+            let mut c = Config::default();
+            if paper {
+                c.slave.resolved_rate_hz = 20.0;
+                c.slave.controller.resolved_rate.feed_forward = false;
+                c.slave.controller.resolved_rate.eta = 4.0;
+                c.slave.controller.resolved_rate.max_angular_speed = 1.0;
+            }
+            let mut s = SlaveStage::new(&c).unwrap();
+            let (mut goals, mut objects) = (Vec::new(), Vec::new());
+            for ms in 0..1500u64 {
+                let now = 1_000 * MS + ms * MS;
+                if ms % 10 == 0 {
+                    let t = ms as f64 * 1e-3;
+                    let theta = 0.5 * (t - 0.3).max(0.0).min(0.5); // ramp 0 -> 0.25 rad
+                    let mut i = Intent { header: Header { seq: ms, stamp_ns: now }, ..Intent::default() };
+                    i.theta_predicted = [0.0, 0.0, theta];
+                    i.omega = [0.0, 0.0, if (0.3..0.8).contains(&t) { 0.5 } else { 0.0 }];
+                    i.estimated = PoseMsg::default();
+                    i.predicted = PoseMsg::default();
+                    assert!(s.on_intent(&i, now));
+                    goals.push((t, theta));
+                }
+                let (_, state) = s.tick(now).unwrap();
+                if let Some(st) = state {
+                    objects.push(((st.header.stamp_ns - 1_000 * MS) as f64 * 1e-9, st.object_rotation[2]));
+                }
+            }
+            // gain and lag of the object against the goal (the fit of
+            // `teleopd eval`)
+            let (tg, g): (Vec<f64>, Vec<f64>) = goals.into_iter().unzip();
+            let (to, o): (Vec<f64>, Vec<f64>) = objects.into_iter().unzip();
+            let (k, lag_ms, _) = crate::eval::fit_gain_lag(&tg, &g, &to, &o);
+            assert!((0.9..1.1).contains(&k), "gain {k}");
+            (lag_ms * 1e-3, s.response_lag.lag_ns() * 1e-9)
+        };
+        let (fast, measured) = run(false);
+        let (paper, _) = run(true);
+        assert!(fast.abs() <= 0.030, "product controller lags {fast} s");
+        assert!(paper > 0.150, "the paper's loop lags {paper} s");
+        // measured online in [0, 200] ms: a lead reads as no lag
+        assert!((measured - fast.max(0.0)).abs() < 0.015, "measured online {measured} s vs {fast} s");
     }
 }

@@ -1,0 +1,143 @@
+//! The robot's own response lag, measured online by the slave: how long its
+//! object trails the goal it is given. Only what the robot measures is used
+//! (its goal and its object's rotation), never the operator's truth.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector3;
+
+/// Online estimate of the lag `L` in `object(t) ≈ goal(t − L)`.
+///
+/// Samples (goal and object rotation vectors, at the hand-state rate) are
+/// kept for `window_ns`; every `refit_ns` the lag from 0 to `max_lag_ns`
+/// (1 ms steps, the goal linearly interpolated) with the smallest mean
+/// squared difference is found, provided the goal moved enough in the
+/// window to tell lags apart, and the estimate moves halfway toward it.
+#[derive(Clone, Debug)]
+pub struct ResponseLag {
+    samples: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
+    window_ns: u64,
+    refit_ns: u64,
+    max_lag_ns: u64,
+    min_motion: f64,
+    last_fit_ns: u64,
+    lag_ns: f64,
+    fits: u64,
+}
+
+impl ResponseLag {
+    /// An estimator starting from `initial_ns` (the configured guess).
+    pub fn new(initial_ns: f64) -> Self {
+        Self {
+            samples: VecDeque::with_capacity(512),
+            window_ns: 2_000_000_000,
+            refit_ns: 250_000_000,
+            max_lag_ns: 200_000_000,
+            min_motion: 0.02,
+            last_fit_ns: 0,
+            lag_ns: initial_ns.max(0.0),
+            fits: 0,
+        }
+    }
+
+    /// The current estimate (ns).
+    pub fn lag_ns(&self) -> f64 {
+        self.lag_ns
+    }
+
+    /// Fits so far (0: still the initial guess).
+    pub fn fits(&self) -> u64 {
+        self.fits
+    }
+
+    /// Forgets the samples (a new grasp), keeping the estimate.
+    pub fn clear(&mut self) {
+        self.samples.clear();
+    }
+
+    /// One sample at `t_ns`: the goal in force and the measured object.
+    pub fn push(&mut self, t_ns: u64, goal: Vector3<f64>, object: Vector3<f64>) {
+        if self.samples.back().is_some_and(|s| s.0 >= t_ns) {
+            return;
+        }
+        while self.samples.front().is_some_and(|s| s.0 + self.window_ns < t_ns) {
+            self.samples.pop_front();
+        }
+        if self.samples.len() == self.samples.capacity() {
+            self.samples.pop_front();
+        }
+        self.samples.push_back((t_ns, goal, object));
+        if t_ns >= self.last_fit_ns + self.refit_ns {
+            self.last_fit_ns = t_ns;
+            if let Some(l) = self.fit() {
+                self.lag_ns = if self.fits == 0 { l } else { 0.5 * (self.lag_ns + l) };
+                self.fits += 1;
+            }
+        }
+    }
+
+    fn goal_at(&self, t: u64) -> Option<Vector3<f64>> {
+        let i = self.samples.partition_point(|s| s.0 <= t);
+        if i == 0 || i >= self.samples.len() {
+            return None;
+        }
+        let (t0, g0, _) = self.samples[i - 1];
+        let (t1, g1, _) = self.samples[i];
+        let s = (t - t0) as f64 / (t1 - t0) as f64;
+        Some(g0 + (g1 - g0) * s)
+    }
+
+    fn fit(&self) -> Option<f64> {
+        let (lo, hi) = self.samples.iter().fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| {
+            (l.inf(&s.1), h.sup(&s.1))
+        });
+        if (hi - lo).max() < self.min_motion {
+            return None;
+        }
+        let mut best = (f64::INFINITY, 0u64);
+        let mut lag = 0;
+        while lag <= self.max_lag_ns {
+            let (mut se, mut n) = (0.0, 0usize);
+            for &(t, _, o) in &self.samples {
+                if let Some(g) = t.checked_sub(lag).and_then(|at| self.goal_at(at)) {
+                    se += (o - g).norm_squared();
+                    n += 1;
+                }
+            }
+            if n >= 20 && se / (n as f64) < best.0 {
+                best = (se / n as f64, lag);
+            }
+            lag += 1_000_000;
+        }
+        best.0.is_finite().then_some(best.1 as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An object that follows the goal 37 ms late is measured at 37 ms
+    /// (within the 1 ms grid and the interpolation), from any guess.
+    #[test]
+    fn measures_a_known_delay() {
+        let mut r = ResponseLag::new(120e6);
+        let goal = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), 0.0, 0.1 * t.cos());
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            r.push(1_000_000_000 + k * 10_000_000, goal(t), goal(t - 0.037));
+        }
+        assert!(r.fits() > 5);
+        assert!((r.lag_ns() - 37e6).abs() < 2e6, "{}", r.lag_ns());
+    }
+
+    /// A goal that does not move tells nothing: the guess stays.
+    #[test]
+    fn a_still_goal_keeps_the_guess() {
+        let mut r = ResponseLag::new(50e6);
+        for k in 0..300u64 {
+            r.push(k * 10_000_000, Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0));
+        }
+        assert_eq!((r.fits(), r.lag_ns()), (0, 50e6));
+    }
+}
