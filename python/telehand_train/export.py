@@ -16,6 +16,9 @@ Metadata (the safetensors ``__metadata__``, all strings) - read and checked by
 ``data``           JSON: dataset file name, signal, axes, stride
 ``training``       JSON: optimiser, lr, batch, epochs run, best epoch, losses
 ``created_by``     ``"telehand_train <version>"``
+``checksum``       ``"sha256:<hex>"`` of the other entries, the tensor table and
+                   the tensor data (:mod:`telehand_train.checksum`); Rust
+                   refuses a file whose content does not match
 =================  ==========================================================
 
 Tensors are the ``state_dict`` entries, float32, names as PyTorch gives them.
@@ -30,6 +33,7 @@ import numpy as np
 import torch
 
 from . import FORMAT, FORMAT_VERSION
+from . import checksum
 from .models import build
 from .normalise import NAME as NORM_NAME
 from .normalise import denormalise, normalise
@@ -58,6 +62,7 @@ def save_model(model: torch.nn.Module, path: str | Path, scale: float, data: dic
     tensors = {k: v.detach().to(torch.float32).contiguous().clone() for k, v in model.state_dict().items()}
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     save_file(tensors, str(path), metadata=meta)
+    meta[checksum.KEY] = checksum.stamp(path)
     return meta
 
 
@@ -66,6 +71,7 @@ def load_model(path: str | Path) -> tuple[torch.nn.Module, dict]:
     from safetensors import safe_open
     from safetensors.torch import load_file
 
+    checksum.verify(path)
     with safe_open(str(path), framework="pt") as f:
         meta = f.metadata()
     if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:

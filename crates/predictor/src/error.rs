@@ -8,12 +8,23 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum PredictorError {
     /// The file could not be read.
-    #[error("{}: cannot read model file: {source}", path.display())]
+    #[error("{}: cannot read model file: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
+    },
+    /// The content does not hash to the checksum the file carries: the file
+    /// was damaged after it was written (see [`crate::content_checksum`]).
+    #[error("{}: checksum mismatch: the metadata says {expected}, the content hashes to {found}; the file is damaged", path.display())]
+    Checksum {
+        /// The file.
+        path: PathBuf,
+        /// The checksum in the file's metadata.
+        expected: String,
+        /// The checksum of its content.
+        found: String,
     },
     /// The bytes are not a safetensors file (corrupt, truncated, bad header).
     #[error("{}: not a valid safetensors file: {reason}", path.display())]

@@ -40,6 +40,7 @@
 mod attention_cnn;
 mod attention_cnn_fixed;
 mod axis_predictors;
+mod checksum;
 mod constant_velocity;
 mod error;
 mod history;
@@ -55,6 +56,7 @@ mod weights;
 
 pub use attention_cnn::AttentionCnn;
 pub use axis_predictors::AxisPredictors;
+pub use checksum::{CHECKSUM_KEY, content_checksum};
 pub use constant_velocity::ConstantVelocity;
 pub use error::{PredictorError, Result};
 pub use hold::Hold;

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use safetensors::SafeTensors;
 
+use crate::checksum::{CHECKSUM_KEY, content_checksum};
 use crate::{PredictorError, Result};
 
 /// What a model file's safetensors `__metadata__` says (written by
@@ -57,6 +58,17 @@ impl ModelMeta {
             })
         };
         let bad = |key: &str, reason: String| PredictorError::Metadata { path: p(), key: key.into(), reason };
+        // Integrity first: nothing else in a damaged file is to be believed.
+        let expected = raw.get(CHECKSUM_KEY).ok_or_else(|| {
+            bad(
+                CHECKSUM_KEY,
+                "missing (older export: stamp it with `python -m telehand_train.export --stamp FILE`)".into(),
+            )
+        })?;
+        let found = content_checksum(bytes).map_err(|reason| PredictorError::Format { path: p(), reason })?;
+        if *expected != found {
+            return Err(PredictorError::Checksum { path: p(), expected: expected.clone(), found });
+        }
         if get("format")? != Self::FORMAT {
             return Err(bad("format", format!("{:?}, expected {:?}", raw["format"], Self::FORMAT)));
         }
@@ -112,5 +124,5 @@ impl ModelMeta {
 
 /// Reads a whole file, with the path in the error.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| PredictorError::Io { path: PathBuf::from(path), source })
+    std::fs::read(path).map_err(|error| PredictorError::Io { path: PathBuf::from(path), error })
 }
