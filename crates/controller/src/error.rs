@@ -9,7 +9,7 @@ pub enum ControllerError {
     /// A kinematics or dynamics call failed (bad model, bad lengths, a mass
     /// matrix that is not positive definite).
     #[error("kinematics: {0}")]
-    Kinematics(#[from] KinematicsError),
+    Kinematics(KinematicsError),
     /// An input vector had the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     DimensionMismatch {
@@ -47,4 +47,12 @@ pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Resu
 
 pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
     if x.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(ControllerError::NonFinite { what }) }
+}
+
+// A plain `From`, not `#[from]`: the message already prints the inner error,
+// and a `source()` as well would print it twice in a chain (`{:#}`).
+impl From<KinematicsError> for ControllerError {
+    fn from(e: KinematicsError) -> Self {
+        ControllerError::Kinematics(e)
+    }
 }

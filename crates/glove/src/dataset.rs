@@ -99,9 +99,9 @@ impl DatasetSpec {
         let path = path.as_ref();
         let bytes = self.to_safetensors(sequences, extra)?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| GloveError::Io { path: dir.to_path_buf(), source })?;
+            std::fs::create_dir_all(dir).map_err(|error| GloveError::Io { path: dir.to_path_buf(), error })?;
         }
-        std::fs::write(path, bytes).map_err(|source| GloveError::Io { path: path.to_path_buf(), source })
+        std::fs::write(path, bytes).map_err(|error| GloveError::Io { path: path.to_path_buf(), error })
     }
 
     /// The safetensors bytes of [`DatasetSpec::write_safetensors`].

@@ -8,14 +8,14 @@ use std::path::PathBuf;
 pub enum GloveError {
     /// The glove model failed to load or an algorithm on it failed.
     #[error("glove model: {0}")]
-    Kinematics(#[from] telehand_kinematics::KinematicsError),
+    Kinematics(telehand_kinematics::KinematicsError),
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A socket operation failed (other than "would block").
     #[error("udp: {0}")]
@@ -55,3 +55,11 @@ pub enum GloveError {
 
 /// `Result` with [`GloveError`].
 pub type Result<T, E = GloveError> = std::result::Result<T, E>;
+
+// A plain `From`, not `#[from]`: the message already prints the inner error,
+// and a `source()` as well would print it twice in a chain (`{:#}`).
+impl From<telehand_kinematics::KinematicsError> for GloveError {
+    fn from(e: telehand_kinematics::KinematicsError) -> Self {
+        GloveError::Kinematics(e)
+    }
+}

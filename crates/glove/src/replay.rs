@@ -29,7 +29,7 @@ impl McapReplay {
     /// Opens a recording and reads one topic.
     pub fn open_topic(path: impl AsRef<Path>, topic: &str) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
-        let bytes = std::fs::read(&path).map_err(|source| GloveError::Io { path: path.clone(), source })?;
+        let bytes = std::fs::read(&path).map_err(|error| GloveError::Io { path: path.clone(), error })?;
         let samples = Self::decode(&bytes, topic, &path)?;
         Ok(Self { path, samples, next: 0 })
     }

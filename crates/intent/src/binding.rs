@@ -87,7 +87,7 @@ impl Binding {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let text =
-            std::fs::read_to_string(path).map_err(|source| IntentError::Io { path: path.to_path_buf(), source })?;
+            std::fs::read_to_string(path).map_err(|error| IntentError::Io { path: path.to_path_buf(), error })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

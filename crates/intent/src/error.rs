@@ -8,7 +8,7 @@ use std::path::PathBuf;
 pub enum IntentError {
     /// A kinematics call failed.
     #[error("kinematics: {0}")]
-    Kinematics(#[from] telehand_kinematics::KinematicsError),
+    Kinematics(telehand_kinematics::KinematicsError),
     /// A binding names a joint or frame its model lacks.
     #[error("binding '{binding}': {element} '{name}' is not in the {model} model")]
     MissingName {
@@ -38,12 +38,12 @@ pub enum IntentError {
         message: String,
     },
     /// A file could not be read.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A configuration value is invalid.
     #[error("invalid {what}: {why}")]
@@ -89,3 +89,11 @@ pub enum IntentError {
 
 /// `Result` with [`IntentError`].
 pub type Result<T, E = IntentError> = std::result::Result<T, E>;
+
+// A plain `From`, not `#[from]`: the message already prints the inner error,
+// and a `source()` as well would print it twice in a chain (`{:#}`).
+impl From<telehand_kinematics::KinematicsError> for IntentError {
+    fn from(e: telehand_kinematics::KinematicsError) -> Self {
+        IntentError::Kinematics(e)
+    }
+}

@@ -54,7 +54,7 @@ impl Model {
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let text =
-            std::fs::read_to_string(path).map_err(|source| KinematicsError::Io { path: path.to_path_buf(), source })?;
+            std::fs::read_to_string(path).map_err(|error| KinematicsError::Io { path: path.to_path_buf(), error })?;
         urdf_loader::build(&text, &path.display().to_string())
     }
 

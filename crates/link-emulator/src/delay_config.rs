@@ -99,7 +99,7 @@ impl DelayConfig {
     pub fn load_csv(&mut self, base: &Path) -> Result<()> {
         if let Some(csv) = &self.csv {
             let path = if csv.is_relative() { base.join(csv) } else { csv.clone() };
-            let text = std::fs::read_to_string(&path).map_err(|source| Error::Io { path: path.clone(), source })?;
+            let text = std::fs::read_to_string(&path).map_err(|error| Error::Io { path: path.clone(), error })?;
             self.samples_ms = Self::parse_csv(&text).map_err(|e| e.in_file(&path))?;
         }
         Ok(())

@@ -27,7 +27,7 @@ pub enum Error {
     },
     /// The TOML text is malformed, has an unknown field or a wrong type.
     #[error("cannot parse link profile: {0}")]
-    Toml(#[from] toml::de::Error),
+    Toml(toml::de::Error),
     /// A delay CSV (empirical distribution or trace) is malformed.
     #[error("delay CSV line {line}: {reason}")]
     Csv {
@@ -37,20 +37,20 @@ pub enum Error {
         reason: String,
     },
     /// A file could not be read.
-    #[error("cannot read `{}`: {source}", path.display())]
+    #[error("cannot read `{}`: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// An error found while loading a file; wraps the error and names the file.
-    #[error("`{}`: {source}", path.display())]
+    #[error("`{}`: {error}", path.display())]
     InFile {
         /// The file being loaded.
         path: PathBuf,
         /// What was wrong in it.
-        source: Box<Error>,
+        error: Box<Error>,
     },
 }
 
@@ -63,6 +63,14 @@ impl Error {
     }
 
     pub(crate) fn in_file(self, path: impl Into<PathBuf>) -> Self {
-        Error::InFile { path: path.into(), source: Box::new(self) }
+        Error::InFile { path: path.into(), error: Box::new(self) }
+    }
+}
+
+// A plain `From`, not `#[from]`: the message already prints the inner error,
+// and a `source()` as well would print it twice in a chain (`{:#}`).
+impl From<toml::de::Error> for Error {
+    fn from(e: toml::de::Error) -> Self {
+        Error::Toml(e)
     }
 }

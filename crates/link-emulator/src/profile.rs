@@ -117,7 +117,7 @@ impl Profile {
     /// `delay.csv` path is read relative to the file's directory.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Profile> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.into(), error })?;
         let base = path.parent().unwrap_or(Path::new("."));
         let mut p = Self::parse(&text, base).map_err(|e| e.in_file(path))?;
         if p.name.is_empty() {
@@ -126,11 +126,14 @@ impl Profile {
         Ok(p)
     }
 
-    /// A built-in name, or else a path to a TOML file.
+    /// A built-in name, or else a path to a TOML file (anything with a `/`
+    /// or a `.toml` ending is a path: a missing file is an I/O error naming
+    /// it, not an unknown name).
     pub fn by_name_or_path(name_or_path: &str) -> Result<Profile> {
+        let looks_like_a_path = name_or_path.contains('/') || name_or_path.ends_with(".toml");
         if Self::builtin_toml(name_or_path).is_some() {
             Self::builtin(name_or_path)
-        } else if Path::new(name_or_path).is_file() {
+        } else if looks_like_a_path || Path::new(name_or_path).is_file() {
             Self::from_file(name_or_path)
         } else {
             Self::builtin(name_or_path)

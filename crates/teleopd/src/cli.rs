@@ -57,6 +57,15 @@ pub enum Command {
         #[arg(long)]
         record: Option<PathBuf>,
     },
+    /// Repair a recording cut short (a killed recorder): every message of
+    /// every complete chunk is written to a finished file, with indexes and
+    /// summary, which standard MCAP readers open.
+    Recover {
+        /// The damaged MCAP file (left as it is).
+        input: PathBuf,
+        /// The repaired file to write.
+        output: PathBuf,
+    },
     /// Print the default configuration.
     Config,
 }

@@ -180,6 +180,9 @@ pub struct SlaveConfig {
     pub shape: String,
     /// Held object size (m).
     pub size_m: f64,
+    /// The robot hand's URDF (see [`resolve_path`] for a relative path).
+    #[serde(default = "default_hand_urdf")]
+    pub urdf: String,
     /// "rust": the slave integrates its own hand plant; "external": a plant
     /// process (stage `plant`, or a hardware driver) applies the commands
     /// and publishes the measured state on `telehand/plant/state`.
@@ -200,6 +203,22 @@ pub struct SlaveConfig {
     /// rates and the goal timeout above take precedence.
     #[serde(default)]
     pub controller: telehand_controller::ControllerConfig,
+}
+
+fn default_hand_urdf() -> String {
+    "urdf/allegro_hand_right.urdf".into()
+}
+
+/// A relative path (of a model, a URDF) is taken from the working
+/// directory, or else from the source tree's root, so tests and installed
+/// binaries find `models/` and `urdf/`; an absolute path as it is.
+pub fn resolve_path(path: &str) -> std::path::PathBuf {
+    let p = std::path::PathBuf::from(path);
+    if p.is_absolute() || p.exists() {
+        return p;
+    }
+    let in_tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
+    if in_tree.exists() { in_tree } else { p }
 }
 
 fn default_plant() -> String {

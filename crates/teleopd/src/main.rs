@@ -47,6 +47,28 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Config => {
             print!("{DEFAULT_TOML}");
         }
+        Command::Recover { input, output } => {
+            if input.canonicalize().ok().is_some_and(|i| output.canonicalize().ok() == Some(i)) {
+                anyhow::bail!("{}: recover writes a new file; give another output path", output.display());
+            }
+            let r = teleopd::recovery::recover(&input, &output)?;
+            let span = r.log_time_ns.map_or(0.0, |(a, b)| (b - a) as f64 * 1e-9);
+            println!(
+                "{}: {} messages in {} chunks ({span:.1} s of log time) written to {}",
+                input.display(),
+                r.messages,
+                r.chunks,
+                output.display()
+            );
+            match &r.stopped_by {
+                Some(why) => println!("the rest was unreadable and is left out: {why}"),
+                None if r.intact => println!("the input was finished already; rewritten as it was"),
+                None => println!("the input had no summary; nothing was unreadable"),
+            }
+            for (topic, n) in &r.per_topic {
+                println!("  {topic}: {n}");
+            }
+        }
         Command::Run => {
             let (outcome, report) = supervisor::run(&config, stop)?;
             eprintln!("report: {}", report.display());

@@ -1,9 +1,15 @@
 //! MCAP recording: every stream as JSON messages with a JSON Schema, which
 //! Foxglove opens; chunked (LZ4) and indexed.
 //!
-//! Chunks close every 64 KiB or every second, whichever comes first, so a
-//! crash loses at most the chunk being written. `finish` writes the
-//! summary and indexes.
+//! Chunks close every 64 KiB (about a tenth of a second of the default
+//! streams) or 250 ms, whichever comes first, and each is flushed to the
+//! file as it closes, so a killed recorder loses at most the chunk being
+//! written; `crate::recovery` makes what it left a finished file again.
+//! `finish` writes the summary and indexes.
+//!
+//! JSON has no NaN: serde_json writes a non-finite float as `null` (a
+//! stage's figures are NaN until it has samples), and every float field's
+//! schema says `"type": ["number", "null"]`; `null` reads back as NaN.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -17,8 +23,9 @@ use telehand_msgs::{GloveSample, HandCommand, HandState, Intent, MCAP_MESSAGE_EN
 
 /// Chunk size (bytes).
 pub const CHUNK_SIZE: u64 = 64 * 1024;
-/// Longest time a chunk stays open (ns of log time).
-pub const CHUNK_MAX_AGE_NS: u64 = 1_000_000_000;
+/// Longest time a chunk stays open (ns of log time): what a killed
+/// recorder can lose.
+pub const CHUNK_MAX_AGE_NS: u64 = 250_000_000;
 
 /// An MCAP file being written.
 pub struct Recorder {
@@ -33,18 +40,23 @@ pub struct Recorder {
     pub messages: u64,
 }
 
-/// The JSON Schema of a message type, from its default value's shape.
+/// The JSON Schema of a message type, from its default value's shape:
+/// every field required, no other; arrays of their fixed length; floats
+/// `number` or `null` (NaN and ±∞, which JSON cannot write); integers
+/// `integer` and at least 0 (the wire types' integers are unsigned).
 pub fn json_schema<T: Serialize + Default + Wire>() -> Value {
     fn of(v: &Value) -> Value {
         match v {
             Value::Object(m) => {
                 let props: Map<String, Value> = m.iter().map(|(k, v)| (k.clone(), of(v))).collect();
-                json!({"type": "object", "properties": props})
+                let required: Vec<&String> = m.keys().collect();
+                json!({"type": "object", "properties": props, "required": required, "additionalProperties": false})
             }
             Value::Array(a) => {
                 json!({"type": "array", "items": a.first().map(of).unwrap_or(json!({})), "minItems": a.len(), "maxItems": a.len()})
             }
-            Value::Number(n) if n.is_f64() => json!({"type": "number"}),
+            Value::Number(n) if n.is_f64() => json!({"type": ["number", "null"]}),
+            Value::Number(n) if n.is_u64() => json!({"type": "integer", "minimum": 0}),
             Value::Number(_) => json!({"type": "integer"}),
             Value::Bool(_) => json!({"type": "boolean"}),
             _ => json!({}),

@@ -15,7 +15,9 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use telehand_msgs::{Heartbeat, StageId, StageStats, services};
 
+use crate::clock::now_ns;
 use crate::config::{Config, Stage};
+use crate::recovery::{PartReport, repair_in_place};
 use crate::transport::Transport;
 
 /// Exit status of `teleopd run`.
@@ -34,12 +36,27 @@ struct Running {
     child: Child,
     started: Instant,
     restarts: u32,
+    /// The recorder's file.
+    output: Option<PathBuf>,
+}
+
+/// A recording part and how it ended.
+struct Part {
+    path: PathBuf,
+    /// When its recorder was found dead (monotonic ns), if it was, and the
+    /// repair of what it left, under way.
+    killed: Option<(u64, std::thread::JoinHandle<Result<PartReport>>)>,
 }
 
 /// Most restarts of one stage before the run gives up.
 pub const MAX_RESTARTS: u32 = 5;
 
-fn spawn(stage: Stage, config: &Config, config_path: &Path, recordings: &mut Vec<PathBuf>) -> Result<Child> {
+fn spawn(
+    stage: Stage,
+    config: &Config,
+    config_path: &Path,
+    recordings: &mut Vec<Part>,
+) -> Result<(Child, Option<PathBuf>)> {
     let mut cmd = if stage == Stage::Plant {
         // An external program (the MuJoCo plant by default), not a teleopd subcommand.
         let (program, args) = config.plant.command.split_first().context("plant.command is empty")?;
@@ -57,16 +74,55 @@ fn spawn(stage: Stage, config: &Config, config_path: &Path, recordings: &mut Vec
         // folder) writes the next free name.
         let dir = config_path.parent().unwrap_or(Path::new("."));
         let mut path = crate::stages::unused_path(&dir.join("teleopd.mcap"));
-        while recordings.contains(&path) {
+        while recordings.iter().any(|p| p.path == path) {
             path = crate::stages::unused_path(&path.with_extension("next.mcap"));
         }
         cmd.arg("--output").arg(&path);
-        recordings.push(path);
+        recordings.push(Part { path: path.clone(), killed: None });
     }
-    cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit()).spawn().with_context(|| match stage {
-        Stage::Plant => format!("starting the plant stage ({:?})", config.plant.command),
-        _ => format!("starting the {} stage", stage.name()),
-    })
+    let output = (stage == Stage::Record).then(|| recordings.last().expect("pushed").path.clone());
+    let child =
+        cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::inherit()).spawn().with_context(
+            || match stage {
+                Stage::Plant => format!("starting the plant stage ({:?})", config.plant.command),
+                _ => format!("starting the {} stage", stage.name()),
+            },
+        )?;
+    Ok((child, output))
+}
+
+/// Repairs, in the background, the part a dead recorder left.
+fn repair_part(recordings: &mut [Part], path: &Path) {
+    if let Some(part) = recordings.iter_mut().find(|p| p.path == path) {
+        let p = part.path.clone();
+        part.killed = Some((now_ns(), std::thread::spawn(move || repair_in_place(&p))));
+    }
+}
+
+/// Repairs the unfinished recordings a killed run left in `dir`
+/// (`teleopd*.mcap`), so they open in standard readers.
+fn repair_leftovers(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for path in entries.flatten().map(|e| e.path()) {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if !(name.starts_with("teleopd") && name.ends_with(".mcap")) {
+            continue;
+        }
+        match std::fs::read(&path).map(|b| crate::recovery::is_finished(&b)) {
+            Ok(false) => match repair_in_place(&path) {
+                Ok(r) => tracing::warn!(
+                    "{}: left unfinished by an earlier run; repaired ({} messages in {} chunks kept)",
+                    path.display(),
+                    r.messages,
+                    r.chunks
+                ),
+                Err(e) => {
+                    tracing::error!("{}: left unfinished by an earlier run; cannot repair: {e:#}", path.display())
+                }
+            },
+            _ => continue,
+        }
+    }
 }
 
 fn signal(child: &Child, sig: i32) {
@@ -80,6 +136,10 @@ fn signal(child: &Child, sig: i32) {
 pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)> {
     let out = PathBuf::from(&config.run.out_dir);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+
+    // Everything the stages will open, checked once before any starts: a
+    // start-up error is one message and exit 2, not a restart loop.
+    crate::preflight::check(config, &out).context("start-up check")?;
 
     let config_path = out.join("config.toml");
     std::fs::write(&config_path, toml::to_string(config)?)
@@ -95,15 +155,13 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
         order.push(Stage::Bridge);
     }
     order.sort_by_key(|s| if *s == Stage::Record { 0 } else { 1 });
+    repair_leftovers(&out);
     let mut running = Vec::new();
     let mut recordings = Vec::new();
+    let start_ns = now_ns();
     for stage in order {
-        running.push(Running {
-            stage,
-            child: spawn(stage, config, &config_path, &mut recordings)?,
-            started: Instant::now(),
-            restarts: 0,
-        });
+        let (child, output) = spawn(stage, config, &config_path, &mut recordings)?;
+        running.push(Running { stage, child, started: Instant::now(), restarts: 0, output });
     }
 
     let start = Instant::now();
@@ -148,7 +206,12 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
                 let _ = r.child.kill();
                 let _ = r.child.wait();
             }
-            r.child = spawn(r.stage, config, &config_path, &mut recordings)?;
+            if let Some(dead) = r.output.take() {
+                // The new recorder writes a new part at once; the old one
+                // is repaired beside it.
+                repair_part(&mut recordings, &dead);
+            }
+            (r.child, r.output) = spawn(r.stage, config, &config_path, &mut recordings)?;
             r.started = Instant::now();
             r.restarts += 1;
             last_beat.remove(&id);
@@ -184,6 +247,9 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
                     let _ = r.child.kill();
                     let _ = r.child.wait();
                     clean = false;
+                    if let Some(dead) = r.output.take() {
+                        repair_part(&mut recordings, &dead);
+                    }
                     break;
                 }
                 std::thread::sleep(Duration::from_millis(20));
@@ -198,9 +264,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     }
     let restarts: Vec<(Stage, u32)> = running.iter().map(|r| (r.stage, r.restarts)).collect();
     let mut report = report(config, start.elapsed().as_secs_f64(), &latest, &restarts, outcome);
-    for r in &recordings {
-        let _ = writeln!(report, "Recording: {}", r.display());
-    }
+    let _ = write!(report, "{}", recording_section(recordings, start_ns));
     let report_path = out.join("report.md");
     std::fs::write(&report_path, &report).with_context(|| format!("writing {}", report_path.display()))?;
     let mut stdout = std::io::stdout();
@@ -283,4 +347,55 @@ fn report(
         "\nLatency: master = glove sample to hand state back (round trip); link = one-way intent delay; slave = glove sample to intent applied."
     );
     s
+}
+
+/// The report's account of the recording: its parts (one per recorder
+/// process), what each holds, and what a killed recorder lost. Ends with
+/// the `Recording: <path>` lines.
+fn recording_section(recordings: Vec<Part>, start_ns: u64) -> String {
+    let secs = |ns: u64| ns.saturating_sub(start_ns) as f64 * 1e-9;
+    let mut rows = String::new();
+    let mut paths = String::new();
+    let (mut readable, n) = (0, recordings.len());
+    for part in recordings {
+        let (killed_ns, result) = match part.killed {
+            Some((at, handle)) => {
+                (Some(at), handle.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the repair panicked"))))
+            }
+            // Stopped cleanly; a recorder that failed to finish is repaired here.
+            None => (None, repair_in_place(&part.path)),
+        };
+        let _ = writeln!(paths, "Recording: {}", part.path.display());
+        let name = part.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        match result {
+            Ok(r) => {
+                readable += 1;
+                let span = r.log_time_ns.map_or("–".into(), |(a, b)| format!("{:.1}–{:.1} s", secs(a), secs(b)));
+                let (state, lost) = match (r.intact, killed_ns) {
+                    (true, None) => ("finished".to_string(), "nothing".to_string()),
+                    (true, Some(_)) => ("finished before the recorder died".into(), "nothing".into()),
+                    (false, at) => {
+                        let after = r.log_time_ns.map_or(start_ns, |(_, b)| b);
+                        let lost = match at {
+                            Some(at) => format!(
+                                "the chunk in flight: at most {:.2} s (last message kept at {:.2} s, recorder found dead at {:.2} s)",
+                                at.saturating_sub(after) as f64 * 1e-9,
+                                secs(after),
+                                secs(at)
+                            ),
+                            None => format!("the chunk in flight after {:.2} s", secs(after)),
+                        };
+                        (format!("repaired ({})", r.stopped_by.as_deref().unwrap_or("no summary")), lost)
+                    }
+                };
+                let _ = writeln!(rows, "| {name} | {} | {} | {span} | {state} | {lost} |", r.messages, r.chunks);
+            }
+            Err(e) => {
+                let _ = writeln!(rows, "| {name} | | | | unreadable: {e:#} | |");
+            }
+        }
+    }
+    let mut s = format!("\n## Recording\n\n{n} part(s), {readable} readable by standard MCAP readers.\n\n");
+    let _ = writeln!(s, "| part | messages | chunks | log time | state | lost |\n|---|---|---|---|---|---|");
+    s + &rows + "\n" + &paths
 }

@@ -205,14 +205,21 @@ fn kill_9_of_each_stage_in_turn_is_survived() {
         let row = report.lines().find(|l| l.starts_with(&format!("| {stage} |"))).unwrap();
         assert!(row.trim_end().ends_with("| 1 |"), "one restart: {row}");
     }
-    // The killed recorder's file keeps what it had written; the new one is
-    // finalised; the run went on and the hand still got intents.
+    // The killed recorder's part keeps what it had written and was repaired
+    // into a finished file; the new one is finished; the run went on and
+    // the hand still got intents.
     let recordings: Vec<PathBuf> =
         report.lines().filter_map(|l| l.strip_prefix("Recording: ")).map(PathBuf::from).collect();
     assert_eq!(recordings.len(), 2, "{report}");
+    assert!(
+        report.contains("2 part(s), 2 readable") && report.contains("| teleopd.mcap |") && report.contains("repaired"),
+        "{report}"
+    );
     assert!(readable_messages(&recordings[0]) > 100);
-    let bytes = std::fs::read(&recordings[1]).unwrap();
-    assert!(mcap::Summary::read(&bytes).unwrap().is_some());
+    for part in &recordings {
+        let bytes = std::fs::read(part).unwrap();
+        assert!(mcap::Summary::read(&bytes).unwrap().is_some(), "{} finished", part.display());
+    }
     let states = read_topic::<HandState>(&recordings[1], services::HAND_STATE_TX).unwrap();
     assert!(states.iter().any(|(_, s)| s.intent_seq > 0));
     // The slave followed the restarted master at once, though its intents
@@ -259,4 +266,42 @@ fn a_bad_configuration_is_a_clear_error() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml") && err.contains("turbo"), "{err}");
+}
+
+/// A resource a stage needs is missing or bad: `teleopd run` refuses to
+/// start (exit 2) with one message naming the file and the key, and starts
+/// no stage (no restart loop, no recording).
+#[test]
+fn a_start_up_error_is_one_message_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let damaged = dir.path().join("damaged.safetensors");
+    let mut weights =
+        std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/attention_cnn.safetensors")).unwrap();
+    let n = weights.len();
+    weights[n - 100] ^= 0x40; // inside the tensor data
+    std::fs::write(&damaged, weights).unwrap();
+    let cases: [(&str, String, &str); 4] = [
+        ("slave.urdf", "/nonexistent/hand.urdf".into(), "No such file"),
+        ("master.model", "/nonexistent/attention_cnn.safetensors".into(), "No such file"),
+        ("master.model", damaged.display().to_string(), "checksum"),
+        ("link.to_robot", "/nonexistent/profile.toml".into(), "No such file"),
+    ];
+    for (i, (key, value, why)) in cases.iter().enumerate() {
+        let mut c = Config::default();
+        c.run.out_dir = dir.path().join(format!("out{i}")).display().to_string();
+        c.run.ipc_namespace = "t_startup".into();
+        let mut table: toml::Table = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
+        let (section, field) = key.split_once('.').unwrap();
+        table[section].as_table_mut().unwrap().insert(field.into(), toml::Value::String(value.clone()));
+        let path = dir.path().join(format!("c{i}.toml"));
+        std::fs::write(&path, toml::to_string(&table).unwrap()).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_teleopd")).arg("--config").arg(&path).arg("run").output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{key}: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(lines.len(), 1, "{key}: one message: {err}");
+        assert!(lines[0].contains(key) && lines[0].contains(value.as_str()) && lines[0].contains(why), "{err}");
+        assert_eq!(lines[0].matches(why).count(), 1, "the cause said once: {err}");
+        assert!(!dir.path().join(format!("out{i}/teleopd.mcap")).exists(), "no stage started");
+    }
 }

@@ -89,8 +89,8 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
         })?),
         kind @ ("attention-cnn" | "lstm") => {
             let path = resolve_model_path(&config.master.model);
-            let p = telehand_predictor::load_predictor(&path)
-                .with_context(|| format!("master.model {}", path.display()))?;
+            // The predictor's errors name the file.
+            let p = telehand_predictor::load_predictor(&path).context("master.model")?;
             if p.name() != kind {
                 bail!("master.model {} holds a {} model, but master.predictor is {kind}", path.display(), p.name());
             }
@@ -103,12 +103,7 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
 /// A relative model path is taken from the working directory, or else from
 /// the source tree's root (so tests and installed binaries find `models/`).
 pub fn resolve_model_path(model: &str) -> std::path::PathBuf {
-    let p = std::path::PathBuf::from(model);
-    if p.is_absolute() || p.exists() {
-        return p;
-    }
-    let in_tree = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
-    if in_tree.exists() { in_tree } else { p }
+    crate::config::resolve_path(model)
 }
 
 impl MasterStage {

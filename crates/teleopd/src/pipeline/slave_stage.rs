@@ -70,8 +70,8 @@ pub fn object_model(shape: &str, size: f64, inset: f64) -> ObjectModel {
 impl SlaveStage {
     /// The stage for a configuration.
     pub fn new(config: &Config) -> Result<Self> {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf");
-        let model = Model::from_urdf_file(urdf).context("hand model")?;
+        let urdf = crate::config::resolve_path(&config.slave.urdf);
+        let model = Model::from_urdf_file(&urdf).context("slave.urdf")?;
         let object = object_model(&config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
         let grasp = Grasp::tripod(&model, object).context("grasp")?;
         let mut cc: ControllerConfig = config.slave.controller.clone();

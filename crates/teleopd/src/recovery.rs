@@ -1,0 +1,321 @@
+//! Recordings cut short (a killed recorder, a full disk) made whole again.
+//!
+//! A killed recorder leaves an MCAP file without its summary and footer,
+//! ending in the chunk it was writing (whose length was never filled in):
+//! standard readers refuse it. [`recover`] reads such a file record by
+//! record with the mcap crate's linear reader and writes every message of
+//! every complete chunk to a new, finished file: the same schemas and
+//! channels (same ids), the same message headers (sequence, log and
+//! publish times), the same chunk boundaries (one chunk written per chunk
+//! read), and the indexes and summary rewritten by the mcap writer. What is
+//! lost is the chunk in flight: under [`crate::recorder::CHUNK_MAX_AGE_NS`]
+//! of data.
+//!
+//! `teleopd recover IN OUT` runs it by hand; the supervisor repairs the part
+//! of a recorder it restarts ([`repair_in_place`]), and at start-up any
+//! unfinished part a killed run left in the output folder.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use mcap::records::Record;
+
+/// What reading (and, for a damaged file, rewriting) a recording found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PartReport {
+    /// The file.
+    pub path: PathBuf,
+    /// It was finished (summary and footer) and needed no repair.
+    pub intact: bool,
+    /// Messages kept.
+    pub messages: u64,
+    /// Chunks kept.
+    pub chunks: u64,
+    /// Log time (ns) of the first and the last message kept.
+    pub log_time_ns: Option<(u64, u64)>,
+    /// Why reading stopped before a clean end (the damaged tail), if it did.
+    pub stopped_by: Option<String>,
+    /// Messages kept per topic.
+    pub per_topic: BTreeMap<String, u64>,
+}
+
+/// Whether `bytes` is a finished MCAP file: a footer and a readable summary.
+pub fn is_finished(bytes: &[u8]) -> bool {
+    matches!(mcap::Summary::read(bytes), Ok(Some(_)))
+}
+
+/// Reads a finished recording's figures without rewriting it.
+pub fn inspect(path: &Path) -> Result<PartReport> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    if !is_finished(&bytes) {
+        bail!("{}: not a finished MCAP file (no summary or footer); `teleopd recover` repairs it", path.display());
+    }
+    let mut r = PartReport { path: path.to_path_buf(), intact: true, ..PartReport::default() };
+    r.chunks = mcap::Summary::read(&bytes)?.map_or(0, |s| s.chunk_indexes.len() as u64);
+    for m in mcap::MessageStream::new(&bytes).with_context(|| format!("{}: not an MCAP file", path.display()))? {
+        let m = m.with_context(|| format!("{}: corrupt MCAP record", path.display()))?;
+        r.count(&m.channel.topic, m.log_time);
+    }
+    Ok(r)
+}
+
+impl PartReport {
+    fn count(&mut self, topic: &str, log_time: u64) {
+        self.messages += 1;
+        *self.per_topic.entry(topic.to_string()).or_default() += 1;
+        self.log_time_ns = Some(match self.log_time_ns {
+            None => (log_time, log_time),
+            Some((a, b)) => (a.min(log_time), b.max(log_time)),
+        });
+    }
+}
+
+/// A record of the data section, owned, as it will be written again.
+enum Owned {
+    Schema { id: u16, name: String, encoding: String, data: Vec<u8> },
+    Channel(mcap::records::Channel),
+    Message { header: mcap::records::MessageHeader, data: Vec<u8> },
+}
+
+fn owned(r: Record<'_>) -> Option<Owned> {
+    match r {
+        Record::Schema { header, data } => {
+            Some(Owned::Schema { id: header.id, name: header.name, encoding: header.encoding, data: data.into_owned() })
+        }
+        Record::Channel(c) => Some(Owned::Channel(c)),
+        Record::Message { header, data } => Some(Owned::Message { header, data: data.into_owned() }),
+        _ => None,
+    }
+}
+
+/// Reads `input` up to its first damaged record and writes what it holds to
+/// `output` as a finished file (see the module's docs). `output` must not
+/// be `input`; [`repair_in_place`] rewrites a file where it is.
+pub fn recover(input: &Path, output: &Path) -> Result<PartReport> {
+    let bytes = std::fs::read(input).with_context(|| format!("{}: cannot read", input.display()))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        bail!("{}: not an MCAP file (no magic bytes at the start)", input.display());
+    }
+    let report = PartReport { path: output.to_path_buf(), intact: is_finished(&bytes), ..PartReport::default() };
+    let mut records = mcap::read::LinearReader::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
+        .with_context(|| format!("{}: not an MCAP file", input.display()))?
+        .peekable();
+    let profile = match records.peek() {
+        Some(Ok(Record::Header(h))) => h.profile.clone(),
+        _ => String::new(),
+    };
+    let file = File::create(output).with_context(|| format!("{}: cannot create", output.display()))?;
+    let writer = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Lz4))
+        // Chunks end where the original's ended (`flush` after each).
+        .chunk_size(None)
+        .profile(profile)
+        .create(BufWriter::new(file))
+        .with_context(|| format!("{}: starting MCAP", output.display()))?;
+    let mut out = Rewriter { writer, schemas: BTreeSet::new(), topics: BTreeMap::new(), report };
+    for record in records {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                out.report.stopped_by = Some(e.to_string());
+                break;
+            }
+        };
+        match record {
+            Record::Chunk { header, data } => {
+                // A chunk is kept whole or not at all.
+                let held: Result<Vec<Owned>, _> =
+                    mcap::read::ChunkReader::new(header, &data)?.filter_map(|r| r.map(owned).transpose()).collect();
+                match held {
+                    Ok(held) => {
+                        for r in held {
+                            out.put(r)?;
+                        }
+                        out.writer.flush()?;
+                        out.report.chunks += 1;
+                    }
+                    Err(e) => {
+                        out.report.stopped_by = Some(format!("a damaged chunk: {e}"));
+                        break;
+                    }
+                }
+            }
+            Record::DataEnd(_) | Record::Footer(_) => break,
+            Record::Metadata(m) => out.writer.write_metadata(&m)?,
+            r => {
+                if let Some(r) = owned(r) {
+                    out.put(r)?;
+                }
+            }
+        }
+    }
+    out.writer.finish().with_context(|| format!("{}: finishing MCAP", output.display()))?;
+    Ok(out.report)
+}
+
+/// The new file being written, and what went into it.
+struct Rewriter {
+    writer: mcap::Writer<BufWriter<File>>,
+    schemas: BTreeSet<u16>,
+    /// Topic by channel id (channels written).
+    topics: BTreeMap<u16, String>,
+    report: PartReport,
+}
+
+impl Rewriter {
+    fn put(&mut self, r: Owned) -> Result<()> {
+        match r {
+            Owned::Schema { id, name, encoding, data } => {
+                if self.schemas.insert(id) {
+                    self.writer.add_schema_with_id(id, &name, &encoding, &data)?;
+                }
+            }
+            Owned::Channel(c) => {
+                if !self.topics.contains_key(&c.id) {
+                    self.writer.add_channel_with_id(c.id, c.schema_id, &c.topic, &c.message_encoding, &c.metadata)?;
+                    self.topics.insert(c.id, c.topic);
+                }
+            }
+            Owned::Message { header, data } => {
+                let topic = self.topics.get(&header.channel_id).with_context(|| {
+                    format!("message {} on channel {}, which was never defined", header.sequence, header.channel_id)
+                })?;
+                self.writer.write_to_known_channel(&header, &data)?;
+                let topic = topic.clone();
+                self.report.count(&topic, header.log_time);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Repairs `path` where it is if it is not a finished MCAP file: the
+/// recovered file is written beside it and then renamed over it. A finished
+/// file is left untouched. Either way, the figures of what it now holds.
+pub fn repair_in_place(path: &Path) -> Result<PartReport> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    if is_finished(&bytes) {
+        return inspect(path);
+    }
+    drop(bytes);
+    let tmp = path.with_extension("mcap.repairing");
+    let mut report = recover(path, &tmp)?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: replacing it with its repair", path.display()))?;
+    report.path = path.to_path_buf();
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use telehand_msgs::{GloveSample, Header, services};
+
+    use super::*;
+    use crate::recorder::{CHUNK_MAX_AGE_NS, Recorder};
+
+    /// A recording of `n` glove samples 1 ms apart whose recorder "dies"
+    /// after the last: nothing is finished, the buffered bytes are lost.
+    fn killed_recording(path: &Path, n: u64) {
+        let mut r = Recorder::create(path).unwrap();
+        for i in 0..n {
+            let g = GloveSample { header: Header { seq: i, stamp_ns: i * 1_000_000 }, ..Default::default() };
+            r.write(services::GLOVE, 1_000_000_000 + i * 1_000_000, g.header.stamp_ns, &g).unwrap();
+        }
+        // As SIGKILL would: no finish, no flush of what is buffered.
+        std::mem::forget(r);
+    }
+
+    fn glove_seqs(path: &Path) -> Vec<u64> {
+        crate::recorder::read_topic::<GloveSample>(path, services::GLOVE)
+            .unwrap()
+            .into_iter()
+            .map(|(_, g)| g.header.seq)
+            .collect()
+    }
+
+    #[test]
+    fn a_killed_recording_keeps_every_complete_chunk() {
+        let dir = tempfile::tempdir().unwrap();
+        let (damaged, repaired) = (dir.path().join("killed.mcap"), dir.path().join("repaired.mcap"));
+        let n = 5000;
+        killed_recording(&damaged, n);
+        assert!(!is_finished(&std::fs::read(&damaged).unwrap()), "a killed recording has no summary");
+        let r = recover(&damaged, &repaired).unwrap();
+        assert!(!r.intact && r.stopped_by.is_some(), "{r:?}");
+        let bytes = std::fs::read(&repaired).unwrap();
+        assert!(is_finished(&bytes));
+        // Every message kept, in order, from the first: a prefix of what was written.
+        let seqs = glove_seqs(&repaired);
+        assert_eq!(seqs, (0..seqs.len() as u64).collect::<Vec<_>>());
+        assert_eq!(r.messages, seqs.len() as u64);
+        assert_eq!(r.per_topic.get(services::GLOVE), Some(&r.messages));
+        // Lost: at most the chunk in flight, under CHUNK_MAX_AGE_NS of log time (1 ms apart).
+        let lost = n - seqs.len() as u64;
+        assert!(lost > 0 && lost <= CHUNK_MAX_AGE_NS / 1_000_000, "lost {lost} of {n}");
+        // The summary indexes the chunks that were kept, and the channels keep their ids.
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert_eq!(summary.chunk_indexes.len() as u64, r.chunks);
+        assert_eq!(summary.channels.len(), 8, "every channel of the recorder");
+        let original_ids: BTreeSet<u16> = mcap::MessageStream::new_with_options(
+            &std::fs::read(&damaged).unwrap(),
+            mcap::read::Options::IgnoreEndMagic.into(),
+        )
+        .unwrap()
+        .take_while(|m| m.is_ok())
+        .map(|m| m.unwrap().channel.id)
+        .collect();
+        let kept_ids: BTreeSet<u16> =
+            mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap().channel.id).collect();
+        assert_eq!(original_ids, kept_ids);
+    }
+
+    #[test]
+    fn repair_in_place_finishes_a_killed_file_and_leaves_a_finished_one_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("teleopd.mcap");
+        killed_recording(&path, 2000);
+        let r = repair_in_place(&path).unwrap();
+        assert!(!r.intact && r.messages > 1000);
+        let once = std::fs::read(&path).unwrap();
+        assert!(is_finished(&once));
+        let again = repair_in_place(&path).unwrap();
+        assert!(again.intact && again.messages == r.messages && again.chunks == r.chunks);
+        assert_eq!(std::fs::read(&path).unwrap(), once, "a finished file is not rewritten");
+        assert!(!path.with_extension("mcap.repairing").exists());
+    }
+
+    /// Cut anywhere, a finished recording recovers to a finished file whose
+    /// messages are a prefix of the original's; never a panic.
+    #[test]
+    fn a_file_cut_anywhere_recovers_to_a_prefix() {
+        let dir = tempfile::tempdir().unwrap();
+        let whole = dir.path().join("whole.mcap");
+        let mut r = Recorder::create(&whole).unwrap();
+        for i in 0..1500u64 {
+            let g = GloveSample { header: Header { seq: i, stamp_ns: i }, ..Default::default() };
+            r.write(services::GLOVE, i * 1_000_000, i, &g).unwrap();
+        }
+        r.finish().unwrap();
+        let bytes = std::fs::read(&whole).unwrap();
+        let (cut, out) = (dir.path().join("cut.mcap"), dir.path().join("out.mcap"));
+        let mut kept_before = 0;
+        for k in 1..=60 {
+            let at = bytes.len() * k / 60;
+            std::fs::write(&cut, &bytes[..at]).unwrap();
+            match recover(&cut, &out) {
+                Ok(rep) => {
+                    assert!(is_finished(&std::fs::read(&out).unwrap()), "cut at {at}");
+                    let seqs = glove_seqs(&out);
+                    assert_eq!(seqs, (0..seqs.len() as u64).collect::<Vec<_>>(), "cut at {at}");
+                    assert!(seqs.len() >= kept_before, "a longer file keeps as much");
+                    kept_before = seqs.len();
+                    assert_eq!(rep.messages, seqs.len() as u64);
+                }
+                Err(e) => assert!(at < 8 && e.to_string().contains("cut.mcap"), "cut at {at}: {e:#}"),
+            }
+        }
+        assert_eq!(kept_before, 1500, "the whole file keeps everything");
+    }
+}
