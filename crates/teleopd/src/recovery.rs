@@ -47,8 +47,66 @@ pub fn is_finished(bytes: &[u8]) -> bool {
     matches!(mcap::Summary::read(bytes), Ok(Some(_)))
 }
 
-/// Reads a finished recording's figures without rewriting it.
+/// The footer record and end magic: how a finished file ends.
+const FOOTER_TAIL: u64 = 1 + 8 + 20 + 8;
+
+/// A finished recording's figures from its summary section alone (its
+/// statistics and channels), without reading the data section: `None` if
+/// the file does not end in a footer whose summary has statistics.
+pub fn summary_figures(path: &Path) -> Result<Option<PartReport>> {
+    use std::io::{Read, Seek, SeekFrom};
+    let name = || path.display().to_string();
+    let mut f = File::open(path).with_context(|| format!("{}: cannot read", name()))?;
+    let len = f.metadata().with_context(|| format!("{}: cannot read", name()))?.len();
+    if len < mcap::MAGIC.len() as u64 + FOOTER_TAIL {
+        return Ok(None);
+    }
+    let mut tail = [0u8; FOOTER_TAIL as usize];
+    f.seek(SeekFrom::End(-(FOOTER_TAIL as i64)))?;
+    f.read_exact(&mut tail)?;
+    if &tail[29..] != mcap::MAGIC || tail[0] != 0x02 {
+        return Ok(None);
+    }
+    let summary_start = u64::from_le_bytes(tail[9..17].try_into().expect("8 bytes"));
+    if summary_start == 0 || summary_start > len - FOOTER_TAIL {
+        return Ok(None);
+    }
+    let mut summary = vec![0u8; (len - FOOTER_TAIL - summary_start) as usize];
+    f.seek(SeekFrom::Start(summary_start))?;
+    f.read_exact(&mut summary)?;
+    let (mut stats, mut topics, mut chunks) = (None, BTreeMap::new(), 0u64);
+    for record in mcap::read::LinearReader::sans_magic(&summary) {
+        match record.with_context(|| format!("{}: corrupt summary", name()))? {
+            Record::Statistics(s) => stats = Some(s),
+            Record::Channel(c) => {
+                topics.insert(c.id, c.topic);
+            }
+            Record::ChunkIndex(_) => chunks += 1,
+            _ => {}
+        }
+    }
+    let Some(s) = stats else { return Ok(None) };
+    let mut per_topic = BTreeMap::new();
+    for (id, n) in &s.channel_message_counts {
+        *per_topic.entry(topics.get(id).cloned().unwrap_or_else(|| format!("channel {id}"))).or_default() += n;
+    }
+    Ok(Some(PartReport {
+        path: path.to_path_buf(),
+        intact: true,
+        messages: s.message_count,
+        chunks,
+        log_time_ns: (s.message_count > 0).then_some((s.message_start_time, s.message_end_time)),
+        stopped_by: None,
+        per_topic,
+    }))
+}
+
+/// Reads a finished recording's figures without rewriting it: from its
+/// summary where that has statistics, else by reading every message.
 pub fn inspect(path: &Path) -> Result<PartReport> {
+    if let Some(r) = summary_figures(path)? {
+        return Ok(r);
+    }
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     if !is_finished(&bytes) {
         bail!("{}: not a finished MCAP file (no summary or footer); `teleopd recover` repairs it", path.display());
@@ -120,7 +178,13 @@ pub fn recover(input: &Path, output: &Path) -> Result<PartReport> {
         let record = match record {
             Ok(r) => r,
             Err(e) => {
-                out.report.stopped_by = Some(e.to_string());
+                out.report.stopped_by = Some(match e {
+                    // A chunk header whose length the killed writer never filled in.
+                    mcap::McapError::RecordTooLarge { .. } | mcap::McapError::UnexpectedEof => {
+                        format!("the unfinished record at the end was dropped: {e}")
+                    }
+                    e => format!("the damaged rest was dropped: {e}"),
+                });
                 break;
             }
         };
@@ -196,6 +260,9 @@ impl Rewriter {
 /// recovered file is written beside it and then renamed over it. A finished
 /// file is left untouched. Either way, the figures of what it now holds.
 pub fn repair_in_place(path: &Path) -> Result<PartReport> {
+    if let Some(r) = summary_figures(path)? {
+        return Ok(r);
+    }
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     if is_finished(&bytes) {
         return inspect(path);
@@ -281,7 +348,16 @@ mod tests {
         let once = std::fs::read(&path).unwrap();
         assert!(is_finished(&once));
         let again = repair_in_place(&path).unwrap();
-        assert!(again.intact && again.messages == r.messages && again.chunks == r.chunks);
+        assert!(again.intact && again.messages == r.messages && again.chunks == r.chunks, "{again:?} {r:?}");
+        assert_eq!(again.log_time_ns, r.log_time_ns);
+        assert_eq!(again.per_topic, r.per_topic);
+        // The summary's figures are those of reading every message.
+        let mut full = PartReport { path: path.clone(), intact: true, chunks: r.chunks, ..Default::default() };
+        for m in mcap::MessageStream::new(&once).unwrap() {
+            let m = m.unwrap();
+            full.count(&m.channel.topic, m.log_time);
+        }
+        assert_eq!(again, full);
         assert_eq!(std::fs::read(&path).unwrap(), once, "a finished file is not rewritten");
         assert!(!path.with_extension("mcap.repairing").exists());
     }

@@ -378,14 +378,19 @@ fn recording_section(recordings: Vec<Part>, start_ns: u64) -> String {
                         let after = r.log_time_ns.map_or(start_ns, |(_, b)| b);
                         let lost = match at {
                             Some(at) => format!(
-                                "the chunk in flight: at most {:.2} s (last message kept at {:.2} s, recorder found dead at {:.2} s)",
+                                "the chunk in flight: at most {:.2} s (last message kept at {:.2} s, recorder found dead at {:.2} s; {})",
                                 at.saturating_sub(after) as f64 * 1e-9,
                                 secs(after),
-                                secs(at)
+                                secs(at),
+                                r.stopped_by.as_deref().unwrap_or("no summary")
                             ),
-                            None => format!("the chunk in flight after {:.2} s", secs(after)),
+                            None => format!(
+                                "the chunk in flight after {:.2} s ({})",
+                                secs(after),
+                                r.stopped_by.as_deref().unwrap_or("no summary")
+                            ),
                         };
-                        (format!("repaired ({})", r.stopped_by.as_deref().unwrap_or("no summary")), lost)
+                        ("repaired".to_string(), lost)
                     }
                 };
                 let _ = writeln!(rows, "| {name} | {} | {} | {span} | {state} | {lost} |", r.messages, r.chunks);
