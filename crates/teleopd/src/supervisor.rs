@@ -108,19 +108,16 @@ fn repair_leftovers(dir: &Path) {
         if !(name.starts_with("teleopd") && name.ends_with(".mcap")) {
             continue;
         }
-        match std::fs::read(&path).map(|b| crate::recovery::is_finished(&b)) {
-            Ok(false) => match repair_in_place(&path) {
-                Ok(r) => tracing::warn!(
-                    "{}: left unfinished by an earlier run; repaired ({} messages in {} chunks kept)",
-                    path.display(),
-                    r.messages,
-                    r.chunks
-                ),
-                Err(e) => {
-                    tracing::error!("{}: left unfinished by an earlier run; cannot repair: {e:#}", path.display())
-                }
-            },
-            _ => continue,
+        // A finished file is only looked at (its footer and summary).
+        match repair_in_place(&path) {
+            Ok(r) if r.intact => {}
+            Ok(r) => tracing::warn!(
+                "{}: left unfinished by an earlier run; repaired ({} messages in {} chunks kept)",
+                path.display(),
+                r.messages,
+                r.chunks
+            ),
+            Err(e) => tracing::error!("{}: left unfinished by an earlier run; cannot repair: {e:#}", path.display()),
         }
     }
 }

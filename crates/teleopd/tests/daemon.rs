@@ -248,13 +248,29 @@ fn stale_resources_of_a_crashed_run_are_recovered() {
     }
     let _ = wait(child, Duration::from_secs(10));
     std::thread::sleep(Duration::from_millis(200));
-    // A new daemon on the same services starts, runs and finishes cleanly.
+    // Nobody finished or repaired the recording: standard readers refuse
+    // it; `teleopd recover` writes a finished copy of all it holds.
+    let killed = dir.path().join("out/teleopd.mcap");
+    assert!(mcap::Summary::read(&std::fs::read(&killed).unwrap()).map_or(true, |s| s.is_none()));
+    let copy = dir.path().join("recovered.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_teleopd")).arg("recover").arg(&killed).arg(&copy).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(&copy).unwrap();
+    assert!(mcap::Summary::read(&bytes).unwrap().is_some());
+    let all = mcap::MessageStream::new(&bytes).unwrap().collect::<Result<Vec<_>, _>>().unwrap();
+    assert_eq!(all.len(), readable_messages(&killed), "every message before the damaged tail");
+    assert!(all.len() > 100);
+    // A new daemon on the same services starts, runs and finishes cleanly,
+    // and first repairs the part the killed run left.
     let config2 = write_config(dir.path(), "t_stale", 4.0);
     let code = wait(start(&config2), Duration::from_secs(60));
     assert_eq!(code, 0);
     let report = std::fs::read_to_string(dir.path().join("out/report.md")).unwrap();
     let slave = report.lines().find(|l| l.starts_with("| slave |")).unwrap();
     assert!(!slave.contains("no statistics"), "{report}");
+    let repaired = std::fs::read(&killed).unwrap();
+    assert!(mcap::Summary::read(&repaired).unwrap().is_some(), "the left-over part was repaired");
+    assert_eq!(mcap::MessageStream::new(&repaired).unwrap().count(), all.len());
 }
 
 #[test]
