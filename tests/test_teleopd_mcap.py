@@ -1,7 +1,9 @@
 """The daemon's recording, read by a reader that is not ours: the Python
 `mcap` package. A real multi-process run is stopped with SIGINT; the file
 must be finalised (summary present), chunked, and every message must decode
-as JSON that validates against its channel's JSON Schema's field names."""
+as JSON that validates against its channel's JSON Schema (the `jsonschema`
+package: field names, types, fixed array lengths; a NaN figure is written
+as `null`, which the schema allows)."""
 
 import json
 import os
@@ -10,6 +12,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import jsonschema
 import pytest
 from mcap.reader import make_reader
 
@@ -42,15 +45,33 @@ def test_sigint_leaves_a_valid_mcap(tmp_path, teleopd):
         assert len(summary.chunk_indexes) >= 1
         topics = {c.topic for c in summary.channels.values()}
         assert "telehand/master/glove" in topics and "telehand/slave/hand_state" in topics
+        validators = {}
         for schema in summary.schemas.values():
             assert schema.encoding == "jsonschema"
-            json.loads(schema.data)
-        counts = {}
+            s = json.loads(schema.data)
+            jsonschema.Draft202012Validator.check_schema(s)
+            validators[schema.id] = jsonschema.Draft202012Validator(s)
+        counts, nulls, stats = {}, 0, None
         for schema, channel, message in reader.iter_messages():
             body = json.loads(message.data)
+            errors = list(validators[schema.id].iter_errors(body))
+            assert not errors, (channel.topic, body, [e.message for e in errors])
             props = json.loads(schema.data)["properties"]
             assert set(body) == set(props), channel.topic
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == "telehand/stats":
+                stats = (schema.id, body)
+                nulls += sum(v is None for v in body.values())
+    print("StageStats figures written as null (NaN):", nulls)
+    # The schema is not vacuous: a NaN figure (null) passes, a wrong type,
+    # a missing field or an extra one does not.
+    sid, body = stats
+    v = validators[sid]
+    assert v.is_valid({**body, "latency_p50_ms": None})
+    assert not v.is_valid({**body, "latency_p50_ms": "NaN"})
+    assert not v.is_valid({k: x for k, x in body.items() if k != "iterations"})
+    assert not v.is_valid({**body, "extra": 1})
+    assert not v.is_valid({**body, "header": {**body["header"], "seq": -1}})
     assert counts.get("telehand/master/glove", 0) > 200, counts
     assert counts.get("telehand/slave/intent", 0) > 200, counts
     assert counts.get("telehand/master/hand_state", 0) > 100, counts

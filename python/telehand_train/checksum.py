@@ -36,12 +36,25 @@ def _split(data: bytes, origin: str) -> tuple[dict, bytes]:
     text = data[8 : 8 + n].rstrip(b" ")
     if not text.endswith(b"}"):
         raise ValueError(f"{origin}: the header does not end in its JSON object and space padding")
-    return json.loads(text), data[8 + n :]
+    try:
+        header = json.loads(text)
+    except ValueError as e:  # bad JSON or bad UTF-8
+        raise ValueError(f"{origin}: header: {e}") from e
+    if not isinstance(header, dict):
+        raise ValueError(f"{origin}: header is not a JSON object")
+    return header, data[8 + n :]
 
 
 def content_checksum(data: bytes, origin: str = "<bytes>") -> str:
-    """The checksum of a safetensors file's bytes."""
+    """The checksum of a safetensors file's bytes; ``ValueError`` naming ``origin`` if it has none."""
     header, tensor_data = _split(data, origin)
+    try:
+        return _digest(header, tensor_data)
+    except (KeyError, TypeError, AttributeError) as e:
+        raise ValueError(f"{origin}: not a safetensors header: {e!r}") from e
+
+
+def _digest(header: dict, tensor_data: bytes) -> str:
     h = hashlib.sha256()
 
     def put(s: str) -> None:

@@ -20,7 +20,7 @@ pytest.importorskip("safetensors")
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
-from telehand_train import export, normalise  # noqa: E402
+from telehand_train import checksum, export, normalise  # noqa: E402
 from telehand_train.data import standin_sequences, windows  # noqa: E402
 from telehand_train.models import AttentionCnn, AttentionCnnConfig, Lstm, LstmConfig  # noqa: E402
 
@@ -83,6 +83,23 @@ def test_export_roundtrip(tmp_path, cls, cfg):
     w = export.golden_windows(4, 20)
     np.testing.assert_array_equal(export.predict(m, w, 0.05), export.predict(m2, w, 0.05))
     assert json.loads(meta["config"]) == cfg.to_dict()
+    assert meta["checksum"].startswith("sha256:") and meta["checksum"] == checksum.verify(path)
+
+
+@pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
+def test_shipped_models_carry_their_checksum_and_damage_is_refused(tmp_path, arch):
+    src = MODELS / f"{arch}.safetensors"
+    checksum.verify(src)
+    data = bytearray(src.read_bytes())
+    rng = np.random.default_rng(19)
+    for k in range(20):
+        bad = bytearray(data)
+        at = int(rng.integers(0, len(bad)))
+        bad[at] ^= int(rng.integers(1, 256))
+        path = tmp_path / f"{k}.safetensors"
+        path.write_bytes(bytes(bad))
+        with pytest.raises(ValueError, match=str(path)):
+            export.load_model(path)
 
 
 def test_tiny_training_run_is_deterministic(tmp_path):
