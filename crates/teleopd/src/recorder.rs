@@ -74,6 +74,12 @@ impl Recorder {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
         let file = File::create(path).with_context(|| format!("{}: cannot create", path.display()))?;
+        // Held while the file is written, so no repair touches it
+        // (`crate::recovery::repair_in_place`); the kernel drops it when
+        // this process ends, however it ends.
+        if !crate::recovery::lock_exclusive(&file).with_context(|| format!("{}: cannot lock", path.display()))? {
+            anyhow::bail!("{}: another recorder is writing it", path.display());
+        }
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Lz4))
             .chunk_size(Some(CHUNK_SIZE))

@@ -23,6 +23,19 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use mcap::records::Record;
 
+/// Takes an exclusive advisory lock (`flock`) on `file` without waiting:
+/// `false` if another open file holds one. The recorder holds it while it
+/// writes; the kernel drops it when the recorder dies, however it dies.
+pub fn lock_exclusive(file: &File) -> std::io::Result<bool> {
+    use std::os::fd::AsRawFd;
+    // SAFETY: flock(2) on a descriptor `file` owns and keeps open.
+    if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    if e.raw_os_error() == Some(libc::EWOULDBLOCK) { Ok(false) } else { Err(e) }
+}
+
 /// What reading (and, for a damaged file, rewriting) a recording found.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PartReport {
@@ -259,9 +272,17 @@ impl Rewriter {
 /// Repairs `path` where it is if it is not a finished MCAP file: the
 /// recovered file is written beside it and then renamed over it. A finished
 /// file is left untouched. Either way, the figures of what it now holds.
+///
+/// A file a live recorder is writing (it holds an exclusive `flock` on it,
+/// see [`lock_exclusive`]) is an error and left alone: two daemons may share
+/// an output folder.
 pub fn repair_in_place(path: &Path) -> Result<PartReport> {
     if let Some(r) = summary_figures(path)? {
         return Ok(r);
+    }
+    let held = File::open(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    if !lock_exclusive(&held).with_context(|| format!("{}: cannot lock", path.display()))? {
+        bail!("{}: a running recorder is writing it; left as it is", path.display());
     }
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     if is_finished(&bytes) {
@@ -284,14 +305,18 @@ mod tests {
 
     /// A recording of `n` glove samples 1 ms apart whose recorder "dies"
     /// after the last: nothing is finished, the buffered bytes are lost.
+    /// (What is on disk is copied to `path` while the recorder still holds
+    /// its lock: the copy is what a killed one leaves.)
     fn killed_recording(path: &Path, n: u64) {
-        let mut r = Recorder::create(path).unwrap();
+        let live = path.with_extension("live.mcap");
+        let mut r = Recorder::create(&live).unwrap();
         for i in 0..n {
             let g = GloveSample { header: Header { seq: i, stamp_ns: i * 1_000_000 }, ..Default::default() };
             r.write(services::GLOVE, 1_000_000_000 + i * 1_000_000, g.header.stamp_ns, &g).unwrap();
         }
         // As SIGKILL would: no finish, no flush of what is buffered.
         std::mem::forget(r);
+        std::fs::copy(&live, path).unwrap();
     }
 
     fn glove_seqs(path: &Path) -> Vec<u64> {
@@ -336,6 +361,22 @@ mod tests {
         let kept_ids: BTreeSet<u16> =
             mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap().channel.id).collect();
         assert_eq!(original_ids, kept_ids);
+    }
+
+    #[test]
+    fn a_file_a_live_recorder_writes_is_left_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("teleopd.mcap");
+        let mut live = Recorder::create(&path).unwrap();
+        let g = GloveSample::default();
+        live.write(services::GLOVE, 1, 1, &g).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        let e = format!("{:#}", repair_in_place(&path).unwrap_err());
+        assert!(e.contains("running recorder") && e.contains("teleopd.mcap"), "{e}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // Once it is gone (here: finished), the file is whole.
+        live.finish().unwrap();
+        assert!(repair_in_place(&path).unwrap().intact);
     }
 
     #[test]
