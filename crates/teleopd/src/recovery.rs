@@ -193,10 +193,13 @@ pub fn recover(input: &Path, output: &Path) -> Result<PartReport> {
             Err(e) => {
                 out.report.stopped_by = Some(match e {
                     // A chunk header whose length the killed writer never filled in.
-                    mcap::McapError::RecordTooLarge { .. } | mcap::McapError::UnexpectedEof => {
-                        format!("the unfinished record at the end was dropped: {e}")
+                    mcap::McapError::RecordTooLarge { opcode: 0x06, .. } => {
+                        "its last chunk was never closed (its length never written)".to_string()
                     }
-                    e => format!("the damaged rest was dropped: {e}"),
+                    mcap::McapError::RecordTooLarge { .. } | mcap::McapError::UnexpectedEof => {
+                        format!("it ends in a record cut short: {e}")
+                    }
+                    e => format!("the rest is unreadable: {e}"),
                 });
                 break;
             }
@@ -215,7 +218,7 @@ pub fn recover(input: &Path, output: &Path) -> Result<PartReport> {
                         out.report.chunks += 1;
                     }
                     Err(e) => {
-                        out.report.stopped_by = Some(format!("a damaged chunk: {e}"));
+                        out.report.stopped_by = Some(format!("a chunk that cannot be read, and what follows it: {e}"));
                         break;
                     }
                 }
