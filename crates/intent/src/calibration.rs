@@ -114,7 +114,7 @@ impl Calibration {
     /// Reads a calibration file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| IntentError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|error| IntentError::Io { path: path.to_path_buf(), error })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -130,7 +130,7 @@ impl Calibration {
     /// Writes the file.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_toml_string()).map_err(|source| IntentError::Io { path: path.to_path_buf(), source })
+        std::fs::write(path, self.to_toml_string()).map_err(|error| IntentError::Io { path: path.to_path_buf(), error })
     }
 
     /// Checks that this calibration belongs to the glove and estimator it
