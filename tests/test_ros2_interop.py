@@ -17,10 +17,13 @@ Each test uses its own DDS domain so concurrent runs do not meet.
 import math
 import os
 import signal
+import socket
+import struct
 import subprocess
 import sys
 import tempfile
 import time
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -305,7 +308,7 @@ def test_cyclonedds_glove_tracker_and_hand_drive_telehand():
     domain = domain_for("subscribe")
     with tempfile.TemporaryDirectory() as tmp:
         cfg = write_config(Path(tmp), domain, extra_bridge="""
-glove_input = true
+glove_source = "ros"
 tracker_input = true
 hand_input = true
 """)
@@ -362,6 +365,206 @@ hand_input = true
         assert any(abs(p.pose.orientation.z - tracked.orientation.z) < 1e-12 and
                    abs(p.pose.position.y - 0.02) < 1e-12 for p in got["object"]), "tracker pose not reported"
         assert any(list(j.position) == hand_q for j in got["joint_states"]), "real hand's joints not reported"
+
+
+# Wonik's allegro_hand_ros2 (Allegro V4): finger 0 is the thumb, then index,
+# middle, ring; telehand's URDF has index (joint_0..3), middle, ring, thumb
+# (joint_12..15). WONIK_TO_URDF[k] = the URDF joint at command position k.
+WONIK_TO_URDF = [12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]
+
+
+def urdf_limits() -> dict[str, tuple[float, float]]:
+    import xml.etree.ElementTree as ET
+    root = ET.parse(ROOT / "urdf" / "allegro_hand_right.urdf").getroot()
+    return {j.get("name"): (float(j.find("limit").get("lower")), float(j.find("limit").get("upper")))
+            for j in root.iter("joint") if j.get("type") == "revolute"}
+
+
+def test_joint_states_and_commands_are_in_woniks_thumb_first_order():
+    """A Cyclone subscriber in the Wonik driver's place: ah_joint00..03 must
+    carry telehand's thumb (URDF joint_12..15, as recorded in the MCAP),
+    and the command array must be in the position controller's order."""
+    from mcap.reader import make_reader
+
+    domain = domain_for("wonik")
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = write_config(Path(tmp), domain, stages='["master", "link", "slave", "record"]')
+        dp = DomainParticipant(domain)
+        readers = {
+            "joint_states": DataReader(dp, Topic(dp, "rt/telehand/joint_states", JointState), qos=SENSOR_QOS),
+            "commands": DataReader(dp, Topic(dp, "rt/allegro_hand_position_controller/commands", Float64MultiArray),
+                                   qos=RELIABLE_QOS),
+        }
+        daemon = Daemon(cfg)
+        try:
+            got = take_until(readers, lambda g: all(len(v) >= 20 for v in g.values()), daemon=daemon)
+        finally:
+            log = daemon.stop()
+        assert all(got.values()), f"nothing received; teleopd said:\n{log[-3000:]}"
+        recorded = {"telehand/slave/hand_command": [], "telehand/slave/hand_state": []}
+        with open(Path(tmp) / "out" / "teleopd.mcap", "rb") as f:
+            import json
+            for _, channel, message in make_reader(f).iter_messages(topics=list(recorded)):
+                recorded[channel.topic].append(json.loads(message.data))
+    q_des = {tuple(c["q_des"]) for c in recorded["telehand/slave/hand_command"]}
+    q = {tuple(s["q"]) for s in recorded["telehand/slave/hand_state"]}
+    assert q_des and q
+
+    limits = urdf_limits()
+    for js in got["joint_states"]:
+        assert list(js.name) == HAND_NAMES
+        # The value published as ah_joint{k} is the recorded q of URDF joint WONIK_TO_URDF[k].
+        as_urdf = [0.0] * 16
+        for k, v in enumerate(js.position):
+            as_urdf[WONIK_TO_URDF[k]] = v
+        assert tuple(as_urdf) in q, "a JointState that is no recorded hand state in Wonik's order"
+    for c in got["commands"]:
+        as_urdf = [0.0] * 16
+        for k, v in enumerate(c.data):
+            as_urdf[WONIK_TO_URDF[k]] = v
+        assert tuple(as_urdf) in q_des, "a command array that is no recorded q_des in Wonik's order"
+        # Wonik's ah_joint00 is the thumb's first joint, limited to 0.263..1.396 rad.
+        lo, hi = limits["joint_12"]
+        assert lo <= c.data[0] <= hi, (c.data[0], lo, hi)
+        for k in range(16):
+            lo, hi = limits[f"joint_{WONIK_TO_URDF[k]}"]
+            assert lo - 1e-9 <= c.data[k] <= hi + 1e-9, (k, c.data[k])
+
+
+@pytest.mark.parametrize("change, named", [
+    ("drop", '"joint_13" is not mapped'),
+    ("repeat", '"joint_12" is mapped twice'),
+])
+def test_a_joint_table_with_a_missing_or_repeated_joint_is_a_start_up_error(change, named):
+    rows = [(u, f"ah_joint{k // 4}{k % 4}", k) for k, u in enumerate(f"joint_{i}" for i in WONIK_TO_URDF)]
+    if change == "drop":
+        rows = rows[:1] + rows[2:]
+    else:
+        rows[1] = ("joint_12", rows[1][1], rows[1][2])
+    table = ",\n".join(f'  {{ urdf = "{u}", driver = "{d}", command_index = {k} }}' for u, d, k in rows)
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = Path(tmp) / "mapping.toml"
+        cfg.write_text(f"[bridge]\nenabled = true\nhand_joints = [\n{table}\n]\n")
+        r = subprocess.run([str(teleopd_binary()), "--config", str(cfg), "run"], capture_output=True, text=True,
+                           timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert "mapping.toml" in r.stderr and "bridge.hand_joints" in r.stderr and named in r.stderr, r.stderr
+
+
+def child_pid(parent: int, stage: str) -> int:
+    """The pid of `teleopd <stage>` started by the supervisor `parent`."""
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmd = (entry / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == parent and stage.encode() in cmd:
+            return int(entry.name)
+    raise LookupError(f"no {stage} stage under {parent}")
+
+
+def decode_feedback_datagram(d: bytes) -> dict:
+    """docs/haptics.md, written from the table: 68 bytes, little endian."""
+    assert len(d) == 68, len(d)
+    assert struct.unpack("<I", d[64:])[0] == zlib.crc32(d[:64]), "CRC-32"
+    magic, version, flags, count, seq, stamp = struct.unpack("<4sBBHQQ", d[:24])
+    assert (magic, version, count) == (b"THFB", 1, 5)
+    return {"seq": seq, "stamp": stamp, "zeroed": flags & 1, "values": list(struct.unpack("<5d", d[24:64]))}
+
+
+def test_haptic_feedback_crosses_the_link_and_reaches_udp_and_ros2():
+    """The slave's contact forces come back as glove feedback: delayed by the
+    link, zero for fingers without contact, zeroed within the hold time
+    when the link stops, and received by a UDP listener and a Cyclone
+    subscriber (a glove SDK and a glove haptics controller)."""
+    from mcap.reader import make_reader
+    import json
+
+    domain = domain_for("feedback")
+    listener = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    listener.bind(("127.0.0.1", 0))
+    listener.settimeout(0.01)
+    port = listener.getsockname()[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        # A link back with a fixed 30 ms delay and nothing lost: every feedback is at least that old.
+        profile = (ROOT / "crates" / "link-emulator" / "profiles" / "5g.toml").read_text()
+        profile = profile.replace("mean_ms = 20.0", "mean_ms = 30.0").replace("jitter_ms = 3.5355339", "jitter_ms = 0.0")
+        profile = profile.replace("probability = 0.001", "probability = 0.0")
+        (tmp / "fixed30.toml").write_text(profile)
+        cfg = write_config(tmp, domain, stages='["master", "link", "slave", "record"]')
+        text = cfg.read_text()
+        text = text.replace('to_operator = "5g"', f'to_operator = "{tmp / "fixed30.toml"}"')
+        text = text.replace('feedback_udp = ""', f'feedback_udp = "127.0.0.1:{port}"')
+        cfg.write_text(text)
+        dp = DomainParticipant(domain)
+        reader = DataReader(dp, Topic(dp, "rt/glove_haptics_controller/commands", Float64MultiArray), qos=RELIABLE_QOS)
+        daemon = Daemon(cfg)
+        datagrams, ros = [], []
+        stopped = None
+        try:
+            t0 = time.monotonic()
+            while time.monotonic() - t0 < 40 and daemon.proc.poll() is None:
+                try:
+                    datagrams.append(decode_feedback_datagram(listener.recv(2048)))
+                except socket.timeout:
+                    pass
+                ros.extend(reader.take(N=100))
+                fresh = [d for d in datagrams if not d["zeroed"]]
+                if stopped is None and len(fresh) > 100 and len(ros) > 50:
+                    # The link stops for 0.6 s (its heartbeat timeout is 1 s: not restarted).
+                    link = child_pid(daemon.proc.pid, "link")
+                    stopped = (time.monotonic_ns(), None)
+                    os.kill(link, signal.SIGSTOP)
+                    time.sleep(0.6)
+                    resumed = time.monotonic_ns()
+                    os.kill(link, signal.SIGCONT)
+                    stopped = (stopped[0], resumed)
+                    t_after = time.monotonic()
+                if stopped is not None and time.monotonic() - t_after > 1.5:
+                    break
+        finally:
+            log = daemon.stop()
+        assert stopped is not None, f"not enough feedback arrived; teleopd said:\n{log[-3000:]}"
+        topics: dict[str, list[dict]] = {}
+        with open(tmp / "out" / "teleopd.mcap", "rb") as f:
+            for _, channel, message in make_reader(f).iter_messages():
+                topics.setdefault(channel.topic, []).append(json.loads(message.data))
+    rendered = topics["telehand/master/feedback"]
+    sent_states = {s["header"]["stamp_ns"]: s for s in topics["telehand/slave/hand_state"]}
+    by_seq = {f["header"]["seq"]: f for f in rendered}
+
+    # Every datagram is a recorded feedback message, bit for bit.
+    assert len(datagrams) > 100
+    for d in datagrams:
+        f = by_seq[d["seq"]]
+        assert (d["stamp"], d["zeroed"]) == (f["header"]["stamp_ns"], f["zeroed"])
+        assert struct.pack("<5d", *d["values"]) == struct.pack("<5d", *f["values"])
+    # The ROS 2 subscriber gets the same values.
+    values = {tuple(f["values"]) for f in rendered}
+    assert ros and all(len(m.data) == 5 and tuple(m.data) in values for m in ros)
+
+    fresh = [f for f in rendered if not f["zeroed"]]
+    # Contact: the Rust plant's tripod (index, middle, thumb) presses; the
+    # ring finger touches nothing, nor (through it) does the little finger.
+    assert all(f["values"][0] > 0 and f["values"][1] > 0 and f["values"][2] > 0 for f in fresh[-50:]), fresh[-1]
+    assert all(f["values"][3] == 0 and f["values"][4] == 0 for f in rendered)
+    # Delayed by the link: each fresh value is the value of a hand state the
+    # slave sent at least the link's 30 ms before.
+    for f in fresh:
+        s = sent_states[f["state_stamp_ns"]]
+        assert f["values"] == s["feedback"]
+        assert f["header"]["stamp_ns"] - s["header"]["stamp_ns"] >= 30 * 1_000_000
+    # The link stops: zero within the hold time (100 ms), for as long as it is stopped.
+    stop_ns, resume_ns = stopped
+    during = [f for f in rendered if stop_ns + 105 * 1_000_000 < f["header"]["stamp_ns"] < resume_ns]
+    assert len(during) > 15 and all(f["zeroed"] == 1 and not any(f["values"]) for f in during)
+    after = [f for f in rendered if f["header"]["stamp_ns"] > resume_ns + 300 * 1_000_000]
+    assert after and not after[-1]["zeroed"], "feedback resumes with the link"
 
 
 if __name__ == "__main__":

@@ -63,3 +63,104 @@ def test_mujoco_plant_process_closes_the_loop(tmp_path, teleopd):
     assert master[-1]["tracking_rms_rad"] < 0.1, master[-1]
     theta = np.array([s["object_rotation"] for s in states])
     assert np.abs(theta).max() > 0.05  # it turned
+
+    # Haptic feedback from MuJoCo's contacts (docs/haptics.md): the tripod's
+    # fingertips (index, middle, thumb) press and are felt; the ring finger
+    # touches nothing, so the glove's ring and little fingers feel nothing.
+    normal = np.array([p["contact_normal_n"] for p in plant[len(plant) // 2:]])
+    assert (normal[:, [0, 1, 3]] > 0.5).mean() > 0.9, normal.mean(axis=0)
+    assert not normal[:, 2].any(), "the ring fingertip touches nothing"
+    feedback = np.array([s["feedback"] for s in states[len(states) // 2:]])  # thumb, index, middle, ring, little
+    assert (feedback[:, :3] > 0).mean() > 0.9 and not feedback[:, 3:].any(), feedback.mean(axis=0)
+    # The slave's values are the documented mapping of the plant's forces.
+    dead, full = 0.1, 3.0
+    seen: dict[tuple, list] = {}
+    for p in plant:
+        seen.setdefault(tuple(p["q"]), []).append(p)
+    checked = 0
+    for s in states[len(states) // 2:]:
+        ps = seen.get(tuple(s["q"]), [])
+        if len(ps) != 1:
+            continue
+        p = ps[0]
+        checked += 1
+        n = p["contact_normal_n"]
+        want = [min(1.0, max(0.0, (n[f] - dead) / (full - dead))) for f in (3, 0, 1, 2, 2)]
+        assert np.allclose(s["feedback"], want, atol=1e-12), (s["feedback"], want)
+    assert checked > 100, checked
+
+
+def plant_run(tmp_path: Path, teleopd, name: str, start_q: dict[str, float], seconds: float):
+    """`teleopd run` with the MuJoCo plant started with the hand at `start_q`."""
+    overlay = (ROOT / "config" / "teleopd-mujoco.toml").read_text()
+    overlay = overlay.replace("[run]\n", f'[run]\nduration_s = {seconds}\nipc_namespace = "pytest_{name}"\n')
+    overlay = overlay.replace('out_dir = "out/mujoco"', f'out_dir = "{tmp_path / "out"}"')
+    arg = ",".join(f"{k}={v!r}" for k, v in start_q.items())
+    overlay = overlay.replace('command = [".venv/bin/python", "-m", "telehand.sim.plant"]',
+                              f'command = ["{sys.executable}", "-m", "telehand.sim.plant", "--start-q", "{arg}"]')
+    cfg = tmp_path / f"{name}.toml"
+    cfg.write_text(overlay)
+    run = subprocess.run([teleopd, "--config", cfg, "run"], capture_output=True, timeout=120)
+    assert run.returncode == 0, run.stderr.decode()[-3000:]
+    return read(tmp_path / "out" / "teleopd.mcap"), (tmp_path / "out" / "report.md").read_text(), run.stderr.decode()
+
+
+def grasp_pose():
+    """The slave's grasp pose q_ref for the MuJoCo configuration's object, and the joint limits."""
+    import tomllib
+
+    import telehand as th
+    from telehand.sim.plant import slave_object
+
+    slave = {**tomllib.loads((ROOT / "config" / "teleopd.toml").read_text())["slave"],
+             **tomllib.loads((ROOT / "config" / "teleopd-mujoco.toml").read_text()).get("slave", {})}
+    _, model = slave_object(slave["shape"], slave["size_m"], slave.get("grasp_inset_m", 0.0))
+    hand = th.Model.from_urdf(th.ALLEGRO_URDF)
+    return np.array(th.Grasp.tripod(hand, model).q_ref), slave
+
+
+def test_safe_start_refuses_a_hand_far_from_the_start_pose(tmp_path, teleopd):
+    q_ref, slave = grasp_pose()
+    bound = slave["start_max_error_rad"]
+    # The thumb's rotation joint_13 swung 1.1 rad from where the grasp wants it (within its limits).
+    far = {"joint_13": float(q_ref[13] + 1.1 if q_ref[13] + 1.1 <= 1.163 else q_ref[13] - 1.1)}
+    m, report, log = plant_run(tmp_path, teleopd, "refuse", far, 5.0)
+    commands, plant = m["telehand/slave/hand_command"], m["telehand/plant/state"]
+    assert len(commands) > 500
+    # Not one torque: every command is Idle with zero torque.
+    assert all(c["mode"] == 2 and not any(c["tau"]) for c in commands), "a refused hand was commanded"
+    # It says which joint and how far, in the log, the statistics and the report.
+    slave_stats = [s for s in m["telehand/stats"] if s["stage"] == 2]
+    last = slave_stats[-1]
+    assert last["start_blocked_joint"] == 13 + 1, last
+    measured = np.array(plant[-1]["q"])
+    assert abs(last["start_blocked_rad"] - abs(measured[13] - q_ref[13])) < 0.05, (last, measured[13], q_ref[13])
+    assert last["start_blocked_rad"] > bound
+    assert "Safe start" in report and "joint_13" in report, report
+    assert "not starting: measured joint joint_13" in log
+
+
+def test_safe_start_ramps_from_the_measured_pose(tmp_path, teleopd):
+    q_ref, slave = grasp_pose()
+    # The index and middle fingers 0.4 rad more open than the grasp: within the bound, so it starts.
+    start = {f"joint_{j}": float(q_ref[j] - 0.4) for j in (1, 2, 5, 6)}
+    m, report, _ = plant_run(tmp_path, teleopd, "ramp", start, 6.0)
+    commands, plant = m["telehand/slave/hand_command"], m["telehand/plant/state"]
+    active = [c for c in commands if c["mode"] != 2]
+    assert active, "the slave never started"
+    first = active[0]
+    # The first command's reference is a measured pose of the plant, bit for bit.
+    measured = {tuple(p["q"]) for p in plant}
+    assert tuple(first["q_des"]) in measured, "the first reference is not the measured pose"
+    # From there it moves smoothly (no step of the impedance reference) to the grasp.
+    ramp_s = slave["start_ramp_s"]
+    t0 = first["header"]["stamp_ns"]
+    during = [np.array(c["q_des"]) for c in active if c["header"]["stamp_ns"] <= t0 + ramp_s * 1e9]
+    steps = [np.abs(b - a).max() for a, b in zip(during, during[1:])]
+    assert max(steps) < 0.01, max(steps)
+    moved = np.abs(during[-1] - during[0]).max()
+    assert moved > 0.3, moved
+    for j in (1, 2, 5, 6):
+        assert abs(during[0][j] - q_ref[j]) > 0.3, j
+        assert abs(during[-1][j] - q_ref[j]) < 0.5 * abs(during[0][j] - q_ref[j]), j
+    assert "Safe start" not in report

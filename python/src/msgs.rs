@@ -36,6 +36,7 @@ pub fn message_sizes(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("HandState", size_of::<m::HandState>())?;
     d.set_item("Heartbeat", size_of::<m::Heartbeat>())?;
     d.set_item("StageStats", size_of::<m::StageStats>())?;
+    d.set_item("HapticFeedback", size_of::<m::HapticFeedback>())?;
     Ok(d)
 }
 
@@ -51,6 +52,7 @@ pub fn message_type_names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("HandState", m::HandState::NAME)?;
     d.set_item("Heartbeat", m::Heartbeat::NAME)?;
     d.set_item("StageStats", m::StageStats::NAME)?;
+    d.set_item("HapticFeedback", m::HapticFeedback::NAME)?;
     Ok(d)
 }
 
@@ -60,5 +62,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(message_type_names, m)?)?;
     m.add("HAND_JOINTS", telehand_msgs::HAND_JOINTS)?;
     m.add("GLOVE_ENCODERS", telehand_msgs::GLOVE_ENCODERS)?;
+    m.add("FEEDBACK_FINGERS", telehand_msgs::FEEDBACK_FINGERS)?;
     Ok(())
 }

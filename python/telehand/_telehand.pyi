@@ -23,6 +23,7 @@ __all__ = [
     "DTypeError",
     "Data",
     "Estimate",
+    "FEEDBACK_FINGERS",
     "GLOVE_ENCODERS",
     "GloveError",
     "GloveSample",
@@ -64,6 +65,7 @@ __all__ = [
 __version__: str
 HAND_JOINTS: int
 GLOVE_ENCODERS: int
+FEEDBACK_FINGERS: int
 
 # ---- exceptions ------------------------------------------------------------
 

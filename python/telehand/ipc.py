@@ -63,6 +63,8 @@ class HandState(ctypes.Structure):
         ("object_rotation", _F64 * 3),
         ("intent_stamp_ns", ctypes.c_uint64),
         ("intent_held_ns", ctypes.c_uint64),
+        ("contact_normal_n", _F64 * 4),  # index, middle, ring, thumb (N, pressing >= 0)
+        ("feedback", _F64 * 5),  # glove thumb, index, middle, ring, little (0..1, the slave's)
     ]
 
     @staticmethod
@@ -92,11 +94,35 @@ class StageStats(ctypes.Structure):
         ("tracking_rms_rad", _F64),
         ("lookahead", ctypes.c_uint32),
         ("stage", ctypes.c_uint32),
+        ("input_malformed", ctypes.c_uint64),
+        ("input_stale", ctypes.c_uint64),
+        ("input_out_of_order", ctypes.c_uint64),
+        ("start_blocked_rad", _F64),
+        ("start_blocked_joint", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("feedback_rendered", ctypes.c_uint64),
+        ("feedback_zeroed", ctypes.c_uint64),
+        ("feedback_peak", _F64),
     ]
 
     @staticmethod
     def type_name() -> str:
         return "telehand/StageStats"
+
+
+class HapticFeedback(ctypes.Structure):
+    _fields_ = [
+        ("header", Header),
+        ("state_stamp_ns", ctypes.c_uint64),
+        ("age_ns", ctypes.c_uint64),
+        ("values", _F64 * 5),  # glove thumb, index, middle, ring, little
+        ("zeroed", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "telehand/HapticFeedback"
 
 
 #: StageId of the plant process (crates/msgs `StageId::Plant`).
@@ -114,7 +140,7 @@ _SPECS = {
 def check_layout() -> None:
     """Raises TypeError if a mirror's size or type name differs from the Rust type's."""
     sizes, names = _telehand.message_sizes(), _telehand.message_type_names()
-    for t in (HandCommand, HandState, Heartbeat, StageStats):
+    for t in (HandCommand, HandState, Heartbeat, StageStats, HapticFeedback):
         if ctypes.sizeof(t) != sizes[t.__name__] or t.type_name() != names[t.__name__]:
             raise TypeError(
                 f"{t.__name__}: Python {ctypes.sizeof(t)} bytes {t.type_name()!r}, "

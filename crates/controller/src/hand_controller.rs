@@ -56,6 +56,18 @@ pub struct HandController {
     pairs: Vec<(Finger, Vector3<f64>)>,
     next_rr: Option<f64>,
     next_imp: Option<f64>,
+    start_ramp: Option<StartRamp>,
+    pairs_scaled: Vec<(Finger, Vector3<f64>)>,
+}
+
+/// A start from a measured pose ([`HandController::ramp_from`]).
+#[derive(Clone, Debug)]
+struct StartRamp {
+    from: Vec<f64>,
+    t0: f64,
+    duration: f64,
+    /// The blend weight at the last reference (0 at the start, 1 at the end).
+    weight: f64,
 }
 
 impl std::fmt::Debug for HandController {
@@ -99,6 +111,8 @@ impl HandController {
             contacts,
             next_rr: None,
             next_imp: None,
+            start_ramp: None,
+            pairs_scaled: Vec::with_capacity(fingers.len()),
             goal: None,
             model,
             grasp,
@@ -187,6 +201,43 @@ impl HandController {
             self.q_ref[i] = self.seg_start[i] + self.seg_qd[i] * s;
             self.qd_ref[i] = if moving { self.seg_qd[i] } else { 0.0 };
         }
+        if let Some(r) = &mut self.start_ramp {
+            // Smoothstep from the measured pose to the controller's own
+            // reference: zero velocity at both ends.
+            let x = ((now - r.t0) / r.duration).clamp(0.0, 1.0);
+            let (w, dw) = (x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / r.duration);
+            for i in 0..self.model.nv {
+                let gap = self.q_ref[i] - r.from[i];
+                self.q_ref[i] = r.from[i] + w * gap;
+                self.qd_ref[i] = w * self.qd_ref[i] + dw * gap;
+            }
+            r.weight = w;
+            if x >= 1.0 {
+                self.start_ramp = None;
+            }
+        }
+    }
+
+    /// Starts from the measured joints `q` at `now`: the impedance
+    /// reference begins at `q` and blends into the controller's own
+    /// reference (the grasp, then Algorithm 1's `q_des`) over `duration`
+    /// seconds with a smoothstep (zero velocity at both ends), and the
+    /// grasp forces are scaled in with it. A hand that was not in the grasp
+    /// pose is not pulled there at once by the impedance's stiffness.
+    pub fn ramp_from(&mut self, q: &[f64], now: f64, duration: f64) -> Result<()> {
+        check_len("q", self.model.nv, q.len())?;
+        check_finite("q", q)?;
+        if !(now.is_finite() && duration.is_finite() && duration > 0.0) {
+            return Err(ControllerError::NonFinite { what: "ramp start or duration" });
+        }
+        self.start_ramp = Some(StartRamp { from: q.to_vec(), t0: now, duration, weight: 0.0 });
+        self.reference_at(now);
+        Ok(())
+    }
+
+    /// Whether a [`HandController::ramp_from`] start is still blending in.
+    pub fn is_ramping(&self) -> bool {
+        self.start_ramp.is_some()
     }
 
     /// The impedance step at time `now` with the measured joint state;
@@ -197,7 +248,15 @@ impl HandController {
         }
         self.reference_at(now);
         let moving = now - self.seg_t0 < 1.0 / self.config.resolved_rate.rate_hz;
-        let pairs: &[(Finger, Vector3<f64>)] = if self.config.grasp_forces_enabled { &self.pairs } else { &[] };
+        let pairs: &[(Finger, Vector3<f64>)] = match (&self.start_ramp, self.config.grasp_forces_enabled) {
+            (_, false) => &[],
+            (None, true) => &self.pairs,
+            (Some(r), true) => {
+                self.pairs_scaled.clear();
+                self.pairs_scaled.extend(self.pairs.iter().map(|(f, force)| (*f, force * r.weight)));
+                &self.pairs_scaled
+            }
+        };
         let zeros_needed = !moving;
         if zeros_needed {
             self.qdd_des.iter_mut().for_each(|a| *a = 0.0);

@@ -15,8 +15,36 @@ pub trait GloveSource {
     /// The next sample, if one is available.
     fn next_sample(&mut self) -> Result<Option<GloveSample>>;
 
+    /// The next sample available at `now_ns`, the receiver's monotonic
+    /// time, handed in by the caller. A live source whose sender stamps on
+    /// its own clock maps the stamps onto the receiver's and drops samples
+    /// that arrive too late ([`crate::UdpGloveBridge`]); the default ignores
+    /// the time.
+    fn next_sample_at(&mut self, now_ns: u64) -> Result<Option<GloveSample>> {
+        let _ = now_ns;
+        self.next_sample()
+    }
+
     /// Whether the source will never yield another sample.
     fn is_exhausted(&self) -> bool {
         false
     }
+
+    /// Inputs a live source dropped so far, by reason (none for the others).
+    fn drops(&self) -> SourceDrops {
+        SourceDrops::default()
+    }
+}
+
+/// Inputs a live glove source dropped, by reason; none of them reached the
+/// caller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SourceDrops {
+    /// Could not be read (length, magic, version, checksum, count,
+    /// non-finite values, unknown names).
+    pub malformed: u64,
+    /// Arrived too late to be of use.
+    pub stale: u64,
+    /// Not newer than the last one taken (duplicated, replayed, reordered).
+    pub out_of_order: u64,
 }

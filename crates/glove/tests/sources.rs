@@ -192,8 +192,8 @@ fn udp_bridge_accepts_good_datagrams_and_counts_bad_ones() {
     assert_eq!(got[1].header, v[2].header);
     let c = bridge.counters();
     assert_eq!(
-        (c.bad_checksum, c.bad_length, c.bad_magic, c.bad_version, c.non_finite, c.stale),
-        (1, 1, 1, 1, 1, 1),
+        (c.bad_checksum, c.bad_length, c.bad_magic, c.bad_version, c.non_finite, c.out_of_order, c.stale),
+        (1, 1, 1, 1, 1, 1, 0),
         "{c:?}"
     );
     assert_eq!(c.dropped(), 6);
@@ -230,4 +230,61 @@ fn dataset_splits_by_operator_and_object_and_serialises() {
     let m = meta.metadata().as_ref().unwrap();
     assert_eq!(m["format"], "telehand-glove-dataset");
     assert!(m["operators"].contains("steady"));
+}
+
+/// Sends `datagrams` to `bridge` and takes them one by one at the receiver
+/// times `at` (ns), as the daemon polls.
+fn deliver(bridge: &mut UdpGloveBridge, datagrams: &[[u8; DATAGRAM_LEN]], at: &[u64]) -> Vec<Option<GloveSample>> {
+    let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = bridge.local_addr().unwrap();
+    let mut out = Vec::new();
+    for (d, &now) in datagrams.iter().zip(at) {
+        let before = bridge.counters().received;
+        tx.send_to(d, to).unwrap();
+        let mut got = None;
+        for _ in 0..2000 {
+            got = bridge.try_recv_at(now).unwrap();
+            if got.is_some() || bridge.counters().received > before {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        out.push(got);
+    }
+    out
+}
+
+#[test]
+fn udp_bridge_restamps_onto_the_receivers_clock_and_drops_late_and_old_datagrams() {
+    const MS: u64 = 1_000_000;
+    let mut bridge = UdpGloveBridge::bind("127.0.0.1:0").unwrap().with_max_age(30 * MS);
+    let sample = |seq: u64, stamp_ms: u64| {
+        let mut s = GloveSample::default();
+        s.header.seq = seq;
+        s.header.stamp_ns = stamp_ms * MS;
+        s.encoders[0] = seq as f64;
+        encode_datagram(&s)
+    };
+    // Sender's clock at 1000 s; receiver's at 5 s; transits 2, 1, 3, 45 ms, then a replay,
+    // a reordered one, and one whose stamp went back under a new number.
+    let sent = [sample(0, 1_000_000), sample(1, 1_000_010), sample(2, 1_000_020), sample(3, 1_000_030)];
+    let at = [5_002 * MS, 5_011 * MS, 5_023 * MS, 5_075 * MS];
+    let got = deliver(&mut bridge, &sent, &at);
+    let stamps: Vec<Option<u64>> = got.iter().map(|g| g.map(|s| s.header.stamp_ns)).collect();
+    // Offset = the fastest transit so far: 2 ms, then 1 ms.
+    assert_eq!(stamps, [Some(5_002 * MS), Some(5_011 * MS), Some(5_021 * MS), None]);
+    assert_eq!(bridge.counters().stale, 1, "45 ms in transit where 1 ms was seen: older than 30 ms");
+    let late = deliver(
+        &mut bridge,
+        &[sample(1, 1_000_010), sample(4, 1_000_015), sample(5, 1_000_080), sample(6, 1_000_090)],
+        &[5_080 * MS, 5_081 * MS, 5_082 * MS, 5_092 * MS],
+    );
+    assert_eq!(late.iter().map(Option::is_some).collect::<Vec<_>>(), [false, false, true, true]);
+    assert_eq!(late[2].unwrap().encoders[0], 5.0);
+    assert_eq!(bridge.counters().out_of_order, 2, "a replay and a stamp going back");
+    // The sender restarts (numbers from 0 again) after a second of silence: followed.
+    let again = deliver(&mut bridge, &[sample(0, 2_000_000)], &[7_000 * MS]);
+    assert_eq!(again[0].map(|s| s.header.stamp_ns), Some(7_000 * MS));
+    let drops = bridge.drops();
+    assert_eq!((drops.malformed, drops.stale, drops.out_of_order), (0, 1, 2));
 }

@@ -31,6 +31,11 @@ pub use wire::{Wire, WireError};
 pub const GLOVE_ENCODERS: usize = 11;
 /// Joints of the Allegro hand.
 pub const HAND_JOINTS: usize = 16;
+/// Fingers of the operator's glove that get haptic feedback, in this order:
+/// thumb, index, middle, ring, little ([`FEEDBACK_FINGER_NAMES`]).
+pub const FEEDBACK_FINGERS: usize = 5;
+/// The glove fingers of [`HandState::feedback`] and [`HapticFeedback::values`].
+pub const FEEDBACK_FINGER_NAMES: [&str; FEEDBACK_FINGERS] = ["thumb", "index", "middle", "ring", "little"];
 
 /// The MCAP message encoding telehand records with: JSON of the message's
 /// fields (field names as in the Rust structs), which Foxglove opens with the

@@ -4,7 +4,7 @@ use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
 use crate::wire::Wire;
-use crate::{GLOVE_ENCODERS, HAND_JOINTS};
+use crate::{FEEDBACK_FINGERS, GLOVE_ENCODERS, HAND_JOINTS};
 
 /// Opens every message.
 #[derive(
@@ -209,6 +209,15 @@ pub struct HandState {
     /// on the slave's own clock): the master subtracts it from the round
     /// trip, which leaves the link's share whichever clocks the hosts keep.
     pub intent_held_ns: u64,
+    /// Normal force (N) at each fingertip contact, the Allegro's fingers in
+    /// URDF order (index, middle, ring, thumb): pressing only (≥ 0), 0
+    /// without contact. The plant's figure (the Rust plant's contact model,
+    /// MuJoCo's contacts, a real hand's sensors).
+    pub contact_normal_n: [f64; 4],
+    /// Haptic feedback for the operator's glove, one value per glove finger
+    /// in [`FEEDBACK_FINGERS`] order, 0 (nothing) ..= 1 (full): the
+    /// slave's mapping of `contact_normal_n` (docs/haptics.md).
+    pub feedback: [f64; FEEDBACK_FINGERS],
 }
 
 impl HandState {
@@ -219,6 +228,15 @@ impl HandState {
         }
         if !self.object.is_finite() {
             return Err(SampleError::NonFinite("object"));
+        }
+        if !self.contact_normal_n.iter().all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("contact_normal_n"));
+        }
+        if !self.feedback.iter().all(|x| x.is_finite()) {
+            return Err(SampleError::NonFinite("feedback"));
+        }
+        if !self.feedback.iter().all(|x| (0.0..=1.0).contains(x)) {
+            return Err(SampleError::OutOfRange("feedback"));
         }
         Ok(())
     }
@@ -318,9 +336,60 @@ pub struct StageStats {
     pub lookahead: u32,
     /// [`StageId`] as a number.
     pub stage: u32,
+    /// Inputs from outside dropped because they could not be read (the
+    /// master's UDP glove: wrong length, magic, version, checksum, count,
+    /// non-finite encoders).
+    pub input_malformed: u64,
+    /// Inputs from outside dropped because they arrived too late (the UDP
+    /// glove: older than `master.glove_max_age_ms` on arrival).
+    pub input_stale: u64,
+    /// Inputs from outside dropped because they were not newer than the
+    /// last one taken (the UDP glove: duplicated, replayed or reordered).
+    pub input_out_of_order: u64,
+    /// Slave only: how far (rad) the measured joint `start_blocked_joint`
+    /// is from the controller's start pose while the safe start refuses to
+    /// command the hand; 0 otherwise.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub start_blocked_rad: f64,
+    /// Slave only: 1 + the URDF index of the joint that keeps the safe
+    /// start from commanding the hand; 0 when it is not waiting.
+    pub start_blocked_joint: u32,
+    /// Padding, 0.
+    pub reserved: u32,
+    /// Master only: haptic feedback messages rendered (UDP, ROS 2, recorder).
+    pub feedback_rendered: u64,
+    /// Master only: of those, zeroed because the hand state they would
+    /// come from was older than `master.feedback_hold_ms`.
+    pub feedback_zeroed: u64,
+    /// Master only: the largest feedback value rendered so far.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub feedback_peak: f64,
 }
 
-zeroed_default!(GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);
+/// Haptic feedback as the master renders it for the operator's glove
+/// (`telehand/master/feedback`): the values of the newest hand state, or
+/// zeros once that is older than the hold time.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
+#[type_name("telehand/HapticFeedback")]
+pub struct HapticFeedback {
+    /// Sequence number; the render time on the master's clock.
+    pub header: Header,
+    /// Stamp (slave clock) of the hand state the values come from; 0 before the first.
+    pub state_stamp_ns: u64,
+    /// That hand state's age at the render (ns): the time since it would
+    /// have arrived by the fastest transit seen (the slave's clock is not
+    /// the master's).
+    pub age_ns: u64,
+    /// Per glove finger in [`FEEDBACK_FINGERS`] order, 0 ..= 1.
+    pub values: [f64; FEEDBACK_FINGERS],
+    /// 1 when the values were zeroed (no hand state within the hold time).
+    pub zeroed: u32,
+    /// Padding, 0.
+    pub reserved: u32,
+}
+
+zeroed_default!(GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats, HapticFeedback);
 
 // The same names are the iceoryx2 type names (`#[type_name]` above), so
 // peers in other languages (the Python plant) can open the services.
@@ -332,7 +401,7 @@ macro_rules! wire {
     )*};
 }
 
-wire!(Header, PoseMsg, GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats);
+wire!(Header, PoseMsg, GloveSample, Intent, HandCommand, HandState, Heartbeat, StageStats, HapticFeedback);
 
 #[cfg(test)]
 mod tests {
@@ -352,6 +421,7 @@ mod tests {
         check::<HandState>();
         check::<Heartbeat>();
         check::<StageStats>();
+        check::<HapticFeedback>();
     }
 
     #[test]

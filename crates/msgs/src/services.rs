@@ -18,11 +18,24 @@ pub const HAND_STATE_RX: &str = "telehand/master/hand_state";
 /// plant process, or a hardware driver) to the slave, with
 /// `[slave] plant = "external"`; the plant reads [`HAND_COMMAND`].
 pub const PLANT_STATE: &str = "telehand/plant/state";
+/// Haptic feedback the master renders for the operator's glove (to the
+/// recorder and the ROS 2 bridge; the master also sends it over UDP).
+pub const FEEDBACK: &str = "telehand/master/feedback";
 /// Heartbeats of every stage to the supervisor.
 pub const HEARTBEAT: &str = "telehand/heartbeat";
 /// Stage statistics to the supervisor and the recorder.
 pub const STAGE_STATS: &str = "telehand/stats";
 
 /// Every service, for cleanup and the recorder.
-pub const ALL: [&str; 9] =
-    [GLOVE, INTENT_TX, INTENT_RX, HAND_COMMAND, HAND_STATE_TX, HAND_STATE_RX, PLANT_STATE, HEARTBEAT, STAGE_STATS];
+pub const ALL: [&str; 10] = [
+    GLOVE,
+    INTENT_TX,
+    INTENT_RX,
+    HAND_COMMAND,
+    HAND_STATE_TX,
+    HAND_STATE_RX,
+    PLANT_STATE,
+    FEEDBACK,
+    HEARTBEAT,
+    STAGE_STATS,
+];

@@ -8,6 +8,21 @@ use serde::{Deserialize, Serialize};
 /// The embedded default (config/teleopd.toml).
 pub const DEFAULT_TOML: &str = include_str!("../../../config/teleopd.toml");
 
+/// The robot hand's description: the controller's model and the names
+/// `bridge.hand_joints` maps.
+pub const HAND_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf");
+
+/// The hand URDF's movable joints in q order (read once).
+pub fn hand_urdf_joint_names() -> Result<&'static [String]> {
+    static NAMES: std::sync::OnceLock<std::result::Result<Vec<String>, String>> = std::sync::OnceLock::new();
+    let names = NAMES.get_or_init(|| {
+        telehand_kinematics::Model::from_urdf_file(HAND_URDF)
+            .map(|m| m.joint_names().map(String::from).collect())
+            .map_err(|e| format!("{HAND_URDF}: {e}"))
+    });
+    names.as_deref().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
 /// Everything `teleopd` reads.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -150,6 +165,64 @@ pub struct MasterConfig {
     pub response_lag_ms: f64,
     /// Cap on the lookahead (samples).
     pub max_lookahead: usize,
+    /// Where glove samples come from.
+    #[serde(default)]
+    pub glove_source: GloveSourceKind,
+    /// `glove_source = "udp"`: the address the master binds for the glove's
+    /// datagrams (docs/glove-udp.md), "HOST:PORT".
+    #[serde(default = "default_udp_bind")]
+    pub udp_bind: String,
+    /// `glove_source = "udp"`: a datagram whose transit took this much
+    /// longer than the fastest seen is stale and dropped (ms).
+    #[serde(default = "default_glove_max_age_ms")]
+    pub glove_max_age_ms: f64,
+    /// Haptic feedback rendering rate (Hz): UDP datagrams, the ROS 2 topic,
+    /// the recording.
+    #[serde(default = "default_feedback_rate_hz")]
+    pub feedback_rate_hz: f64,
+    /// Feedback from a hand state older than this on arrival is zeroed (ms).
+    #[serde(default = "default_feedback_hold_ms")]
+    pub feedback_hold_ms: f64,
+    /// Where the feedback datagrams go (docs/haptics.md), "HOST:PORT"; empty: none.
+    #[serde(default)]
+    pub feedback_udp: String,
+}
+
+/// `master.glove_source`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum GloveSourceKind {
+    /// The synthetic operator running `master.tasks`.
+    #[default]
+    Synthetic,
+    /// A glove with a ROS 2 driver: `sensor_msgs/JointState` on `bridge.glove_topic`.
+    Ros,
+    /// A glove SDK sending UDP datagrams to `master.udp_bind`.
+    Udp,
+}
+
+fn default_udp_bind() -> String {
+    "127.0.0.1:27015".into()
+}
+
+fn default_glove_max_age_ms() -> f64 {
+    50.0
+}
+
+fn default_feedback_rate_hz() -> f64 {
+    50.0
+}
+
+fn default_feedback_hold_ms() -> f64 {
+    100.0
+}
+
+fn default_feedback_deadband_n() -> f64 {
+    0.1
+}
+
+fn default_feedback_full_scale_n() -> f64 {
+    3.0
 }
 
 /// `[link]`.
@@ -195,6 +268,21 @@ pub struct SlaveConfig {
     /// whose contacts stick).
     #[serde(default)]
     pub grasp_inset_m: f64,
+    /// Safe start on an external plant (a real hand): the slave commands
+    /// nothing while any measured joint is further than this from where the
+    /// controller would start (rad); it reports the joint and waits.
+    #[serde(default = "default_start_max_error_rad")]
+    pub start_max_error_rad: f64,
+    /// Safe start: once accepted, the impedance reference ramps from the
+    /// measured pose to the controller's over this long (s).
+    #[serde(default = "default_start_ramp_s")]
+    pub start_ramp_s: f64,
+    /// Haptic feedback: fingertip normal forces under this (N) give none.
+    #[serde(default = "default_feedback_deadband_n")]
+    pub feedback_deadband_n: f64,
+    /// Haptic feedback: at this normal force (N) and above, full feedback.
+    #[serde(default = "default_feedback_full_scale_n")]
+    pub feedback_full_scale_n: f64,
     /// Controller settings (`[slave.controller]`, the sections of
     /// `telehand_controller::ControllerConfig`, each key optional); the
     /// rates and the goal timeout above take precedence.
@@ -208,6 +296,14 @@ fn default_plant() -> String {
 
 fn default_plant_timeout_ms() -> f64 {
     50.0
+}
+
+fn default_start_max_error_rad() -> f64 {
+    0.8
+}
+
+fn default_start_ramp_s() -> f64 {
+    1.0
 }
 
 /// Merges `overlay` into `base`: tables key by key, anything else replaced.
@@ -295,6 +391,27 @@ impl Config {
             bail!("run.stages is empty");
         }
         positive("master.glove_rate_hz", self.master.glove_rate_hz)?;
+        positive("master.glove_max_age_ms", self.master.glove_max_age_ms)?;
+        positive("master.feedback_rate_hz", self.master.feedback_rate_hz)?;
+        positive("master.feedback_hold_ms", self.master.feedback_hold_ms)?;
+        if !self.master.feedback_udp.is_empty() {
+            use std::net::ToSocketAddrs as _;
+            let ok = self.master.feedback_udp.to_socket_addrs().map(|mut a| a.next().is_some()).unwrap_or(false);
+            if !ok {
+                bail!("master.feedback_udp must be \"HOST:PORT\" or empty, not {:?}", self.master.feedback_udp);
+            }
+        }
+        let (dead, full) = (self.slave.feedback_deadband_n, self.slave.feedback_full_scale_n);
+        if !(dead.is_finite() && dead >= 0.0 && full.is_finite() && full > dead) {
+            bail!("slave.feedback_deadband_n ({dead}) must be >= 0 and below slave.feedback_full_scale_n ({full})");
+        }
+        if self.master.glove_source == GloveSourceKind::Udp {
+            use std::net::ToSocketAddrs as _;
+            let ok = self.master.udp_bind.to_socket_addrs().map(|mut a| a.next().is_some()).unwrap_or(false);
+            if !ok {
+                bail!("master.udp_bind must be \"HOST:PORT\", not {:?}", self.master.udp_bind);
+            }
+        }
         positive("master.response_lag_ms", self.master.response_lag_ms + 1.0)?;
         positive("slave.resolved_rate_hz", self.slave.resolved_rate_hz)?;
         positive("slave.impedance_hz", self.slave.impedance_hz)?;
@@ -325,6 +442,8 @@ impl Config {
             bail!("slave.plant must be \"rust\" or \"external\", not {:?}", self.slave.plant);
         }
         positive("slave.plant_timeout_ms", self.slave.plant_timeout_ms)?;
+        positive("slave.start_max_error_rad", self.slave.start_max_error_rad)?;
+        positive("slave.start_ramp_s", self.slave.start_ramp_s)?;
         if !(self.slave.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.slave.grasp_inset_m)) {
             bail!("slave.grasp_inset_m must be in [0, 0.01) m, not {}", self.slave.grasp_inset_m);
         }

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use serde_json::{Map, Value, json};
-use telehand_msgs::{GloveSample, HandCommand, HandState, Intent, MCAP_MESSAGE_ENCODING, StageStats, Wire, services};
+use telehand_msgs::{
+    GloveSample, HandCommand, HandState, HapticFeedback, Intent, MCAP_MESSAGE_ENCODING, StageStats, Wire, services,
+};
 
 /// Chunk size (bytes).
 pub const CHUNK_SIZE: u64 = 64 * 1024;
@@ -83,6 +85,7 @@ impl Recorder {
         r.add::<HandState>(services::HAND_STATE_TX)?;
         r.add::<HandState>(services::HAND_STATE_RX)?;
         r.add::<HandState>(services::PLANT_STATE)?;
+        r.add::<HapticFeedback>(services::FEEDBACK)?;
         r.add::<StageStats>(services::STAGE_STATS)?;
         Ok(r)
     }

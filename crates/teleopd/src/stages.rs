@@ -8,11 +8,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use telehand_msgs::{GloveSample, HandCommand, HandState, Header, Heartbeat, Intent, StageStats, services};
+use telehand_msgs::{
+    GloveSample, HandCommand, HandState, HapticFeedback, Header, Heartbeat, Intent, StageStats, services,
+};
 
 use crate::clock::{RateLoop, now_ns};
-use crate::config::{Config, Stage};
-use crate::pipeline::{GloveInput, LinkStage, MasterStage, SlaveStage};
+use crate::config::{Config, GloveSourceKind, Stage};
+use crate::pipeline::{FeedbackRenderer, GloveInput, LinkStage, MasterStage, SlaveStage};
 use crate::recorder::Recorder;
 use crate::transport::{Pub, Sub, Transport};
 
@@ -28,6 +30,7 @@ pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
         services::INTENT_TX | services::HAND_STATE_TX => has(Stage::Link) + record,
         services::INTENT_RX => has(Stage::Slave) + record,
         services::HAND_STATE_RX => has(Stage::Master) + record,
+        services::FEEDBACK => record + has(Stage::Bridge),
         _ => 0,
     }
 }
@@ -105,6 +108,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     let states = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
     let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
     let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
+    let feedback_pub = t.publisher::<HapticFeedback>(services::FEEDBACK)?;
     let wake_link = t.waker("link")?;
     // Woken when the link delivers a hand state, so its arrival time (and
     // the round trip the lookahead comes from) is not rounded up to the
@@ -118,32 +122,76 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         &[
             (&|n, d, s| glove_pub.handshake(n, d, s), services::GLOVE),
             (&|n, d, s| intent_pub.handshake(n, d, s), services::INTENT_TX),
+            (&|n, d, s| feedback_pub.handshake(n, d, s), services::FEEDBACK),
         ],
     )?;
-    let input = if config.bridge.glove_input {
-        GloveInput::Live(Box::new(crate::bridge::RosGlove::open(config)?))
-    } else {
-        GloveInput::Synthetic
+    let mut feedback = FeedbackRenderer::new(config.master.feedback_rate_hz, (config.master.feedback_hold_ms * 1e6) as u64);
+    let feedback_udp = match config.master.feedback_udp.as_str() {
+        "" => None,
+        to => {
+            let to: std::net::SocketAddr = std::net::ToSocketAddrs::to_socket_addrs(to)
+                .ok()
+                .and_then(|mut a| a.next())
+                .with_context(|| format!("master.feedback_udp {to}"))?;
+            let bind = if to.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" };
+            let socket = std::net::UdpSocket::bind(bind).context("feedback UDP socket")?;
+            socket.set_nonblocking(true).context("feedback UDP socket")?;
+            tracing::info!("master: haptic feedback datagrams to udp {to}");
+            Some((socket, to))
+        }
     };
+    let mut feedback_send_errors = 0u64;
+    let input = match config.master.glove_source {
+        GloveSourceKind::Synthetic => GloveInput::Synthetic,
+        GloveSourceKind::Ros => GloveInput::Live(Box::new(crate::bridge::RosGlove::open(config)?)),
+        GloveSourceKind::Udp => {
+            let bridge = telehand_glove::UdpGloveBridge::bind(&config.master.udp_bind)
+                .with_context(|| format!("master.udp_bind {}", config.master.udp_bind))?
+                .with_max_age((config.master.glove_max_age_ms * 1e6) as u64);
+            tracing::info!("master: glove datagrams on udp {}", config.master.udp_bind);
+            GloveInput::Live(Box::new(bridge))
+        }
+    };
+    let live = matches!(input, GloveInput::Live(_));
     let mut master = MasterStage::new(config, input)?;
     let mut rate = RateLoop::new(config.master.glove_rate_hz);
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
         woken.wait_until(rate.next_ns());
         let arrived = now_ns();
-        states.drain(|s| master.on_hand_state(&s, arrived))?;
+        states.drain(|s| {
+            master.on_hand_state(&s, arrived);
+            feedback.on_state(&s, arrived);
+        })?;
+        if let Some(f) = feedback.render(arrived) {
+            if let Some((socket, to)) = &feedback_udp {
+                // Never blocks; a full socket buffer or an absent listener
+                // loses this one datagram, the next comes a period later.
+                if socket.send_to(&telehand_glove::encode_feedback(&f), to).is_err() {
+                    feedback_send_errors += 1;
+                }
+            }
+            feedback_pub.send(f)?;
+        }
         if rate.take_tick(arrived).is_none() {
             continue;
         }
         let now = now_ns();
         // The intent leaves first (and wakes the link); the glove sample
         // (for the recorder) can wait. Hand states are read as they arrive.
-        let tick = master.tick(now)?;
-        if let Some((_, Some(i))) = &tick {
-            intent_pub.send(*i)?;
-            wake_link.wake();
-        }
-        if let Some((glove, _)) = tick {
+        // A live glove may have queued several samples since the last tick
+        // (its clock is not ours): each goes through the estimator, in order.
+        // One that has gone silent gives none, and no intent leaves.
+        loop {
+            let tick = master.tick(now)?;
+            let Some((glove, intent)) = tick else { break };
+            if let Some(i) = intent {
+                intent_pub.send(i)?;
+                wake_link.wake();
+            }
             glove_pub.send(glove)?;
+            if !live {
+                break;
+            }
         }
         vitals.step_took(now_ns() - now);
         // The figures (sorts and sums over the windows) are computed only
@@ -155,7 +203,15 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             s.rejected = master.rejected;
             s.latency_p50_ms = master.round_trip_ms.percentile(50.0);
             s.latency_p99_ms = master.round_trip_ms.percentile(99.0);
+            (s.feedback_rendered, s.feedback_zeroed, s.feedback_peak) =
+                (feedback.rendered, feedback.zeroed, feedback.peak);
+            let drops = master.input_drops();
+            (s.input_malformed, s.input_stale, s.input_out_of_order) =
+                (drops.malformed, drops.stale, drops.out_of_order);
         })?;
+    }
+    if feedback_send_errors > 0 {
+        tracing::warn!("master: {feedback_send_errors} feedback datagrams could not be sent");
     }
     Ok(())
 }
@@ -280,6 +336,10 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
             s.latency_p99_ms = slave.latency_ms.percentile(99.0);
             s.error_rms_rad = slave.goal_error.rms();
             s.rejected = slave.rejected + slave.plant_rejected;
+            if let Some((joint, rad)) = slave.start_blocked {
+                s.start_blocked_joint = joint as u32 + 1;
+                s.start_blocked_rad = rad;
+            }
         })?;
     }
     Ok(())
@@ -317,6 +377,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
         _ => None,
     };
     let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
+    let feedback = t.subscriber::<HapticFeedback>(services::FEEDBACK)?;
     let mut vitals = Vitals::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
@@ -334,6 +395,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
             if let Some(p) = &plant {
                 record_queued(p, &mut rec, services::PLANT_STATE, now, |m| m.header.stamp_ns)?;
             }
+            record_queued(&feedback, &mut rec, services::FEEDBACK, now, |m| m.header.stamp_ns)?;
             record_queued(&stats, &mut rec, services::STAGE_STATS, now, |m| m.header.stamp_ns)
         };
         if let Err(e) = step() {

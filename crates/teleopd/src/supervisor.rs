@@ -158,7 +158,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
         }
         if last_print.elapsed() >= Duration::from_secs(1) {
             last_print = Instant::now();
-            eprintln!("{}", live_line(start.elapsed().as_secs_f64(), &latest));
+            eprintln!("{}", live_line(start.elapsed().as_secs_f64(), &latest, config));
         }
     }
 
@@ -208,7 +208,7 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     Ok((outcome, report_path))
 }
 
-fn live_line(t: f64, latest: &HashMap<u32, StageStats>) -> String {
+fn live_line(t: f64, latest: &HashMap<u32, StageStats>, config: &Config) -> String {
     let mut s = format!("[{t:6.1} s]");
     let get = |id: StageId| latest.get(&(id as u32));
     if let Some(m) = get(StageId::Master) {
@@ -217,6 +217,12 @@ fn live_line(t: f64, latest: &HashMap<u32, StageStats>) -> String {
             " master {} it, m={} pred {:.4} track {:.4} rad, rtt p50 {:.0} ms |",
             m.iterations, m.lookahead, m.error_rms_rad, m.tracking_rms_rad, m.latency_p50_ms
         );
+        if let Some(g) = glove_drops(m, config) {
+            let _ = write!(s, " {g} |");
+        }
+        if m.feedback_rendered > 0 {
+            let _ = write!(s, " feedback peak {:.2}, {} of {} zeroed |", m.feedback_peak, m.feedback_zeroed, m.feedback_rendered);
+        }
     }
     if let Some(l) = get(StageId::Link) {
         let _ = write!(s, " link delay p50 {:.1} p99 {:.1} ms |", l.latency_p50_ms, l.latency_p99_ms);
@@ -227,8 +233,35 @@ fn live_line(t: f64, latest: &HashMap<u32, StageStats>) -> String {
             " slave lat p50 {:.1} p99 {:.1} ms, goal err {:.4} rad, misses {} |",
             v.latency_p50_ms, v.latency_p99_ms, v.error_rms_rad, v.deadline_misses
         );
+        if let Some(why) = start_blocked(v, config) {
+            let _ = write!(s, " WAITING: {why} |");
+        }
     }
     s
+}
+
+/// The master's glove input counts, where it has an input from outside
+/// (the UDP glove): `malformed / stale / out of order`.
+fn glove_drops(m: &StageStats, config: &Config) -> Option<String> {
+    (config.master.glove_source == crate::config::GloveSourceKind::Udp).then(|| {
+        format!(
+            "glove dropped {} malformed / {} stale / {} out of order",
+            m.input_malformed, m.input_stale, m.input_out_of_order
+        )
+    })
+}
+
+/// Why the slave is not commanding the hand (safe start), if it is not.
+fn start_blocked(v: &StageStats, config: &Config) -> Option<String> {
+    let j = v.start_blocked_joint.checked_sub(1)? as usize;
+    let name = crate::config::hand_urdf_joint_names()
+        .ok()
+        .and_then(|n| n.get(j).cloned())
+        .unwrap_or_else(|| format!("joint {j}"));
+    Some(format!(
+        "the hand's {name} is {:.3} rad from the controller's start pose (slave.start_max_error_rad = {})",
+        v.start_blocked_rad, config.slave.start_max_error_rad
+    ))
 }
 
 fn report(
@@ -282,5 +315,27 @@ fn report(
         s,
         "\nLatency: master = glove sample to hand state back (round trip); link = one-way intent delay; slave = glove sample to intent applied."
     );
+    if let Some(m) = latest.get(&(StageId::Master as u32)).filter(|m| m.feedback_rendered > 0) {
+        let _ = writeln!(
+            s,
+            "\nHaptic feedback: {} rendered at {} Hz, {} zeroed (no hand state within {} ms), peak {:.3}{}.",
+            m.feedback_rendered,
+            config.master.feedback_rate_hz,
+            m.feedback_zeroed,
+            config.master.feedback_hold_ms,
+            m.feedback_peak,
+            if config.master.feedback_udp.is_empty() {
+                String::new()
+            } else {
+                format!("; datagrams to {}", config.master.feedback_udp)
+            }
+        );
+    }
+    if let Some(g) = latest.get(&(StageId::Master as u32)).and_then(|m| glove_drops(m, config)) {
+        let _ = writeln!(s, "\nUDP glove ({}): {g}.", config.master.udp_bind);
+    }
+    if let Some(why) = latest.get(&(StageId::Slave as u32)).and_then(|v| start_blocked(v, config)) {
+        let _ = writeln!(s, "\nSafe start: the slave did not command the hand at the end: {why}.");
+    }
     s
 }

@@ -37,6 +37,7 @@ from telehand import ipc
 
 from .loop import DROP_DISTANCE, Simulation
 from .objects import SimObject
+from .scene import TIPS
 
 
 def slave_object(shape: str, size: float, inset: float = 0.0) -> tuple[SimObject, th.ObjectModel]:
@@ -62,7 +63,7 @@ def slave_object(shape: str, size: float, inset: float = 0.0) -> tuple[SimObject
 class Plant:
     """The MuJoCo hand driven by torques from outside."""
 
-    def __init__(self, shape: str, size: float, inset: float = 0.0) -> None:
+    def __init__(self, shape: str, size: float, inset: float = 0.0, start_q: dict[str, float] | None = None) -> None:
         obj, model = slave_object(shape, size, inset)
         spec = th.Grasp.tripod_spec(model)
         self.sim = Simulation(obj, grasp_spec=spec, solref=(0.002, 1.0))
@@ -72,6 +73,15 @@ class Plant:
         m.body_mass[b] = model.mass
         self.tau = np.zeros(ipc.HAND_JOINTS)
         self.seq = 0
+        if start_q:
+            # The hand somewhere else than in the grasp (a real hand as it
+            # was left): these URDF joints at these angles, the rest at q_ref.
+            names = [m.joint(int(m.dof_jntid[d])).name for d in self.sim.scene.dof_idx]
+            for name, value in start_q.items():
+                if name not in names:
+                    raise ValueError(f"--start-q: no joint {name!r} (the hand's: {', '.join(names)})")
+                self.sim.data.qpos[self.sim.scene.qpos_idx[names.index(name)]] = value
+            mujoco.mj_forward(m, self.sim.data)
 
     def apply(self, command: ipc.HandCommand) -> bool:
         tau = np.frombuffer(command.tau, dtype=np.float64)
@@ -102,11 +112,31 @@ class Plant:
         mujoco.mju_mat2Quat(wxyz, np.ascontiguousarray(pose[:3, :3]).ravel())
         out.object.orientation[:] = [wxyz[1], wxyz[2], wxyz[3], wxyz[0]]
         out.object_rotation[:] = s.object_rotation().tolist()
+        out.contact_normal_n[:] = self.contact_normal_forces()
         self.seq += 1
         return out
 
+    def contact_normal_forces(self) -> list[float]:
+        """The normal force (N) of the object on each fingertip (the distal
+        links the tip sites sit on), index, middle, ring, thumb: MuJoCo's
+        contact forces between those bodies and the object, summed."""
+        s = self.sim
+        m, d, obj = s.scene.model, s.data, s.scene.obj_geom
+        bodies = [int(m.site_bodyid[s.scene.tip_sites[t]]) for t in TIPS]
+        out = [0.0] * len(bodies)
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if obj not in (c.geom1, c.geom2):
+                continue
+            body = int(m.geom_bodyid[c.geom2 if c.geom1 == obj else c.geom1])
+            if body in bodies:
+                mujoco.mj_contactForce(m, d, i, f6)  # contact frame: f6[0] along the normal
+                out[bodies.index(body)] += max(0.0, float(f6[0]))
+        return out
 
-def run(config: dict[str, Any], stop: list[bool]) -> int:
+
+def run(config: dict[str, Any], stop: list[bool], start_q: dict[str, float] | None = None) -> int:
     run_cfg, slave = config["run"], config["slave"]
     if slave.get("plant", "rust") != "external":
         print("telehand.sim.plant: slave.plant is not \"external\"; the slave would ignore this plant", file=sys.stderr)
@@ -122,7 +152,7 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
     beats = beat_svc.publisher_builder().create()
     stats_svc = ipc.service(node, names["STAGE_STATS"], ipc.StageStats)
     stats = stats_svc.publisher_builder().create()
-    plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)))
+    plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)), start_q)
     # the slave, and the recorder when it runs, read the plant's state
     expected = 1 + ("record" in run_cfg["stages"])
     ipc.handshake(state_svc, states, expected, run_cfg["handshake_timeout_ms"] * 1e-3, names["PLANT_STATE"])
@@ -181,7 +211,14 @@ def run(config: dict[str, Any], stop: list[bool]) -> int:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", required=True, help="teleopd configuration (the supervisor passes out/config.toml)")
+    ap.add_argument("--start-q", default="", metavar="JOINT=RAD,...",
+                    help="start these URDF joints at these angles instead of the grasp pose (e.g. joint_1=0.0)")
     args = ap.parse_args(argv)
+    try:
+        start_q = {k.strip(): float(v) for k, v in (kv.split("=", 1) for kv in args.start_q.split(",") if kv.strip())}
+    except ValueError:
+        print(f"telehand.sim.plant: --start-q {args.start_q!r}: expected JOINT=RAD,...", file=sys.stderr)
+        return 2
     try:
         with open(args.config, "rb") as f:
             config = tomllib.load(f)
@@ -196,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     try:
-        return run(config, stop)
+        return run(config, stop, start_q)
     except Exception as e:  # a config key missing, a service that cannot be opened, ...
         print(f"telehand.sim.plant: {args.config}: {type(e).__name__}: {e}", file=sys.stderr)
         return 2

@@ -5,6 +5,8 @@
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
+use super::joint_map::{HandJointRow, JointMap};
+
 /// Which transport carries intent and hand state between master and slave.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -77,12 +79,17 @@ pub struct BridgeConfig {
     pub publish_commands: bool,
     /// The Wonik Allegro ROS 2 position controller's command topic.
     pub commands_topic: String,
-    /// Hand joint names in the order of telehand's 16 joints (URDF order:
-    /// index, middle, ring, thumb); the Wonik ROS 2 driver's names.
-    pub hand_joint_names: Vec<String>,
-    /// The master takes its glove from `glove_topic` instead of the synthetic operator.
-    pub glove_input: bool,
-    /// Glove joint states in (sensor_msgs/JointState).
+    /// Haptic feedback for the operator's glove (`std_msgs/Float64MultiArray`,
+    /// five values thumb to little, 0..1), as the master renders it.
+    pub feedback_topic: String,
+    /// The hand's joints as its driver knows them: for each of telehand's
+    /// URDF joints, the driver's joint name and its position in the
+    /// driver's command array (Wonik's Allegro V4, thumb first, by
+    /// default). Joint states go out and come in by these names, commands
+    /// go out in this order; checked at start-up ([`JointMap`]).
+    pub hand_joints: Vec<HandJointRow>,
+    /// Glove joint states in (sensor_msgs/JointState), with
+    /// `master.glove_source = "ros"`.
     pub glove_topic: String,
     /// Glove encoder names in telehand's encoder order; a JointState is read
     /// by name, or by position when it carries no names.
@@ -106,8 +113,8 @@ impl Default for BridgeConfig {
             diagnostics_rate_hz: 1.0,
             publish_commands: true,
             commands_topic: "/allegro_hand_position_controller/commands".into(),
-            hand_joint_names: (0..4).flat_map(|f| (0..4).map(move |j| format!("ah_joint{f}{j}"))).collect(),
-            glove_input: false,
+            feedback_topic: "/glove_haptics_controller/commands".into(),
+            hand_joints: HandJointRow::wonik_v4(),
             glove_topic: "/glove/joint_states".into(),
             glove_joint_names: telehand_glove::ENCODER_NAMES.map(String::from).to_vec(),
             tracker_input: false,
@@ -153,6 +160,14 @@ impl DdsConfig {
 }
 
 impl BridgeConfig {
+    /// `hand_joints` checked against the hand's URDF (every joint mapped
+    /// once, to distinct driver names and command positions).
+    pub fn hand_joint_map(&self) -> Result<JointMap> {
+        let urdf = crate::config::hand_urdf_joint_names()?;
+        let names: Vec<&str> = urdf.iter().map(String::as_str).collect();
+        JointMap::new(&self.hand_joints, &names).map_err(|e| anyhow::anyhow!("bridge.hand_joints: {e}"))
+    }
+
     /// Checks rates, names and topics.
     pub fn validate(&self) -> Result<()> {
         for (key, v) in [
@@ -166,19 +181,14 @@ impl BridgeConfig {
         }
         for (key, t) in [
             ("bridge.commands_topic", &self.commands_topic),
+            ("bridge.feedback_topic", &self.feedback_topic),
             ("bridge.glove_topic", &self.glove_topic),
             ("bridge.tracker_topic", &self.tracker_topic),
             ("bridge.hand_state_topic", &self.hand_state_topic),
         ] {
             check_topic(key, t)?;
         }
-        if self.hand_joint_names.len() != telehand_msgs::HAND_JOINTS {
-            bail!(
-                "bridge.hand_joint_names must name {} joints, not {}",
-                telehand_msgs::HAND_JOINTS,
-                self.hand_joint_names.len()
-            );
-        }
+        self.hand_joint_map()?;
         if self.glove_joint_names.len() != telehand_msgs::GLOVE_ENCODERS {
             bail!(
                 "bridge.glove_joint_names must name {} encoders, not {}",
@@ -198,7 +208,9 @@ mod tests {
     fn defaults_are_valid() {
         BridgeConfig::default().validate().unwrap();
         DdsConfig::default().validate().unwrap();
-        assert_eq!(BridgeConfig::default().hand_joint_names[5], "ah_joint11");
+        let map = BridgeConfig::default().hand_joint_map().unwrap();
+        assert_eq!(map.driver_names()[5], "ah_joint11");
+        assert_eq!(map.command_index(12), 0, "joint_12, the thumb's first, is ah_joint00");
     }
 
     #[test]

@@ -2,10 +2,12 @@
 //! functions: the clock mapping comes in as an argument.
 
 use telehand_msgs::{
-    GLOVE_ENCODERS, GloveSample, HAND_JOINTS, HandCommand, HandState, Header, PoseMsg, StageId, StageStats,
+    GLOVE_ENCODERS, GloveSample, HAND_JOINTS, HandCommand, HandState, HapticFeedback, Header, PoseMsg, StageId,
+    StageStats,
 };
 
 use super::dds::RosClock;
+use super::joint_map::JointMap;
 use super::ros_msgs::{
     DiagnosticArray, DiagnosticStatus, Float64MultiArray, JointState, KeyValue, Point, Pose, PoseStamped, Quaternion,
     RosHeader, Time,
@@ -18,14 +20,15 @@ fn header(stamp_mono_ns: u64, clock: &RosClock, frame: &str) -> RosHeader {
     RosHeader { stamp: Time::from_ns(clock.to_ros(stamp_mono_ns)), frame_id: frame.to_string() }
 }
 
-/// Hand state → `sensor_msgs/JointState` (names in telehand's joint order).
-pub fn joint_state(s: &HandState, names: &[String], clock: &RosClock) -> JointState {
+/// Hand state → `sensor_msgs/JointState`: the driver's names and order
+/// (`map`), not telehand's URDF order.
+pub fn joint_state(s: &HandState, map: &JointMap, clock: &RosClock) -> JointState {
     JointState {
         header: header(s.header.stamp_ns, clock, ""),
-        name: names.to_vec(),
-        position: s.q.to_vec(),
-        velocity: s.qd.to_vec(),
-        effort: s.tau.to_vec(),
+        name: map.driver_names().to_vec(),
+        position: map.to_driver(&s.q).to_vec(),
+        velocity: map.to_driver(&s.qd).to_vec(),
+        effort: map.to_driver(&s.tau).to_vec(),
     }
 }
 
@@ -57,9 +60,16 @@ pub fn pose_from_ros(p: &Pose) -> Option<PoseMsg> {
 }
 
 /// Command → `std_msgs/Float64MultiArray` of the 16 desired joint
-/// positions, the form a ros2_control JointGroupPositionController takes.
-pub fn position_command(c: &HandCommand) -> Float64MultiArray {
-    Float64MultiArray { data: c.q_des.to_vec(), ..Float64MultiArray::default() }
+/// positions in the driver's command order (`map`), the form a ros2_control
+/// ForwardCommandController (Wonik's `allegro_hand_position_controller`) takes.
+pub fn position_command(c: &HandCommand, map: &JointMap) -> Float64MultiArray {
+    Float64MultiArray { data: map.to_driver(&c.q_des).to_vec(), ..Float64MultiArray::default() }
+}
+
+/// Haptic feedback → `std_msgs/Float64MultiArray` of the five glove
+/// values (thumb, index, middle, ring, little; 0..1), empty layout.
+pub fn feedback(f: &HapticFeedback) -> Float64MultiArray {
+    Float64MultiArray { data: f.values.to_vec(), ..Float64MultiArray::default() }
 }
 
 /// Stage statistics → one `diagnostic_msgs/DiagnosticStatus`, `stale` when
@@ -178,17 +188,10 @@ pub fn glove_sample(
     })
 }
 
-/// A real hand's `sensor_msgs/JointState` → (q, qd, tau) in telehand's order.
+/// A real hand's `sensor_msgs/JointState` as (q, qd, tau) in telehand's
+/// URDF order, read by [`JointMap::read_joint_state`].
 pub type HandJoints = ([f64; HAND_JOINTS], [f64; HAND_JOINTS], [f64; HAND_JOINTS]);
 
-/// Reads a hand's joint state by name (or position).
-pub fn hand_joints(js: &JointState, names: &[String]) -> Result<HandJoints, JointStateError> {
-    Ok((
-        pick::<HAND_JOINTS>(js, names, &js.position, true)?,
-        pick::<HAND_JOINTS>(js, names, &js.velocity, false)?,
-        pick::<HAND_JOINTS>(js, names, &js.effort, false)?,
-    ))
-}
 
 #[cfg(test)]
 mod tests {
@@ -204,26 +207,31 @@ mod tests {
     }
 
     #[test]
-    fn joint_state_round_trips_by_name_in_any_order() {
-        let names = BridgeConfig::default().hand_joint_names;
+    fn joint_states_and_commands_leave_in_the_drivers_order_and_come_back() {
+        let map = BridgeConfig::default().hand_joint_map().unwrap();
         let mut s = HandState::default();
+        let mut c = HandCommand::default();
         for i in 0..HAND_JOINTS {
             s.q[i] = i as f64 * 0.1;
             s.qd[i] = -(i as f64);
+            c.q_des[i] = 100.0 + i as f64;
         }
         let clock = RosClock::with_offset(0);
-        let mut js = joint_state(&s, &names, &clock);
-        assert_eq!(js.name[15], "ah_joint33");
+        let mut js = joint_state(&s, &map, &clock);
+        // Wonik V4: ah_joint00..03 are the thumb, telehand's joint_12..15.
+        assert_eq!((js.name[0].as_str(), js.position[0], js.velocity[3]), ("ah_joint00", 1.2, -15.0));
+        assert_eq!((js.name[4].as_str(), js.position[4]), ("ah_joint10", 0.0));
+        assert_eq!(&position_command(&c, &map).data[..4], &[112.0, 113.0, 114.0, 115.0]);
         // Reversed order: read by name.
         js.name.reverse();
         js.position.reverse();
         js.velocity.reverse();
         js.effort.reverse();
-        let (q, qd, _) = hand_joints(&js, &names).unwrap();
+        let (q, qd, _) = map.read_joint_state(&js).unwrap();
         assert_eq!(q, s.q);
         assert_eq!(qd, s.qd);
         js.name[0] = "other".into();
-        assert!(matches!(hand_joints(&js, &names), Err(JointStateError::Missing(_))));
+        assert!(matches!(map.read_joint_state(&js), Err(JointStateError::Missing(_))));
     }
 
     #[test]

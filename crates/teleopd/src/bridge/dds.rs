@@ -102,6 +102,10 @@ pub const COMMANDS: TopicSpec = TopicSpec {
     qos: QosClass::Reliable,
     direction: Direction::Out,
 };
+/// Haptic feedback for the operator's glove (five values, thumb to
+/// little), the form a glove haptics controller (ForwardCommandController)
+/// takes; reliable so a controller with the default QoS matches.
+pub const FEEDBACK: TopicSpec = TopicSpec { role: "feedback", ..COMMANDS };
 /// Stage health and figures, on the ROS-wide `/diagnostics`.
 pub const DIAGNOSTICS: TopicSpec = TopicSpec {
     role: "diagnostics",
@@ -134,12 +138,13 @@ pub const HAND_STATE_HOP: TopicSpec = TopicSpec {
 };
 
 /// Every topic, for the docs and the tests.
-pub const ALL_TOPICS: [TopicSpec; 11] = [
+pub const ALL_TOPICS: [TopicSpec; 12] = [
     JOINT_STATES,
     ESTIMATED_POSE,
     PREDICTED_POSE,
     OBJECT_POSE,
     COMMANDS,
+    FEEDBACK,
     DIAGNOSTICS,
     GLOVE_IN,
     TRACKER_IN,

@@ -40,6 +40,10 @@ impl RosGlove {
 }
 
 impl GloveSource for RosGlove {
+    fn drops(&self) -> telehand_glove::SourceDrops {
+        telehand_glove::SourceDrops { malformed: self.rejected, ..Default::default() }
+    }
+
     fn next_sample(&mut self) -> telehand_glove::Result<Option<GloveSample>> {
         loop {
             let taken = self.sub.take().map_err(|e| GloveError::Socket(std::io::Error::other(format!("{e:?}"))))?;

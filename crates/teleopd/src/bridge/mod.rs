@@ -18,9 +18,11 @@
 //! use teleopd::bridge::{convert, dds::RosClock};
 //! use telehand_msgs::HandState;
 //!
-//! let names = teleopd::bridge::BridgeConfig::default().hand_joint_names;
-//! let js = convert::joint_state(&HandState::default(), &names, &RosClock::with_offset(0));
-//! assert_eq!(js.name[0], "ah_joint00");
+//! let map = teleopd::bridge::BridgeConfig::default().hand_joint_map().unwrap();
+//! let mut state = HandState::default();
+//! state.q[12] = 0.5; // URDF joint_12: the thumb's first joint
+//! let js = convert::joint_state(&state, &map, &RosClock::with_offset(0));
+//! assert_eq!((js.name[0].as_str(), js.position[0]), ("ah_joint00", 0.5));
 //! assert_eq!(js.position.len(), 16);
 //! ```
 
@@ -29,6 +31,7 @@ pub mod convert;
 pub mod dds;
 mod dds_link;
 mod glove;
+pub mod joint_map;
 mod robot_inputs;
 pub mod ros_msgs;
 mod stage;
@@ -36,5 +39,6 @@ mod stage;
 pub use config::{BridgeConfig, DdsConfig, HopTransport, Site};
 pub use dds_link::{HopFrame, run_link_dds};
 pub use glove::RosGlove;
+pub use joint_map::{HandJointRow, JointMap, JointMapError};
 pub use robot_inputs::RobotInputs;
 pub use stage::{run_bridge, sources};

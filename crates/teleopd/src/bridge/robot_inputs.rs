@@ -21,7 +21,7 @@ pub struct RobotInputs {
     _node: RosNode,
     tracker: Option<ros2_client::Subscription<PoseStamped>>,
     hand: Option<ros2_client::Subscription<JointState>>,
-    names: Vec<String>,
+    joints_by_name: super::JointMap,
     object: Option<PoseMsg>,
     reference: Option<Matrix3<f64>>,
     joints: Option<HandJoints>,
@@ -53,7 +53,7 @@ impl RobotInputs {
             _node: node,
             tracker,
             hand,
-            names: b.hand_joint_names.clone(),
+            joints_by_name: b.hand_joint_map()?,
             object: None,
             reference: None,
             joints: None,
@@ -81,7 +81,7 @@ impl RobotInputs {
         if let Some(sub) = &self.hand {
             loop {
                 match sub.take() {
-                    Ok(Some((js, _))) => match convert::hand_joints(&js, &self.names) {
+                    Ok(Some((js, _))) => match self.joints_by_name.read_joint_state(&js) {
                         Ok(j) if j.0.iter().chain(&j.1).chain(&j.2).all(|x| x.is_finite()) => self.joints = Some(j),
                         _ => self.rejected += 1,
                     },

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Result;
-use telehand_msgs::{HandCommand, HandState, Intent, StageStats, services};
+use telehand_msgs::{HandCommand, HandState, HapticFeedback, Intent, StageStats, services};
 
 use super::config::{HopTransport, Site};
 use super::convert::{self, HAND_FRAME};
@@ -53,7 +53,11 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     let states = t.subscriber::<HandState>(state_service)?;
     let commands = t.subscriber::<HandCommand>(services::HAND_COMMAND)?;
     let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
+    // The master renders feedback where it runs: on this host unless it is the robot's.
+    let operator_here = config.dds.transport != HopTransport::Dds || config.dds.site == Site::Operator;
+    let feedback = if operator_here { Some(t.subscriber::<HapticFeedback>(services::FEEDBACK)?) } else { None };
     let mut vitals = Vitals::new(&t, Stage::Bridge)?;
+    let joints = b.hand_joint_map()?;
 
     let ns = &config.dds.namespace;
     let mut node = RosNode::open(&config.dds, "teleopd_bridge")?;
@@ -67,6 +71,10 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         None
     };
     let diag_pub = node.publisher::<DiagnosticArray>("/diagnostics", &dds::DIAGNOSTICS)?;
+    let feedback_pub = match &feedback {
+        Some(_) => Some(node.publisher::<Float64MultiArray>(&b.feedback_topic, &dds::FEEDBACK)?),
+        None => None,
+    };
     tracing::info!("bridge: publishing on ROS 2 domain {} under {ns}", config.dds.domain_id);
 
     let clock = RosClock::now();
@@ -102,7 +110,7 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
         states.drain(|s| latest_state = Some(s))?;
         if let Some(s) = latest_state.filter(|_| now >= next_state) {
             next_state = now + state_every;
-            failures.check("joint states", joint_pub.publish(convert::joint_state(&s, &b.hand_joint_names, &clock)));
+            failures.check("joint states", joint_pub.publish(convert::joint_state(&s, &joints, &clock)));
             failures.check(
                 "object pose",
                 object_pub.publish(convert::pose_stamped(&s.object, s.header.stamp_ns, &clock, HAND_FRAME)),
@@ -114,8 +122,16 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             && now >= next_command
         {
             next_command = now + command_every;
-            failures.check("commands", p.publish(convert::position_command(&c)));
+            failures.check("commands", p.publish(convert::position_command(&c, &joints)));
             published += 1;
+        }
+        if let (Some(sub), Some(p)) = (&feedback, &feedback_pub) {
+            // Every rendered value, at the master's rate: a haptics
+            // controller zeroes its output when these stop.
+            sub.drain(|f| {
+                failures.check("feedback", p.publish(convert::feedback(&f)));
+                published += 1;
+            })?;
         }
         stats.drain(|s| {
             latest_stats.insert(s.stage, (s, now));

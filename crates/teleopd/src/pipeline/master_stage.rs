@@ -20,7 +20,7 @@ pub enum GloveInput {
     Synthetic,
     /// A recorded glove stream (replay), played once.
     Recorded(Box<dyn GloveSource + Send>),
-    /// A live glove (e.g. ROS 2, `bridge.glove_input`): samples as they come.
+    /// A live glove (`master.glove_source` = "ros" or "udp"): samples as they come.
     Live(Box<dyn GloveSource + Send>),
 }
 
@@ -168,9 +168,18 @@ impl MasterStage {
         matches!(&self.input, GloveInput::Recorded(src) if src.is_exhausted())
     }
 
+    /// What the glove input dropped before the estimator (a live glove's
+    /// malformed, late or out-of-order inputs).
+    pub fn input_drops(&self) -> telehand_glove::SourceDrops {
+        match &self.input {
+            GloveInput::Recorded(src) | GloveInput::Live(src) => src.drops(),
+            GloveInput::Synthetic => telehand_glove::SourceDrops::default(),
+        }
+    }
+
     fn next_glove(&mut self, now: u64) -> Result<Option<GloveSample>> {
         if let GloveInput::Recorded(src) | GloveInput::Live(src) = &mut self.input {
-            return Ok(src.next_sample()?);
+            return Ok(src.next_sample_at(now)?);
         }
         loop {
             if self.operator.is_none() {

@@ -3,11 +3,13 @@
 //! in one thread on a simulated clock.
 
 mod framed;
+mod haptics;
 mod link_stage;
 mod master_stage;
 mod slave_stage;
 
 pub use framed::Framed;
+pub use haptics::{FeedbackRenderer, GLOVE_FINGER_SOURCE, HapticMapping};
 pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor};
 pub use slave_stage::{SlaveStage, object_model};

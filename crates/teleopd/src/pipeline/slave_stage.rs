@@ -52,6 +52,30 @@ pub struct SlaveStage {
     pub plant_stale: u64,
     /// External plant: measured states rejected (non-finite).
     pub plant_rejected: u64,
+    /// The controller commands the hand: the Rust plant always; an
+    /// external one once a measured pose passed the safe start.
+    started: bool,
+    start_max_error: f64,
+    start_ramp_s: f64,
+    /// Why the slave waits instead of commanding an external hand: the URDF
+    /// joint furthest from the controller's start pose and how far (rad).
+    pub start_blocked: Option<(usize, f64)>,
+    /// Ticks the safe start refused (zero torque commanded).
+    pub start_refused: u64,
+    /// Safe starts passed (the first, and one after each stale spell).
+    pub starts: u64,
+    haptics: super::HapticMapping,
+}
+
+/// The joint furthest from `start` and its distance, if over `bound`.
+fn too_far(measured: &[f64], start: &[f64], bound: f64) -> Option<(usize, f64)> {
+    let (j, d) = measured
+        .iter()
+        .zip(start)
+        .map(|(m, s)| (m - s).abs())
+        .enumerate()
+        .fold((0, 0.0), |best, (j, d)| if d > best.1 { (j, d) } else { best });
+    (d > bound).then_some((j, d))
 }
 
 /// The held object: a cube of side `size`, a cylinder of radius `size/2`
@@ -70,8 +94,7 @@ pub fn object_model(shape: &str, size: f64, inset: f64) -> ObjectModel {
 impl SlaveStage {
     /// The stage for a configuration.
     pub fn new(config: &Config) -> Result<Self> {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf");
-        let model = Model::from_urdf_file(urdf).context("hand model")?;
+        let model = Model::from_urdf_file(crate::config::HAND_URDF).context("hand model")?;
         let object = object_model(&config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
         let grasp = Grasp::tripod(&model, object).context("grasp")?;
         let mut cc: ControllerConfig = config.slave.controller.clone();
@@ -105,6 +128,16 @@ impl SlaveStage {
             goal_error: Window::new(1000),
             plant_stale: 0,
             plant_rejected: 0,
+            started: config.slave.plant != "external",
+            start_max_error: config.slave.start_max_error_rad,
+            start_ramp_s: config.slave.start_ramp_s,
+            start_blocked: None,
+            start_refused: 0,
+            starts: 0,
+            haptics: super::HapticMapping {
+                deadband_n: config.slave.feedback_deadband_n,
+                full_scale_n: config.slave.feedback_full_scale_n,
+            },
         })
     }
 
@@ -185,11 +218,41 @@ impl SlaveStage {
             Plant::External { latest, timeout_ns } => match latest {
                 Some(l) if now.saturating_sub(l.1) <= *timeout_ns => {
                     let s = &l.0;
-                    let pose = pose_of(&s.object);
-                    Some(self.ctrl.step(t, &s.q, &s.qd, &pose)?.try_into().context("torque size")?)
+                    if !self.started {
+                        // Safe start: a hand far from where the controller
+                        // would start is not commanded; near enough, the
+                        // reference ramps from where it is.
+                        let blocked = too_far(&s.q, self.ctrl.q_des(), self.start_max_error);
+                        if blocked.map(|b| b.0) != self.start_blocked.map(|b| b.0) {
+                            if let Some((j, d)) = blocked {
+                                let name = self.ctrl.model().joint_names().nth(j).unwrap_or("?");
+                                tracing::warn!(
+                                    "slave: not starting: measured joint {name} is {d:.3} rad from the controller's \
+                                     start pose (slave.start_max_error_rad = {}); waiting",
+                                    self.start_max_error
+                                );
+                            }
+                        }
+                        self.start_blocked = blocked;
+                        if blocked.is_none() {
+                            self.ctrl.ramp_from(&s.q, t, self.start_ramp_s)?;
+                            self.started = true;
+                            self.starts += 1;
+                            tracing::info!("slave: starting, ramping from the measured pose over {} s", self.start_ramp_s);
+                        }
+                    }
+                    if self.started {
+                        let pose = pose_of(&s.object);
+                        Some(self.ctrl.step(t, &s.q, &s.qd, &pose)?.try_into().context("torque size")?)
+                    } else {
+                        self.start_refused += 1;
+                        None
+                    }
                 }
                 _ => {
                     self.plant_stale += 1;
+                    // Limp while stale: the hand may have moved; start again safely.
+                    self.started = false;
                     None
                 }
             },
@@ -200,7 +263,7 @@ impl SlaveStage {
         }
         let never_measured = matches!(self.plant, Plant::External { latest: None, .. });
         let mode = match (tau.is_some(), self.ctrl.watchdog_state()) {
-            _ if never_measured => HandMode::Idle,
+            _ if never_measured || self.start_blocked.is_some() => HandMode::Idle,
             (false, _) => HandMode::Hold,
             (true, WatchdogState::Tracking) => HandMode::Track,
             _ if self.last_intent_seq.is_none() => HandMode::Idle,
@@ -254,8 +317,33 @@ impl SlaveStage {
         s.q.copy_from_slice(q);
         s.qd.copy_from_slice(qd);
         s.tau.copy_from_slice(tau);
+        s.contact_normal_n = self.contact_normal_forces(&pose);
+        s.feedback = self.haptics.feedback(&s.contact_normal_n);
         self.state_seq += 1;
         Ok(s)
+    }
+
+    /// The normal force at each fingertip (N, URDF finger order), pressing
+    /// only: the Rust plant's contact forces along the grasp's contact
+    /// normals at the object's pose, or the external plant's figures.
+    fn contact_normal_forces(&self, pose: &Se3) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        match &self.plant {
+            Plant::Rust(p) => {
+                for (contact, force) in self.ctrl.grasp().contacts.iter().zip(p.contact_forces()) {
+                    let finger = telehand_controller::Finger::ALL.iter().position(|f| *f == contact.finger);
+                    if let Some(i) = finger {
+                        // The object's force on the fingertip along the outward normal.
+                        out[i] = force.dot(&(pose.rotation * contact.normal)).max(0.0);
+                    }
+                }
+            }
+            Plant::External { latest: Some(l), .. } => {
+                out = l.0.contact_normal_n.map(|f| if f.is_finite() { f.max(0.0) } else { 0.0 })
+            }
+            Plant::External { latest: None, .. } => {}
+        }
+        out
     }
 }
 
