@@ -146,7 +146,7 @@ def test_safe_start_ramps_from_the_measured_pose(tmp_path, teleopd):
     start = {f"joint_{j}": float(q_ref[j] - 0.4) for j in (1, 2, 5, 6)}
     m, report, _ = plant_run(tmp_path, teleopd, "ramp", start, 6.0)
     commands, plant = m["telehand/slave/hand_command"], m["telehand/plant/state"]
-    active = [c for c in commands if c["mode"] != 2]
+    active = [c for c in commands if any(c["tau"])]
     assert active, "the slave never started"
     first = active[0]
     # The first command's reference is a measured pose of the plant, bit for bit.

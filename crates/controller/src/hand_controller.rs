@@ -58,6 +58,8 @@ pub struct HandController {
     next_imp: Option<f64>,
     start_ramp: Option<StartRamp>,
     pairs_scaled: Vec<(Finger, Vector3<f64>)>,
+    /// The reference before a start ramp's blend (the segments run on it).
+    q_seg: Vec<f64>,
 }
 
 /// A start from a measured pose ([`HandController::ramp_from`]).
@@ -105,7 +107,7 @@ impl HandController {
             seg_qd: vec![0.0; nv],
             seg_t0: 0.0,
             qdd_des: vec![0.0; nv],
-            q_ref: q0,
+            q_ref: q0.clone(),
             qd_ref: vec![0.0; nv],
             pairs: Vec::with_capacity(fingers.len()),
             contacts,
@@ -113,6 +115,7 @@ impl HandController {
             next_imp: None,
             start_ramp: None,
             pairs_scaled: Vec::with_capacity(fingers.len()),
+            q_seg: q0,
             goal: None,
             model,
             grasp,
@@ -158,10 +161,10 @@ impl HandController {
         // New segment from the current reference to the new q_des.
         let out = self.rr.output();
         for i in 0..self.model.nv {
-            let qd = (out.q_des[i] - self.q_ref[i]) / period;
+            let qd = (out.q_des[i] - self.q_seg[i]) / period;
             self.qdd_des[i] = (qd - self.seg_qd[i]) / period;
             self.seg_qd[i] = qd;
-            self.seg_start[i] = self.q_ref[i];
+            self.seg_start[i] = self.q_seg[i];
         }
         self.seg_t0 = now;
         self.solve_grasp(q, object)?;
@@ -198,7 +201,8 @@ impl HandController {
         let s = (now - self.seg_t0).clamp(0.0, period);
         let moving = now - self.seg_t0 < period;
         for i in 0..self.model.nv {
-            self.q_ref[i] = self.seg_start[i] + self.seg_qd[i] * s;
+            self.q_seg[i] = self.seg_start[i] + self.seg_qd[i] * s;
+            self.q_ref[i] = self.q_seg[i];
             self.qd_ref[i] = if moving { self.seg_qd[i] } else { 0.0 };
         }
         if let Some(r) = &mut self.start_ramp {

@@ -219,7 +219,7 @@ mod tests {
         let clock = RosClock::with_offset(0);
         let mut js = joint_state(&s, &map, &clock);
         // Wonik V4: ah_joint00..03 are the thumb, telehand's joint_12..15.
-        assert_eq!((js.name[0].as_str(), js.position[0], js.velocity[3]), ("ah_joint00", 1.2, -15.0));
+        assert_eq!((js.name[0].as_str(), js.position[0], js.velocity[3]), ("ah_joint00", s.q[12], -15.0));
         assert_eq!((js.name[4].as_str(), js.position[4]), ("ah_joint10", 0.0));
         assert_eq!(&position_command(&c, &map).data[..4], &[112.0, 113.0, 114.0, 115.0]);
         // Reversed order: read by name.

@@ -398,6 +398,84 @@ mod tests {
     }
 
     #[test]
+    fn safe_start_refuses_a_far_hand_then_ramps_from_where_a_near_one_is() {
+        let mut s = external();
+        let q_ref = s.ctrl.grasp().q_ref.clone();
+        let mut far = at_rest(&s, 0);
+        far.q[13] += 1.0; // the thumb's rotation, 1 rad off (bound 0.8)
+        far.q[2] -= 0.5;
+        assert!(s.on_plant_state(&far, 1 * MS));
+        let (c, state) = s.tick(1 * MS).unwrap();
+        assert_eq!((c.mode, c.tau), (HandMode::Idle as u32, [0.0; HAND_JOINTS]), "not commanded");
+        assert!(state.is_some(), "the measured state is still reported");
+        let (joint, d) = s.start_blocked.unwrap();
+        assert_eq!(joint, 13);
+        assert!((d - 1.0).abs() < 1e-12, "{d}");
+        // Still far on the next ticks: still nothing.
+        assert!(s.on_plant_state(&at_rest_with(&s, 1, &far.q), 2 * MS));
+        assert_eq!(s.tick(2 * MS).unwrap().0.tau, [0.0; HAND_JOINTS]);
+        assert_eq!(s.start_refused, 2);
+        // The hand comes within the bound: the first reference is exactly where it is.
+        let mut near = at_rest(&s, 2);
+        near.q[13] += 0.5;
+        near.q[2] -= 0.5;
+        assert!(s.on_plant_state(&near, 3 * MS));
+        let (c, _) = s.tick(3 * MS).unwrap();
+        assert_eq!(s.start_blocked, None);
+        assert_eq!(c.q_des, near.q, "the ramp starts at the measured pose");
+        assert_ne!(c.tau, [0.0; HAND_JOINTS], "commanded");
+        // ... and reaches the grasp after slave.start_ramp_s (1 s), the plant held still.
+        let mut last = near;
+        for k in 0..1100u64 {
+            last = at_rest_with(&s, 3 + k, &near.q);
+            assert!(s.on_plant_state(&last, (4 + k) * MS));
+            s.tick((4 + k) * MS).unwrap();
+        }
+        let (c, _) = s.tick(1104 * MS).unwrap();
+        for i in 0..HAND_JOINTS {
+            assert!((c.q_des[i] - q_ref[i]).abs() < 1e-9, "joint {i}: {} vs {}", c.q_des[i], q_ref[i]);
+        }
+        assert_eq!((s.starts, last.q[13]), (1, near.q[13]));
+    }
+
+    /// `at_rest` with the joints at `q`.
+    fn at_rest_with(stage: &SlaveStage, seq: u64, q: &[f64; HAND_JOINTS]) -> HandState {
+        let mut s = at_rest(stage, seq);
+        s.q = *q;
+        s
+    }
+
+    /// The Rust plant's hand state after 0.3 s holding its grasp with
+    /// `min_normal_force` (N) per contact.
+    fn held_with(min_normal_force: f64) -> HandState {
+        let mut c = Config::default();
+        c.slave.controller.grasp_force.min_normal_force = min_normal_force;
+        let mut s = SlaveStage::new(&c).unwrap();
+        let mut last = None;
+        for k in 0..300u64 {
+            if let (_, Some(state)) = s.tick(1_000 * MS + k * MS).unwrap() {
+                last = Some(state);
+            }
+        }
+        last.unwrap()
+    }
+
+    #[test]
+    fn feedback_rises_with_the_squeeze_and_is_zero_without_contact() {
+        let (light, firm) = (held_with(0.5), held_with(2.0));
+        for state in [&light, &firm] {
+            let n = state.contact_normal_n;
+            assert!(n[2] == 0.0 && n[3] > 0.0, "ring: no contact; thumb presses: {n:?}");
+            let want = super::super::HapticMapping { deadband_n: 0.1, full_scale_n: 3.0 }.feedback(&n);
+            assert_eq!(state.feedback, want, "the documented mapping");
+            assert_eq!(state.feedback[3..], [0.0, 0.0], "glove ring and little: nothing touched");
+        }
+        // The thumb (glove finger 0) presses harder in the firmer grasp, and feels it.
+        assert!(firm.contact_normal_n[3] > light.contact_normal_n[3] + 0.5, "{:?} {:?}", light.contact_normal_n, firm.contact_normal_n);
+        assert!(firm.feedback[0] > light.feedback[0], "{:?} {:?}", light.feedback, firm.feedback);
+    }
+
+    #[test]
     fn external_plant_states_that_are_old_or_not_finite_are_rejected() {
         let mut s = external();
         assert!(s.on_plant_state(&at_rest(&s, 5), 1));
