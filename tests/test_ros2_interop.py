@@ -540,6 +540,9 @@ def test_haptic_feedback_crosses_the_link_and_reaches_udp_and_ros2():
 
     # Every datagram is a recorded feedback message, bit for bit.
     assert len(datagrams) > 100
+    seqs = sorted(by_seq)
+    missing = [d["seq"] for d in datagrams if d["seq"] not in by_seq]
+    assert not missing, (missing[:5], seqs[:5], seqs[-5:])
     for d in datagrams:
         f = by_seq[d["seq"]]
         assert (d["stamp"], d["zeroed"]) == (f["header"]["stamp_ns"], f["zeroed"])

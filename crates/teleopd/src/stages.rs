@@ -30,7 +30,8 @@ pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
         services::INTENT_TX | services::HAND_STATE_TX => has(Stage::Link) + record,
         services::INTENT_RX => has(Stage::Slave) + record,
         services::HAND_STATE_RX => has(Stage::Master) + record,
-        services::FEEDBACK => record + has(Stage::Bridge),
+        services::FEEDBACK => record,
+        // (The bridge's subscriptions: `bridge_subscribes`.)
         _ => 0,
     }
 }
@@ -96,9 +97,22 @@ type Handshake<'a> = &'a dyn Fn(usize, Duration, &dyn Fn() -> bool) -> Result<()
 fn handshake_all(config: &Config, stop: &AtomicBool, pubs: &[(Handshake<'_>, &str)]) -> Result<()> {
     let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
     for (f, service) in pubs {
-        f(expected_subscribers(service, &config.run.stages), timeout, &|| stop.load(Ordering::Relaxed))?;
+        let n = expected_subscribers(service, &config.run.stages) + bridge_subscribes(service, config) as usize;
+        f(n, timeout, &|| stop.load(Ordering::Relaxed))?;
     }
     Ok(())
+}
+
+/// Whether the bridge (`bridge.enabled` or listed in `run.stages`)
+/// subscribes to `service`: a publisher must wait for it too, or the
+/// bridge's subscriber could stand in for the recorder's in the count and
+/// the recording would miss the first samples.
+fn bridge_subscribes(service: &str, config: &Config) -> bool {
+    if !config.bridge.enabled && !config.run.stages.contains(&Stage::Bridge) {
+        return false;
+    }
+    let (intents, states) = crate::bridge::sources(config);
+    [intents, states, services::HAND_COMMAND, services::FEEDBACK].contains(&service)
 }
 
 /// `teleopd master`.
