@@ -551,6 +551,28 @@ mod tests {
     }
 
     #[test]
+    fn glove_source_and_joint_table_are_checked_at_start_up() {
+        let c = Config::from_overlay_str("[master]\nglove_source = \"udp\"\nudp_bind = \"127.0.0.1:4000\"\n", "g.toml");
+        assert_eq!(c.unwrap().master.glove_source, GloveSourceKind::Udp);
+        let e = format!("{:#}", Config::from_overlay_str("[master]\nglove_source = \"usb\"\n", "g.toml").unwrap_err());
+        assert!(e.contains("unknown variant `usb`") && e.contains("g.toml"), "{e}");
+        let e = Config::from_overlay_str("[master]\nglove_source = \"udp\"\nudp_bind = \"nowhere\"\n", "g.toml");
+        assert!(format!("{:#}", e.unwrap_err()).contains("master.udp_bind"));
+        // The thumb's first joint listed twice, joint_13 not at all.
+        let mut rows = crate::bridge::HandJointRow::wonik_v4();
+        rows[1].urdf = "joint_12".into();
+        let table: Vec<String> = rows
+            .iter()
+            .map(|r| format!("{{ urdf = {:?}, driver = {:?}, command_index = {} }}", r.urdf, r.driver, r.command_index))
+            .collect();
+        let text = format!("[bridge]\nhand_joints = [{}]\n", table.join(", "));
+        let e = format!("{:#}", Config::from_overlay_str(&text, "hand.toml").unwrap_err());
+        assert!(e.contains("hand.toml") && e.contains("bridge.hand_joints") && e.contains("\"joint_12\" is mapped twice"), "{e}");
+        let e = DEFAULT_TOML.replace("start_max_error_rad = 0.8", "start_max_error_rad = -1.0");
+        assert!(format!("{:#}", Config::from_toml_str(&e, "c").unwrap_err()).contains("slave.start_max_error_rad"));
+    }
+
+    #[test]
     fn overlay_errors_name_the_file_and_the_key() {
         let e = Config::from_overlay_str(
             "[slave]
