@@ -181,9 +181,9 @@ impl UdpGloveBridge {
                     let older =
                         self.last_seq.is_some_and(|l| s.header.seq <= l || s.header.stamp_ns <= self.last_stamp);
                     if older {
-                        let restarted = now.zip(self.last_accepted_ns).is_some_and(|(now, last)| {
-                            now.saturating_sub(last) >= SENDER_RESTART_SILENCE_NS
-                        });
+                        let restarted = now
+                            .zip(self.last_accepted_ns)
+                            .is_some_and(|(now, last)| now.saturating_sub(last) >= SENDER_RESTART_SILENCE_NS);
                         if !restarted {
                             self.counters.out_of_order += 1;
                             continue;

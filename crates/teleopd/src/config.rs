@@ -567,7 +567,10 @@ mod tests {
             .collect();
         let text = format!("[bridge]\nhand_joints = [{}]\n", table.join(", "));
         let e = format!("{:#}", Config::from_overlay_str(&text, "hand.toml").unwrap_err());
-        assert!(e.contains("hand.toml") && e.contains("bridge.hand_joints") && e.contains("\"joint_12\" is mapped twice"), "{e}");
+        assert!(
+            e.contains("hand.toml") && e.contains("bridge.hand_joints") && e.contains("\"joint_12\" is mapped twice"),
+            "{e}"
+        );
         let e = DEFAULT_TOML.replace("start_max_error_rad = 0.8", "start_max_error_rad = -1.0");
         assert!(format!("{:#}", Config::from_toml_str(&e, "c").unwrap_err()).contains("slave.start_max_error_rad"));
     }

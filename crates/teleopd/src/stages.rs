@@ -139,7 +139,8 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             (&|n, d, s| feedback_pub.handshake(n, d, s), services::FEEDBACK),
         ],
     )?;
-    let mut feedback = FeedbackRenderer::new(config.master.feedback_rate_hz, (config.master.feedback_hold_ms * 1e6) as u64);
+    let mut feedback =
+        FeedbackRenderer::new(config.master.feedback_rate_hz, (config.master.feedback_hold_ms * 1e6) as u64);
     let feedback_udp = match config.master.feedback_udp.as_str() {
         "" => None,
         to => {

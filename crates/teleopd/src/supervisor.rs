@@ -221,7 +221,11 @@ fn live_line(t: f64, latest: &HashMap<u32, StageStats>, config: &Config) -> Stri
             let _ = write!(s, " {g} |");
         }
         if m.feedback_rendered > 0 {
-            let _ = write!(s, " feedback peak {:.2}, {} of {} zeroed |", m.feedback_peak, m.feedback_zeroed, m.feedback_rendered);
+            let _ = write!(
+                s,
+                " feedback peak {:.2}, {} of {} zeroed |",
+                m.feedback_peak, m.feedback_zeroed, m.feedback_rendered
+            );
         }
     }
     if let Some(l) = get(StageId::Link) {

@@ -192,7 +192,6 @@ pub fn glove_sample(
 /// URDF order, read by [`JointMap::read_joint_state`].
 pub type HandJoints = ([f64; HAND_JOINTS], [f64; HAND_JOINTS], [f64; HAND_JOINTS]);
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -222,11 +222,8 @@ impl JointMap {
                     return Err(JointStateError::Length { got: values.len(), want: js.name.len() });
                 }
                 for (d, want) in driver.iter_mut().zip(&self.driver_names) {
-                    let k = js
-                        .name
-                        .iter()
-                        .position(|n| n == want)
-                        .ok_or_else(|| JointStateError::Missing(want.clone()))?;
+                    let k =
+                        js.name.iter().position(|n| n == want).ok_or_else(|| JointStateError::Missing(want.clone()))?;
                     *d = values[k];
                 }
             }

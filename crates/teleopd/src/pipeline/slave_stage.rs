@@ -238,7 +238,10 @@ impl SlaveStage {
                             self.ctrl.ramp_from(&s.q, t, self.start_ramp_s)?;
                             self.started = true;
                             self.starts += 1;
-                            tracing::info!("slave: starting, ramping from the measured pose over {} s", self.start_ramp_s);
+                            tracing::info!(
+                                "slave: starting, ramping from the measured pose over {} s",
+                                self.start_ramp_s
+                            );
                         }
                     }
                     if self.started {
@@ -471,7 +474,12 @@ mod tests {
             assert_eq!(state.feedback[3..], [0.0, 0.0], "glove ring and little: nothing touched");
         }
         // The thumb (glove finger 0) presses harder in the firmer grasp, and feels it.
-        assert!(firm.contact_normal_n[3] > light.contact_normal_n[3] + 0.5, "{:?} {:?}", light.contact_normal_n, firm.contact_normal_n);
+        assert!(
+            firm.contact_normal_n[3] > light.contact_normal_n[3] + 0.5,
+            "{:?} {:?}",
+            light.contact_normal_n,
+            firm.contact_normal_n
+        );
         assert!(firm.feedback[0] > light.feedback[0], "{:?} {:?}", light.feedback, firm.feedback);
     }
 
