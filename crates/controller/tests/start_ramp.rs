@@ -33,8 +33,8 @@ fn the_reference_ramps_from_the_measured_pose_to_the_grasp() {
         }
     }
     assert!(!ctrl.is_ramping());
-    for i in 0..16 {
-        assert!((ctrl.q_des()[i] - q_grasp[i]).abs() < 1e-12, "joint {i} after the ramp");
+    for (i, (got, want)) in ctrl.q_des().iter().zip(&q_grasp).enumerate() {
+        assert!((got - want).abs() < 1e-12, "joint {i} after the ramp");
     }
     assert!(ctrl.ramp_from(&measured[..15], t0, ramp).is_err());
     assert!(ctrl.ramp_from(&measured, t0, 0.0).is_err());

@@ -223,15 +223,15 @@ impl SlaveStage {
                         // would start is not commanded; near enough, the
                         // reference ramps from where it is.
                         let blocked = too_far(&s.q, self.ctrl.q_des(), self.start_max_error);
-                        if blocked.map(|b| b.0) != self.start_blocked.map(|b| b.0) {
-                            if let Some((j, d)) = blocked {
-                                let name = self.ctrl.model().joint_names().nth(j).unwrap_or("?");
-                                tracing::warn!(
-                                    "slave: not starting: measured joint {name} is {d:.3} rad from the controller's \
-                                     start pose (slave.start_max_error_rad = {}); waiting",
-                                    self.start_max_error
-                                );
-                            }
+                        if blocked.map(|b| b.0) != self.start_blocked.map(|b| b.0)
+                            && let Some((j, d)) = blocked
+                        {
+                            let name = self.ctrl.model().joint_names().nth(j).unwrap_or("?");
+                            tracing::warn!(
+                                "slave: not starting: measured joint {name} is {d:.3} rad from the controller's \
+                                 start pose (slave.start_max_error_rad = {}); waiting",
+                                self.start_max_error
+                            );
                         }
                         self.start_blocked = blocked;
                         if blocked.is_none() {
@@ -407,8 +407,8 @@ mod tests {
         let mut far = at_rest(&s, 0);
         far.q[13] += 1.0; // the thumb's rotation, 1 rad off (bound 0.8)
         far.q[2] -= 0.5;
-        assert!(s.on_plant_state(&far, 1 * MS));
-        let (c, state) = s.tick(1 * MS).unwrap();
+        assert!(s.on_plant_state(&far, MS));
+        let (c, state) = s.tick(MS).unwrap();
         assert_eq!((c.mode, c.tau), (HandMode::Idle as u32, [0.0; HAND_JOINTS]), "not commanded");
         assert!(state.is_some(), "the measured state is still reported");
         let (joint, d) = s.start_blocked.unwrap();
@@ -435,8 +435,8 @@ mod tests {
             s.tick((4 + k) * MS).unwrap();
         }
         let (c, _) = s.tick(1104 * MS).unwrap();
-        for i in 0..HAND_JOINTS {
-            assert!((c.q_des[i] - q_ref[i]).abs() < 1e-9, "joint {i}: {} vs {}", c.q_des[i], q_ref[i]);
+        for (i, (got, want)) in c.q_des.iter().zip(&q_ref).enumerate() {
+            assert!((got - want).abs() < 1e-9, "joint {i}: {got} vs {want}");
         }
         assert_eq!((s.starts, last.q[13]), (1, near.q[13]));
     }
