@@ -90,9 +90,11 @@ def test_mujoco_plant_process_closes_the_loop(tmp_path, teleopd):
     assert checked > 100, checked
 
 
-def plant_run(tmp_path: Path, teleopd, name: str, start_q: dict[str, float], seconds: float):
+def plant_run(tmp_path: Path, teleopd, name: str, start_q: dict[str, float], seconds: float, stages: str = ""):
     """`teleopd run` with the MuJoCo plant started with the hand at `start_q`."""
     overlay = (ROOT / "config" / "teleopd-mujoco.toml").read_text()
+    if stages:
+        overlay = overlay.replace('stages = ["master", "link", "slave", "record", "plant"]', f"stages = {stages}")
     overlay = overlay.replace("[run]\n", f'[run]\nduration_s = {seconds}\nipc_namespace = "pytest_{name}"\n')
     overlay = overlay.replace('out_dir = "out/mujoco"', f'out_dir = "{tmp_path / "out"}"')
     arg = ",".join(f"{k}={v!r}" for k, v in start_q.items())
@@ -122,45 +124,76 @@ def grasp_pose():
 def test_safe_start_refuses_a_hand_far_from_the_start_pose(tmp_path, teleopd):
     q_ref, slave = grasp_pose()
     bound = slave["start_max_error_rad"]
-    # The thumb's rotation joint_13 swung 1.1 rad from where the grasp wants it (within its limits).
-    far = {"joint_13": float(q_ref[13] + 1.1 if q_ref[13] + 1.1 <= 1.163 else q_ref[13] - 1.1)}
+    # The index and middle fingers open (proximal joints at -0.15 rad, within
+    # their limits): the middle one is 0.98 rad from where the grasp wants it.
+    far = {"joint_1": -0.15, "joint_5": -0.15}
     m, report, log = plant_run(tmp_path, teleopd, "refuse", far, 5.0)
     commands, plant = m["telehand/slave/hand_command"], m["telehand/plant/state"]
     assert len(commands) > 500
-    # Not one torque: every command is Idle with zero torque.
-    assert all(c["mode"] == 2 and not any(c["tau"]) for c in commands), "a refused hand was commanded"
-    # It says which joint and how far, in the log, the statistics and the report.
-    slave_stats = [s for s in m["telehand/stats"] if s["stage"] == 2]
-    last = slave_stats[-1]
-    assert last["start_blocked_joint"] == 13 + 1, last
-    measured = np.array(plant[-1]["q"])
-    assert abs(last["start_blocked_rad"] - abs(measured[13] - q_ref[13])) < 0.05, (last, measured[13], q_ref[13])
-    assert last["start_blocked_rad"] > bound
-    assert "Safe start" in report and "joint_13" in report, report
-    assert "not starting: measured joint joint_13" in log
+    stamps = np.array([p["header"]["stamp_ns"] for p in plant])
+    deviation = np.array([np.abs(np.array(p["q"]) - q_ref).max() for p in plant])
+    # While the measured hand is far from the start pose, not one torque is
+    # commanded. (A limp finger may sag toward it; then it may start.)
+    refused = 0
+    for c in commands:
+        k = np.searchsorted(stamps, c["header"]["stamp_ns"], side="right") - 1
+        if k >= 0 and deviation[max(0, k - 5):k + 1].min() > bound + 0.02:
+            refused += 1
+            assert not any(c["tau"]) and c["mode"] == 2, "a hand far from the start pose was commanded"
+    assert refused > 300, refused
+    # It says which joint and how far: the log, the statistics, the report.
+    blocked = [s for s in m["telehand/stats"] if s["stage"] == 2 and s["start_blocked_joint"]]
+    assert blocked, "the slave's statistics never said why it waits"
+    s = blocked[0]
+    k = np.searchsorted(stamps, s["header"]["stamp_ns"]) - 1
+    worst = int(np.abs(np.array(plant[k]["q"]) - q_ref).argmax())
+    assert s["start_blocked_joint"] == worst + 1, (s, worst)
+    assert abs(s["start_blocked_rad"] - deviation[k]) < 0.02 and s["start_blocked_rad"] > bound, (s, deviation[k])
+    assert f"not starting: measured joint joint_{worst}" in log
+    if not any(c["tau"] for c in commands):
+        assert "Safe start" in report and f"joint_{worst}" in report, report
 
 
 def test_safe_start_ramps_from_the_measured_pose(tmp_path, teleopd):
     q_ref, slave = grasp_pose()
-    # The index and middle fingers 0.4 rad more open than the grasp: within the bound, so it starts.
+    # The index and middle fingers 0.4 rad more open than the grasp: within
+    # the bound, so it starts. No operator: the controller's own reference
+    # stays the grasp pose, so the ramp alone moves the reference.
     start = {f"joint_{j}": float(q_ref[j] - 0.4) for j in (1, 2, 5, 6)}
-    m, report, _ = plant_run(tmp_path, teleopd, "ramp", start, 6.0)
+    m, report, _ = plant_run(tmp_path, teleopd, "ramp", start, 4.0, stages='["slave", "record", "plant"]')
     commands, plant = m["telehand/slave/hand_command"], m["telehand/plant/state"]
     active = [c for c in commands if any(c["tau"])]
     assert active, "the slave never started"
     first = active[0]
-    # The first command's reference is a measured pose of the plant, bit for bit.
-    measured = {tuple(p["q"]) for p in plant}
-    assert tuple(first["q_des"]) in measured, "the first reference is not the measured pose"
-    # From there it moves smoothly (no step of the impedance reference) to the grasp.
+    # The first reference is a measured pose of the plant, bit for bit.
+    assert tuple(first["q_des"]) in {tuple(p["q"]) for p in plant}, "the first reference is not the measured pose"
+    q0 = np.array(first["q_des"])
+    assert np.abs(q0 - q_ref).max() > 0.35
+    # Then it follows a smoothstep from there to the grasp over slave.start_ramp_s:
+    # q_des = q0 + w (q_ref − q0), w = 3x² − 2x³, x = t / T, for one w on every
+    # joint, evaluated at the controller's last step (at most 3 ms before the
+    # command; the ramp began up to 2 ms before the first command, which goes
+    # out every third 1 kHz tick).
     ramp_s = slave["start_ramp_s"]
     t0 = first["header"]["stamp_ns"]
-    during = [np.array(c["q_des"]) for c in active if c["header"]["stamp_ns"] <= t0 + ramp_s * 1e9]
-    steps = [np.abs(b - a).max() for a, b in zip(during, during[1:])]
-    assert max(steps) < 0.01, max(steps)
-    moved = np.abs(during[-1] - during[0]).max()
-    assert moved > 0.3, moved
-    for j in (1, 2, 5, 6):
-        assert abs(during[0][j] - q_ref[j]) > 0.3, j
-        assert abs(during[-1][j] - q_ref[j]) < 0.5 * abs(during[0][j] - q_ref[j]), j
+    gap = q_ref - q0
+    k = int(np.abs(gap).argmax())
+
+    def w(t: float) -> float:
+        x = min(max(t / ramp_s, 0.0), 1.0)
+        return x * x * (3 - 2 * x)
+
+    checked = 0
+    for c in active:
+        t = (c["header"]["stamp_ns"] - t0) * 1e-9
+        if t > ramp_s + 0.1:
+            break
+        q = np.array(c["q_des"])
+        implied = (q[k] - q0[k]) / gap[k]
+        assert np.allclose(q, q0 + implied * gap, atol=1e-9), f"not one blend on every joint at t = {t:.3f} s"
+        assert w(t - 0.0035) - 1e-9 <= implied <= w(t + 0.0025) + 1e-9, (t, implied, w(t - 0.0035), w(t + 0.0025))
+        checked += 1
+    assert checked > 250, checked
+    last = np.array(active[-1]["q_des"])
+    assert np.abs(last - q_ref).max() < 1e-9, "the reference ends at the grasp"
     assert "Safe start" not in report
