@@ -84,16 +84,24 @@ pub fn diagnostic_status(s: &StageStats, stale: bool) -> DiagnosticStatus {
         Some(StageId::Plant) => "plant",
         None => "unknown",
     };
+    let waiting = s.start_blocked_joint.checked_sub(1).map(|j| {
+        let name = crate::config::hand_urdf_joint_names()
+            .ok()
+            .and_then(|n| n.get(j as usize).cloned())
+            .unwrap_or_else(|| format!("joint {j}"));
+        format!("safe start: waiting, the hand's {name} is {:.3} rad from the start pose", s.start_blocked_rad)
+    });
     let level = if stale {
         DiagnosticStatus::STALE
-    } else if s.deadline_misses * 100 > s.iterations.max(1) {
+    } else if waiting.is_some() || s.deadline_misses * 100 > s.iterations.max(1) {
         DiagnosticStatus::WARN
     } else {
         DiagnosticStatus::OK
     };
-    let message = match level {
-        DiagnosticStatus::STALE => "no statistics recently".to_string(),
-        DiagnosticStatus::WARN => "more than 1 % of loop deadlines missed".to_string(),
+    let message = match (level, waiting) {
+        (DiagnosticStatus::STALE, _) => "no statistics recently".to_string(),
+        (_, Some(why)) => why,
+        (DiagnosticStatus::WARN, None) => "more than 1 % of loop deadlines missed".to_string(),
         _ => "running".to_string(),
     };
     let kv = |key: &str, value: String| KeyValue { key: key.into(), value };
@@ -113,6 +121,11 @@ pub fn diagnostic_status(s: &StageStats, stale: bool) -> DiagnosticStatus {
             kv("error_rms_rad", format!("{:.6}", s.error_rms_rad)),
             kv("tracking_rms_rad", format!("{:.6}", s.tracking_rms_rad)),
             kv("lookahead", s.lookahead.to_string()),
+            kv("input_malformed", s.input_malformed.to_string()),
+            kv("input_stale", s.input_stale.to_string()),
+            kv("input_out_of_order", s.input_out_of_order.to_string()),
+            kv("feedback_rendered", s.feedback_rendered.to_string()),
+            kv("feedback_zeroed", s.feedback_zeroed.to_string()),
         ],
     }
 }
@@ -246,6 +259,20 @@ mod tests {
         assert_eq!(g.encoders[10], 10.0);
         let short = JointState { position: vec![0.0; 5], ..js };
         assert!(glove_sample(&short, &names, 0, &RosClock::with_offset(0)).is_err());
+    }
+
+    #[test]
+    fn a_waiting_safe_start_is_a_warning_naming_the_joint() {
+        let s = StageStats {
+            stage: StageId::Slave as u32,
+            start_blocked_joint: 14,
+            start_blocked_rad: 0.95,
+            ..StageStats::default()
+        };
+        let d = diagnostic_status(&s, false);
+        assert_eq!(d.level, DiagnosticStatus::WARN);
+        assert!(d.message.contains("joint_13") && d.message.contains("0.950"), "{}", d.message);
+        assert_eq!(diagnostic_status(&StageStats::default(), false).level, DiagnosticStatus::OK);
     }
 
     #[test]
