@@ -83,7 +83,13 @@ impl RobotInputs {
                 match sub.take() {
                     Ok(Some((js, _))) => match self.joints_by_name.read_joint_state(&js) {
                         Ok(j) if j.0.iter().chain(&j.1).chain(&j.2).all(|x| x.is_finite()) => self.joints = Some(j),
-                        _ => self.rejected += 1,
+                        other => {
+                            if self.rejected == 0 {
+                                let why = other.err().map_or("a value is not finite".to_string(), |e| e.to_string());
+                                tracing::warn!("slave: hand joint state refused (bridge.hand_joints): {why}");
+                            }
+                            self.rejected += 1
+                        }
                     },
                     Ok(None) => break,
                     Err(_) => {
