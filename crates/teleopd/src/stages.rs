@@ -107,7 +107,7 @@ fn handshake_all(config: &Config, stop: &AtomicBool, pubs: &[(Handshake<'_>, &st
 /// subscribes to `service`: a publisher must wait for it too, or the
 /// bridge's subscriber could stand in for the recorder's in the count and
 /// the recording would miss the first samples.
-fn bridge_subscribes(service: &str, config: &Config) -> bool {
+pub(crate) fn bridge_subscribes(service: &str, config: &Config) -> bool {
     if !config.bridge.enabled && !config.run.stages.contains(&Stage::Bridge) {
         return false;
     }

@@ -62,7 +62,10 @@ pub fn run_link_dds(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>)
     let mut node = RosNode::open(&config.dds, &format!("teleopd_link_{:?}", config.dds.site).to_lowercase())?;
     let mut vitals = Vitals::new(&t, Stage::Link)?;
     let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
-    let expected = |s| crate::stages::expected_subscribers(s, &config.run.stages);
+    let expected = |s| {
+        crate::stages::expected_subscribers(s, &config.run.stages)
+            + crate::stages::bridge_subscribes(s, config) as usize
+    };
     let stopped = || stop.load(Ordering::Relaxed);
     // Hop latency (ms) of what this site receives over DDS.
     let mut hop_ms = Window::new(1000);
