@@ -177,17 +177,23 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             master.on_hand_state(&s, arrived);
             feedback.on_state(&s, arrived);
         })?;
-        if let Some(f) = feedback.render(arrived) {
-            if let Some((socket, to)) = &feedback_udp {
-                // Never blocks; a full socket buffer or an absent listener
-                // loses this one datagram, the next comes a period later.
-                if socket.send_to(&telehand_glove::encode_feedback(&f), to).is_err() {
-                    feedback_send_errors += 1;
+        // Haptic feedback, when due, after the intent on a glove tick (the
+        // control path first), else at once.
+        let mut render_feedback = |now: u64| -> Result<()> {
+            if let Some(f) = feedback.render(now) {
+                if let Some((socket, to)) = &feedback_udp {
+                    // Never blocks; a full socket buffer or an absent listener
+                    // loses this one datagram, the next comes a period later.
+                    if socket.send_to(&telehand_glove::encode_feedback(&f), to).is_err() {
+                        feedback_send_errors += 1;
+                    }
                 }
+                feedback_pub.send(f)?;
             }
-            feedback_pub.send(f)?;
-        }
+            Ok(())
+        };
         if rate.take_tick(arrived).is_none() {
+            render_feedback(arrived)?;
             continue;
         }
         let now = now_ns();
@@ -208,6 +214,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
                 break;
             }
         }
+        render_feedback(now)?;
         vitals.step_took(now_ns() - now);
         // The figures (sorts and sums over the windows) are computed only
         // when the statistics go out, every 100 ms, not on every tick.
