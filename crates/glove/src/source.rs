@@ -30,6 +30,13 @@ pub trait GloveSource {
         false
     }
 
+    /// A descriptor that turns readable when a live source may have a
+    /// sample (its socket), for a caller that waits on several at once;
+    /// `None` for the others.
+    fn readable_fd(&self) -> Option<std::os::fd::RawFd> {
+        None
+    }
+
     /// Inputs a live source dropped so far, by reason (none for the others).
     fn drops(&self) -> SourceDrops {
         SourceDrops::default()

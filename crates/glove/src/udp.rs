@@ -256,6 +256,11 @@ impl GloveSource for UdpGloveBridge {
         self.try_recv_at(now_ns)
     }
 
+    fn readable_fd(&self) -> Option<std::os::fd::RawFd> {
+        use std::os::fd::AsRawFd as _;
+        Some(self.socket.as_raw_fd())
+    }
+
     fn drops(&self) -> crate::SourceDrops {
         let c = &self.counters;
         crate::SourceDrops { malformed: c.malformed(), stale: c.stale, out_of_order: c.out_of_order }

@@ -169,9 +169,12 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     };
     let live = matches!(input, GloveInput::Live(_));
     let mut master = MasterStage::new(config, input)?;
+    // A UDP glove's socket wakes the master too: its samples go through the
+    // estimator as they arrive, not at the next glove tick.
+    let glove_fd = master.input_readable_fd();
     let mut rate = RateLoop::new(config.master.glove_rate_hz);
     while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        woken.wait_until(rate.next_ns());
+        let (_, glove_ready) = woken.wait_until_or_readable(rate.next_ns(), glove_fd);
         let arrived = now_ns();
         states.drain(|s| {
             master.on_hand_state(&s, arrived);
@@ -192,7 +195,8 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             }
             Ok(())
         };
-        if rate.take_tick(arrived).is_none() {
+        let ticked = rate.take_tick(arrived).is_some();
+        if !ticked && !glove_ready {
             render_feedback(arrived)?;
             continue;
         }

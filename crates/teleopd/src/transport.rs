@@ -9,6 +9,7 @@
 //! `update_connections()` and starts its loop.
 
 use std::fmt::Debug;
+use std::os::fd::RawFd;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -287,17 +288,26 @@ impl WakeListener {
     /// says so once and sleeps to the deadline from then on: the loop
     /// falls back to polling at its rate.
     pub fn wait_until(&mut self, deadline_ns: u64) -> bool {
+        self.wait_until_or_readable(deadline_ns, None).0
+    }
+
+    /// As [`wait_until`](Self::wait_until), and also ends when `extra` (a
+    /// descriptor of the stage's own, e.g. a UDP glove's socket) becomes
+    /// readable: returns (woken, `extra` readable). The descriptor is only
+    /// polled, never read. Event mode only: in spin mode `extra` is not
+    /// watched.
+    pub fn wait_until_or_readable(&mut self, deadline_ns: u64, extra: Option<RawFd>) -> (bool, bool) {
         let now = crate::clock::now_ns();
         if now >= deadline_ns {
-            return false;
+            return (false, false);
         }
         let timeout = deadline_ns - now;
         if self.failed {
             std::thread::sleep(Duration::from_nanos(timeout));
-            return false;
+            return (false, false);
         }
         if self.mode == WaitMode::Spin {
-            return self.spin_until(deadline_ns);
+            return (self.spin_until(deadline_ns), false);
         }
         // The listener's own `timed_wait` is a socket receive timeout, which
         // the kernel rounds up to whole scheduler ticks (4 ms at 250 Hz);
@@ -306,26 +316,35 @@ impl WakeListener {
         // SAFETY: the descriptor is only polled, never closed; the listener
         // that owns it outlives this call.
         let raw = unsafe { self.listener.file_descriptor().native_handle() };
-        let mut fd = libc::pollfd { fd: raw, events: libc::POLLIN, revents: 0 };
+        let mut fds = [
+            libc::pollfd { fd: raw, events: libc::POLLIN, revents: 0 },
+            libc::pollfd { fd: extra.unwrap_or(-1), events: libc::POLLIN, revents: 0 },
+        ];
         let ts = libc::timespec {
             tv_sec: (timeout / 1_000_000_000) as libc::time_t,
             tv_nsec: (timeout % 1_000_000_000) as libc::c_long,
         };
-        // SAFETY: one valid pollfd and a timespec, both ours; no signal mask.
-        let ready = unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
+        let n: libc::nfds_t = if extra.is_some() { 2 } else { 1 };
+        // SAFETY: `n` valid pollfds and a timespec, all ours; no signal mask.
+        // (A negative fd is ignored by poll.)
+        let ready = unsafe { libc::ppoll(fds.as_mut_ptr(), n, &ts, std::ptr::null()) };
         if ready < 0 {
             let e = std::io::Error::last_os_error();
             if e.kind() == std::io::ErrorKind::Interrupted {
-                return false; // a signal (a stop): the loop looks at its flag
+                return (false, false); // a signal (a stop): the loop looks at its flag
             }
-            return self.fail(&e);
+            return (self.fail(&e), false);
         }
         if ready == 0 {
-            return false;
+            return (false, false);
+        }
+        let readable = extra.is_some() && fds[1].revents & libc::POLLIN != 0;
+        if fds[0].revents == 0 {
+            return (false, readable);
         }
         match self.listener.try_wait(|_| {}) {
-            Ok(n) => n > 0,
-            Err(e) => self.fail(&e),
+            Ok(n) => (n > 0, readable),
+            Err(e) => (self.fail(&e), readable),
         }
     }
 

@@ -53,3 +53,31 @@ fn wait_in(mode: WaitMode) {
     assert!(took >= Duration::from_millis(40) && took < Duration::from_secs(5), "{mode:?}: {took:?}");
     drop(t);
 }
+
+/// The master's wait also ends when its UDP glove's socket turns readable,
+/// and says which of the two ended it.
+#[test]
+fn a_readable_descriptor_ends_a_wait_too() {
+    use std::os::fd::AsRawFd as _;
+    let t = Transport::new("wake-fd-test", "test_wake_fd").unwrap();
+    let mut listener = t.wake_listener("wake-fd-test", WaitMode::Event).unwrap();
+    let rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = rx.local_addr().unwrap();
+    // Nothing sent: the wait lasts to its deadline, nothing readable.
+    assert_eq!(listener.wait_until_or_readable(now_ns() + 50_000_000, Some(rx.as_raw_fd())), (false, false));
+    let sender = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(50));
+        std::net::UdpSocket::bind("127.0.0.1:0").unwrap().send_to(b"glove", to).unwrap();
+    });
+    let deadline = now_ns() + 10_000_000_000;
+    let mut got = (false, false);
+    while !got.1 && now_ns() < deadline {
+        got = listener.wait_until_or_readable(deadline, Some(rx.as_raw_fd()));
+    }
+    sender.join().unwrap();
+    assert_eq!(got, (false, true), "the socket, not a waker, ended the wait");
+    // Polled, never read: the datagram is still there.
+    let mut buf = [0u8; 16];
+    assert_eq!(rx.recv(&mut buf).unwrap(), 5);
+    drop(t);
+}

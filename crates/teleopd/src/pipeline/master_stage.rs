@@ -177,6 +177,14 @@ impl MasterStage {
         }
     }
 
+    /// The live glove's descriptor to wait on ([`GloveSource::readable_fd`]).
+    pub fn input_readable_fd(&self) -> Option<std::os::fd::RawFd> {
+        match &self.input {
+            GloveInput::Live(src) => src.readable_fd(),
+            _ => None,
+        }
+    }
+
     fn next_glove(&mut self, now: u64) -> Result<Option<GloveSample>> {
         if let GloveInput::Recorded(src) | GloveInput::Live(src) = &mut self.input {
             return Ok(src.next_sample_at(now)?);
