@@ -20,7 +20,7 @@ pub enum GloveInput {
     Synthetic,
     /// A recorded glove stream (replay), played once.
     Recorded(Box<dyn GloveSource + Send>),
-    /// A live glove (e.g. ROS 2, `bridge.glove_input`): samples as they come.
+    /// A live glove (`master.glove_source` = "ros" or "udp"): samples as they come.
     Live(Box<dyn GloveSource + Send>),
 }
 
@@ -173,9 +173,26 @@ impl MasterStage {
         matches!(&self.input, GloveInput::Recorded(src) if src.is_exhausted())
     }
 
+    /// What the glove input dropped before the estimator (a live glove's
+    /// malformed, late or out-of-order inputs).
+    pub fn input_drops(&self) -> telehand_glove::SourceDrops {
+        match &self.input {
+            GloveInput::Recorded(src) | GloveInput::Live(src) => src.drops(),
+            GloveInput::Synthetic => telehand_glove::SourceDrops::default(),
+        }
+    }
+
+    /// The live glove's descriptor to wait on ([`GloveSource::readable_fd`]).
+    pub fn input_readable_fd(&self) -> Option<std::os::fd::RawFd> {
+        match &self.input {
+            GloveInput::Live(src) => src.readable_fd(),
+            _ => None,
+        }
+    }
+
     fn next_glove(&mut self, now: u64) -> Result<Option<GloveSample>> {
         if let GloveInput::Recorded(src) | GloveInput::Live(src) = &mut self.input {
-            return Ok(src.next_sample()?);
+            return Ok(src.next_sample_at(now)?);
         }
         loop {
             if self.operator.is_none() {

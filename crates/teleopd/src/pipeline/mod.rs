@@ -3,12 +3,14 @@
 //! in one thread on a simulated clock.
 
 mod framed;
+mod haptics;
 mod link_stage;
 mod master_stage;
 mod response_lag;
 mod slave_stage;
 
 pub use framed::Framed;
+pub use haptics::{FeedbackRenderer, GLOVE_FINGER_SOURCE, HapticMapping};
 pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor, resolve_model_path};
 pub use response_lag::ResponseLag;

@@ -66,6 +66,30 @@ pub struct SlaveStage {
     pub plant_stale: u64,
     /// External plant: measured states rejected (non-finite).
     pub plant_rejected: u64,
+    /// The controller commands the hand: the Rust plant always; an
+    /// external one once a measured pose passed the safe start.
+    started: bool,
+    start_max_error: f64,
+    start_ramp_s: f64,
+    /// Why the slave waits instead of commanding an external hand: the URDF
+    /// joint furthest from the controller's start pose and how far (rad).
+    pub start_blocked: Option<(usize, f64)>,
+    /// Ticks the safe start refused (zero torque commanded).
+    pub start_refused: u64,
+    /// Safe starts passed (the first, and one after each stale spell).
+    pub starts: u64,
+    haptics: super::HapticMapping,
+}
+
+/// The joint furthest from `start` and its distance, if over `bound`.
+fn too_far(measured: &[f64], start: &[f64], bound: f64) -> Option<(usize, f64)> {
+    let (j, d) = measured
+        .iter()
+        .zip(start)
+        .map(|(m, s)| (m - s).abs())
+        .enumerate()
+        .fold((0, 0.0), |best, (j, d)| if d > best.1 { (j, d) } else { best });
+    (d > bound).then_some((j, d))
 }
 
 /// The held object: a cube of side `size`, a cylinder of radius `size/2`
@@ -124,6 +148,16 @@ impl SlaveStage {
             goal_error: Window::new(1000),
             plant_stale: 0,
             plant_rejected: 0,
+            started: config.slave.plant != "external",
+            start_max_error: config.slave.start_max_error_rad,
+            start_ramp_s: config.slave.start_ramp_s,
+            start_blocked: None,
+            start_refused: 0,
+            starts: 0,
+            haptics: super::HapticMapping {
+                deadband_n: config.slave.feedback_deadband_n,
+                full_scale_n: config.slave.feedback_full_scale_n,
+            },
         })
     }
 
@@ -254,11 +288,44 @@ impl SlaveStage {
             Plant::External { latest, timeout_ns } => match latest {
                 Some(l) if now.saturating_sub(l.1) <= *timeout_ns => {
                     let s = &l.0;
-                    let pose = pose_of(&s.object);
-                    Some(self.ctrl.step(t, &s.q, &s.qd, &pose)?.try_into().context("torque size")?)
+                    if !self.started {
+                        // Safe start: a hand far from where the controller
+                        // would start is not commanded; near enough, the
+                        // reference ramps from where it is.
+                        let blocked = too_far(&s.q, self.ctrl.q_des(), self.start_max_error);
+                        if blocked.map(|b| b.0) != self.start_blocked.map(|b| b.0)
+                            && let Some((j, d)) = blocked
+                        {
+                            let name = self.ctrl.model().joint_names().nth(j).unwrap_or("?");
+                            tracing::warn!(
+                                "slave: not starting: measured joint {name} is {d:.3} rad from the controller's \
+                                 start pose (slave.start_max_error_rad = {}); waiting",
+                                self.start_max_error
+                            );
+                        }
+                        self.start_blocked = blocked;
+                        if blocked.is_none() {
+                            self.ctrl.ramp_from(&s.q, t, self.start_ramp_s)?;
+                            self.started = true;
+                            self.starts += 1;
+                            tracing::info!(
+                                "slave: starting, ramping from the measured pose over {} s",
+                                self.start_ramp_s
+                            );
+                        }
+                    }
+                    if self.started {
+                        let pose = pose_of(&s.object);
+                        Some(self.ctrl.step(t, &s.q, &s.qd, &pose)?.try_into().context("torque size")?)
+                    } else {
+                        self.start_refused += 1;
+                        None
+                    }
                 }
                 _ => {
                     self.plant_stale += 1;
+                    // Limp while stale: the hand may have moved; start again safely.
+                    self.started = false;
                     None
                 }
             },
@@ -269,7 +336,7 @@ impl SlaveStage {
         }
         let never_measured = matches!(self.plant, Plant::External { latest: None, .. });
         let mode = match (tau.is_some(), self.ctrl.watchdog_state()) {
-            _ if never_measured => HandMode::Idle,
+            _ if never_measured || self.start_blocked.is_some() => HandMode::Idle,
             (false, _) => HandMode::Hold,
             (true, WatchdogState::Tracking) => HandMode::Track,
             _ if self.last_intent_seq.is_none() => HandMode::Idle,
@@ -328,8 +395,33 @@ impl SlaveStage {
         s.q.copy_from_slice(q);
         s.qd.copy_from_slice(qd);
         s.tau.copy_from_slice(tau);
+        s.contact_normal_n = self.contact_normal_forces(&pose);
+        s.feedback = self.haptics.feedback(&s.contact_normal_n);
         self.state_seq += 1;
         Ok(s)
+    }
+
+    /// The normal force at each fingertip (N, URDF finger order), pressing
+    /// only: the Rust plant's contact forces along the grasp's contact
+    /// normals at the object's pose, or the external plant's figures.
+    fn contact_normal_forces(&self, pose: &Se3) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        match &self.plant {
+            Plant::Rust(p) => {
+                for (contact, force) in self.ctrl.grasp().contacts.iter().zip(p.contact_forces()) {
+                    let finger = telehand_controller::Finger::ALL.iter().position(|f| *f == contact.finger);
+                    if let Some(i) = finger {
+                        // The object's force on the fingertip along the outward normal.
+                        out[i] = force.dot(&(pose.rotation * contact.normal)).max(0.0);
+                    }
+                }
+            }
+            Plant::External { latest: Some(l), .. } => {
+                out = l.0.contact_normal_n.map(|f| if f.is_finite() { f.max(0.0) } else { 0.0 })
+            }
+            Plant::External { latest: None, .. } => {}
+        }
+        out
     }
 }
 
@@ -381,6 +473,89 @@ mod tests {
         let (c, _) = s.tick(62_000_000).unwrap();
         assert_eq!((c.mode, c.tau), (HandMode::Hold as u32, [0.0; HAND_JOINTS]));
         assert_eq!(s.plant_stale, 2);
+    }
+
+    #[test]
+    fn safe_start_refuses_a_far_hand_then_ramps_from_where_a_near_one_is() {
+        let mut s = external();
+        let q_ref = s.ctrl.grasp().q_ref.clone();
+        let mut far = at_rest(&s, 0);
+        far.q[13] += 1.0; // the thumb's rotation, 1 rad off (bound 0.8)
+        far.q[2] -= 0.5;
+        assert!(s.on_plant_state(&far, MS));
+        let (c, state) = s.tick(MS).unwrap();
+        assert_eq!((c.mode, c.tau), (HandMode::Idle as u32, [0.0; HAND_JOINTS]), "not commanded");
+        assert!(state.is_some(), "the measured state is still reported");
+        let (joint, d) = s.start_blocked.unwrap();
+        assert_eq!(joint, 13);
+        assert!((d - 1.0).abs() < 1e-12, "{d}");
+        // Still far on the next ticks: still nothing.
+        assert!(s.on_plant_state(&at_rest_with(&s, 1, &far.q), 2 * MS));
+        assert_eq!(s.tick(2 * MS).unwrap().0.tau, [0.0; HAND_JOINTS]);
+        assert_eq!(s.start_refused, 2);
+        // The hand comes within the bound: the first reference is exactly where it is.
+        let mut near = at_rest(&s, 2);
+        near.q[13] += 0.5;
+        near.q[2] -= 0.5;
+        assert!(s.on_plant_state(&near, 3 * MS));
+        let (c, _) = s.tick(3 * MS).unwrap();
+        assert_eq!(s.start_blocked, None);
+        assert_eq!(c.q_des, near.q, "the ramp starts at the measured pose");
+        assert_ne!(c.tau, [0.0; HAND_JOINTS], "commanded");
+        // ... and reaches the grasp after slave.start_ramp_s (1 s), the plant held still.
+        let mut last = near;
+        for k in 0..1100u64 {
+            last = at_rest_with(&s, 3 + k, &near.q);
+            assert!(s.on_plant_state(&last, (4 + k) * MS));
+            s.tick((4 + k) * MS).unwrap();
+        }
+        let (c, _) = s.tick(1104 * MS).unwrap();
+        for (i, (got, want)) in c.q_des.iter().zip(&q_ref).enumerate() {
+            assert!((got - want).abs() < 1e-9, "joint {i}: {got} vs {want}");
+        }
+        assert_eq!((s.starts, last.q[13]), (1, near.q[13]));
+    }
+
+    /// `at_rest` with the joints at `q`.
+    fn at_rest_with(stage: &SlaveStage, seq: u64, q: &[f64; HAND_JOINTS]) -> HandState {
+        let mut s = at_rest(stage, seq);
+        s.q = *q;
+        s
+    }
+
+    /// The Rust plant's hand state after 0.3 s holding its grasp with
+    /// `min_normal_force` (N) per contact.
+    fn held_with(min_normal_force: f64) -> HandState {
+        let mut c = Config::default();
+        c.slave.controller.grasp_force.min_normal_force = min_normal_force;
+        let mut s = SlaveStage::new(&c).unwrap();
+        let mut last = None;
+        for k in 0..300u64 {
+            if let (_, Some(state)) = s.tick(1_000 * MS + k * MS).unwrap() {
+                last = Some(state);
+            }
+        }
+        last.unwrap()
+    }
+
+    #[test]
+    fn feedback_rises_with_the_squeeze_and_is_zero_without_contact() {
+        let (light, firm) = (held_with(0.5), held_with(2.0));
+        for state in [&light, &firm] {
+            let n = state.contact_normal_n;
+            assert!(n[2] == 0.0 && n[3] > 0.0, "ring: no contact; thumb presses: {n:?}");
+            let want = super::super::HapticMapping { deadband_n: 0.1, full_scale_n: 3.0 }.feedback(&n);
+            assert_eq!(state.feedback, want, "the documented mapping");
+            assert_eq!(state.feedback[3..], [0.0, 0.0], "glove ring and little: nothing touched");
+        }
+        // The thumb (glove finger 0) presses harder in the firmer grasp, and feels it.
+        assert!(
+            firm.contact_normal_n[3] > light.contact_normal_n[3] + 0.5,
+            "{:?} {:?}",
+            light.contact_normal_n,
+            firm.contact_normal_n
+        );
+        assert!(firm.feedback[0] > light.feedback[0], "{:?} {:?}", light.feedback, firm.feedback);
     }
 
     #[test]
