@@ -75,3 +75,28 @@ def test_sigint_leaves_a_valid_mcap(tmp_path, teleopd):
     assert counts.get("telehand/master/glove", 0) > 200, counts
     assert counts.get("telehand/slave/intent", 0) > 200, counts
     assert counts.get("telehand/master/hand_state", 0) > 100, counts
+
+
+def test_the_recording_names_the_calibration_it_applied(tmp_path, teleopd):
+    """`teleopd sim --record` writes which calibration the master applied
+    (MCAP metadata `telehand.calibration`), and the matrix equals the file's;
+    a missing calibration file is a start-up error naming it (exit 2)."""
+    import tomllib
+
+    out = tmp_path / "sim.mcap"
+    done = subprocess.run([teleopd, "--duration", "1", "sim", "--record", out], capture_output=True, timeout=120)
+    assert done.returncode == 0, done.stderr.decode()
+    with open(out, "rb") as f:
+        meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    cal = meta["telehand.calibration"]
+    shipped = tomllib.loads((ROOT / "calibration" / "synthetic-steady.toml").read_text())
+    assert cal["file"] == "calibration/synthetic-steady.toml" and cal["estimator"] == "glove"
+    assert cal["operator"] == shipped["operator"] and cal["glove"] == shipped["glove"]
+    matrix = json.loads(cal["matrix"])
+    assert matrix == shipped["fit"]["matrix"]
+
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text('[master]\ncalibration = "nowhere/ada.toml"\n')
+    done = subprocess.run([teleopd, "--config", cfg, "sim"], capture_output=True, timeout=60)
+    assert done.returncode == 2
+    assert b"nowhere/ada.toml" in done.stderr and b"master.calibration" in done.stderr, done.stderr.decode()

@@ -248,6 +248,16 @@ impl HandController {
         Ok(self.get().set_goal(&g, t))
     }
 
+    /// Moves the goal to `goal` (4x4) turning at `rate` (3,) rad/s (fed
+    /// forward with resolved_rate.feed_forward) without refreshing the
+    /// watchdog: a goal that follows a trajectory between the messages that
+    /// deliver it. Returns False before the first set_goal or if not finite.
+    fn track(&mut self, goal: &Bound<'_, PyAny>, rate: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let g = se3(goal, "goal")?;
+        let r = crate::arrays::vector(rate, "rate", 3)?;
+        Ok(self.get().track(&g, &nalgebra::Vector3::new(r[0], r[1], r[2])))
+    }
+
     /// One control step at time `t` (s) with the measured joint state
     /// `q`, `qd` (16,) and the measured object pose (4x4, the paper's T).
     /// Returns the joint torques, shape (16,), clamped to the efforts.

@@ -79,16 +79,30 @@ impl IntentEstimator {
     /// `integration`: 'paper' (θ += ω dt) or 'so3' (R <- R exp([ω] dt));
     /// `rotation_only` sets v = 0; `hand_reference`: the Allegro
     /// configuration (16,) at which the glove is bound (default the
-    /// crate's ALLEGRO_REFERENCE).
+    /// crate's ALLEGRO_REFERENCE); `contacts`: 'paper' (the hand's
+    /// reference grasp) or 'glove' (the operator's grasp as the glove
+    /// measures it, as the daemon's master.estimator); `calibration`: an
+    /// operator calibration file (`teleopd calibrate`) made for this glove
+    /// and `contacts`, applied to every angular velocity.
     #[new]
-    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None))]
+    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         integration: &str,
         rotation_only: bool,
         rcond: f64,
         max_gap_s: f64,
         hand_reference: Option<&Bound<'_, PyAny>>,
+        contacts: &str,
+        calibration: Option<std::path::PathBuf>,
     ) -> PyResult<Self> {
+        let contacts = match contacts {
+            "paper" => telehand_intent::ContactModel::Paper,
+            "glove" => telehand_intent::ContactModel::Glove,
+            other => {
+                return Err(crate::errors::argument_error(format!("contacts {other:?}: expected 'paper' or 'glove'")));
+            }
+        };
         let integration = match integration {
             "paper" => Integration::Paper,
             "so3" => Integration::So3,
@@ -96,11 +110,19 @@ impl IntentEstimator {
                 return Err(crate::errors::argument_error(format!("integration {other:?}: expected 'paper' or 'so3'")));
             }
         };
-        let mut cfg = EstimatorConfig { integration, rotation_only, rcond, max_gap_s, ..EstimatorConfig::default() };
+        let mut cfg =
+            EstimatorConfig { integration, rotation_only, rcond, max_gap_s, contacts, ..EstimatorConfig::default() };
         if let Some(r) = hand_reference {
             cfg.hand_reference = crate::arrays::vector(r, "hand_reference", 16)?;
         }
-        Ok(Self { inner: telehand_intent::IntentEstimator::dexmo_allegro(cfg).map_err(errors::intent)? })
+        let mut inner = telehand_intent::IntentEstimator::dexmo_allegro(cfg).map_err(errors::intent)?;
+        if let Some(path) = calibration {
+            let c = telehand_intent::Calibration::from_file(&path).map_err(errors::intent)?;
+            let origin = path.display().to_string();
+            c.check_matches(inner.glove_name(), contacts, &origin).map_err(errors::intent)?;
+            inner.set_calibration(c.matrix());
+        }
+        Ok(Self { inner })
     }
 
     /// Integrates one sample. Raises SampleRejected for a non-finite or

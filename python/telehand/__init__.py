@@ -74,6 +74,8 @@ ALLEGRO_URDF = str(REPO_ROOT / "urdf" / "allegro_hand_right.urdf")
 GLOVE_URDF = str(REPO_ROOT / "urdf" / "dexmo_glove_left.urdf")
 #: The trained predictors of the checkout.
 MODELS_DIR = str(REPO_ROOT / "models")
+#: The synthetic operator's calibration, as the daemon's default uses it.
+CALIBRATION = str(REPO_ROOT / "calibration" / "synthetic-steady.toml")
 
 
 class Link:
@@ -95,6 +97,7 @@ __all__ = [
     "GLOVE_URDF",
     "HAND_JOINTS",
     "MODELS_DIR",
+    "CALIBRATION",
     "REPO_ROOT",
     "ArgumentError",
     "Channel",

@@ -240,22 +240,34 @@ impl Routine {
         self.settle_s + 4.0 * (self.move_s + self.hold_s)
     }
 
-    /// Pairs (prompted rotation, mean estimate over the hold's window) of
-    /// one block from the estimates `(t, θ)` (t in s from the block start).
+    /// Pairs (prompted change of rotation, change of the mean estimate) of
+    /// one block from the estimates `(t, θ)` (t in s from the block start):
+    /// the mean over each hold's settled window (and over the still start,
+    /// prompted 0) taken one after the other, so a slow drift of the
+    /// integrated estimate or an offset of the grasp does not bias the fit.
     pub fn pairs(&self, axis: usize, estimates: &[(f64, Vector3<f64>)]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
-        let mut out = Vec::new();
+        let mean_in = |a: f64, b: f64| -> Option<Vector3<f64>> {
+            let inside: Vec<&Vector3<f64>> = estimates.iter().filter(|(t, _)| *t >= a && *t <= b).map(|(_, v)| v).collect();
+            (!inside.is_empty()).then(|| inside.iter().copied().sum::<Vector3<f64>>() / inside.len() as f64)
+        };
+        let mut holds = Vec::new();
+        if let Some(m) = mean_in(self.settle_s / 3.0, self.settle_s) {
+            holds.push((0.0, m));
+        }
         for p in self.block(axis) {
             let (a, b) = p.window();
-            let inside: Vec<&Vector3<f64>> = estimates.iter().filter(|(t, _)| *t >= a && *t <= b).map(|(_, v)| v).collect();
-            if inside.is_empty() {
-                continue;
+            if let Some(m) = mean_in(a, b) {
+                holds.push((p.angle, m));
             }
-            let mean = inside.iter().copied().sum::<Vector3<f64>>() / inside.len() as f64;
-            let mut target = Vector3::zeros();
-            target[axis] = p.angle;
-            out.push((target, mean));
         }
-        out
+        holds
+            .windows(2)
+            .map(|w| {
+                let mut target = Vector3::zeros();
+                target[axis] = w[1].0 - w[0].0;
+                (target, w[1].1 - w[0].1)
+            })
+            .collect()
     }
 }
 

@@ -417,6 +417,25 @@ impl Config {
         Ok(Some((path, c)))
     }
 
+    /// What the recording says of the estimator and the calibration the
+    /// master applies (MCAP metadata `telehand.calibration`).
+    pub fn calibration_metadata(&self) -> Result<std::collections::BTreeMap<String, String>> {
+        let mut m = std::collections::BTreeMap::new();
+        m.insert("estimator".to_string(), self.master.estimator.clone());
+        m.insert("file".to_string(), self.master.calibration.clone());
+        if let Some((path, c)) = self.calibration()? {
+            m.insert("path".into(), path.display().to_string());
+            m.insert("operator".into(), c.operator.clone());
+            m.insert("glove".into(), c.glove.clone());
+            m.insert("version".into(), c.version.to_string());
+            m.insert("routine".into(), c.routine.clone());
+            m.insert("matrix".into(), format!("{:?}", c.fit.matrix));
+            m.insert("holds".into(), c.fit.holds.to_string());
+            m.insert("residual_rms_rad".into(), format!("{}", c.fit.residual_rms_rad));
+        }
+        Ok(m)
+    }
+
     /// The lookahead setting.
     pub fn lookahead(&self) -> Result<Lookahead> {
         match &self.master.lookahead {

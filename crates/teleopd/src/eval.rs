@@ -669,7 +669,13 @@ pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Opt
         None => "none".into(),
     };
     let command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" };
-    let md = markdown(&results, command, &calibration, &default_predictor);
+    let mut md = markdown(&results, command, &calibration, &default_predictor);
+    // The hand-written reading of the figures, kept beside the page.
+    let notes = output.with_file_name(format!("{}-notes.md", output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")));
+    if let Ok(text) = std::fs::read_to_string(&notes) {
+        md.push('\n');
+        md.push_str(&text);
+    }
     let csv_path = output.with_extension("csv");
     let traces_path = output.with_file_name(format!(
         "{}-traces.csv",

@@ -44,6 +44,9 @@ pub fn run_observed(
     let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
     let mut slave = SlaveStage::new(config)?;
     let mut recorder = record.map(Recorder::create).transpose()?;
+    if let Some(r) = recorder.as_mut() {
+        r.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
+    }
 
     let t0: u64 = 1_000_000_000;
     let plant_ns = (1e9 / config.slave.plant_hz).round() as u64;

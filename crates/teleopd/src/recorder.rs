@@ -145,6 +145,14 @@ impl Recorder {
     }
 
     /// Writes the summary and indexes and closes the file.
+    /// Writes an MCAP metadata record `name` (for example which operator
+    /// calibration the master applied).
+    pub fn write_metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<()> {
+        let record = mcap::records::Metadata { name: name.to_string(), metadata: entries };
+        self.writer.write_metadata(&record).with_context(|| format!("{}: metadata {name}", self.path.display()))?;
+        Ok(())
+    }
+
     pub fn finish(mut self) -> Result<PathBuf> {
         self.writer.finish().with_context(|| format!("{}: finishing MCAP", self.path.display()))?;
         Ok(self.path)

@@ -352,7 +352,7 @@ mod tests {
         // The summary indexes the chunks that were kept, and the channels keep their ids.
         let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
         assert_eq!(summary.chunk_indexes.len() as u64, r.chunks);
-        assert_eq!(summary.channels.len(), 8, "every channel of the recorder");
+        assert_eq!(summary.channels.len(), 9, "every channel of the recorder");
         let original_ids: BTreeSet<u16> = mcap::MessageStream::new_with_options(
             &std::fs::read(&damaged).unwrap(),
             mcap::read::Options::IgnoreEndMagic.into(),

@@ -406,6 +406,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let feedback = t.subscriber::<HapticFeedback>(services::FEEDBACK)?;
     let mut vitals = Vitals::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
+    rec.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
     let mut rate = RateLoop::new(200.0);
     while !stop.load(Ordering::Relaxed) {

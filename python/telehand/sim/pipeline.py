@@ -22,14 +22,48 @@ import numpy as np
 
 import telehand as th
 
-from .evaluate import INSET, SIM_CONTROLLER, SOLREF
+from .evaluate import INSET, SIM_CONTROLLER, SOLREF, grasp_spec
 from .loop import Simulation
 from .objects import by_key
 
 #: The lookahead the predictor is asked for when none is given: the 5g
-#: one-way delay (20 ms) plus the controller's response lag (~50 ms), at
-#: 100 Hz, as the daemon's automatic choice arrives at.
-DEFAULT_LOOKAHEAD = 8
+#: one-way delay (20 ms) plus the controller's response lag (~20 ms), at
+#: 100 Hz, as the daemon's automatic choice arrives at. (The robot's goal
+#: comes from the whole predicted trajectory, as in the daemon; this one
+#: sample is only what the trace calls `predicted`.)
+DEFAULT_LOOKAHEAD = 4
+
+#: The daemon's controller (config/teleopd.toml): resolved rate at 100 Hz
+#: with the goal's rate fed forward, on the simulation's gains.
+PIPELINE_CONTROLLER = {
+    **SIM_CONTROLLER,
+    "resolved_rate": {"rate_hz": 100.0, "feed_forward": True, "eta": 8.0, "max_angular_speed": 3.0},
+}
+
+#: The robot's response lag the slave adds to each intent's own delay when it
+#: picks the sample of the predicted trajectory (the daemon's first guess,
+#: master.response_lag_ms; the daemon then measures it online).
+RESPONSE_LAG_S = 0.02
+
+#: Samples of the predicted trajectory an intent carries (msgs::INTENT_HORIZON).
+HORIZON = 20
+
+
+def goal_from(theta, omega, horizon, age_s: float, period_s: float = 0.01):
+    """The slave's goal from one intent (`SlaveStage::goal_from`): the sample
+    of the predicted trajectory `age_s` + the response lag ahead of the
+    intent's glove sample, linearly interpolated, and the trajectory's rate
+    there; past its end, the end at rest. Without a trajectory, the estimate
+    and its rate."""
+    if horizon is None or len(horizon) == 0:
+        return np.asarray(theta), np.asarray(omega)
+    k = (age_s + RESPONSE_LAG_S) / period_s
+    pts = np.vstack([theta, horizon])
+    if k >= len(horizon):
+        return pts[-1], np.zeros(3)
+    i = int(np.floor(k))
+    s = k - i
+    return pts[i] + (pts[i + 1] - pts[i]) * s, (pts[i + 1] - pts[i]) / period_s
 
 
 @dataclass
@@ -76,15 +110,18 @@ def teleoperate(
     so = by_key(obj)
     size = so.size if so.shape == "cube" else 2 * so.size
     operator = th.Operator(profile=profile, shape=so.shape, size=size, axis=axis, duration=duration, rate=100.0, seed=seed)
-    estimator = th.IntentEstimator()
+    # The daemon's estimator: the operator's grasp as the glove measures it,
+    # with the synthetic operator's shipped calibration.
+    estimator = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
     preds = [_predictor(predictor) for _ in range(3)]
     channel = th.Channel(link, seed, 1)
-    sim = Simulation(so, SIM_CONTROLLER, inset=INSET, solref=SOLREF)
+    sim = Simulation(so, PIPELINE_CONTROLLER, inset=INSET, solref=SOLREF, grasp_spec=grasp_spec(so))
 
     glove_ns, tick_ns = 10_000_000, round(sim.control_dt * 1e9)
     rows: dict[str, list] = {k: [] for k in ("t", "truth", "estimated", "predicted", "applied", "achieved")}
     applied = np.zeros(3)
     newest = -1
+    latest = None
     now = 0
     next_glove = 0
     end = round(duration * 1e9)
@@ -103,7 +140,16 @@ def teleoperate(
                 v = p.predict(min(lookahead, p.max_lookahead)) if lookahead > 0 else None
                 if v is not None:
                     predicted[k] = v
-            channel.push((seq, predicted), now)
+            horizon = None
+            if predictor != "hold":
+                rows_h = []
+                for m in range(1, HORIZON + 1):
+                    vals = [p.predict(m) if m <= p.max_lookahead else None for p in preds]
+                    if any(v is None for v in vals):
+                        break
+                    rows_h.append(vals)
+                horizon = np.asarray(rows_h, dtype=np.float64).reshape(-1, 3)
+            channel.push((seq, now, theta, np.asarray(est.omega), horizon), now)
             seq += 1
             rows["t"].append(now * 1e-9)
             rows["truth"].append(th.mirror_rotation(np.asarray(sample.truth_rotation)))
@@ -111,11 +157,17 @@ def teleoperate(
             rows["predicted"].append(predicted)
             rows["applied"].append(applied.copy())
             rows["achieved"].append(sim.object_rotation())
-        for (s, goal), *_ in channel.pop_ready(now):
+        for (s, stamp, theta_i, omega_i, horizon_i), *_ in channel.pop_ready(now):
             if s > newest:  # never apply an older intent than the newest applied
                 newest = s
-                applied = goal
+                latest = (stamp, theta_i, omega_i, horizon_i)
+                goal, _ = goal_from(theta_i, omega_i, horizon_i, (now - stamp) * 1e-9)
                 sim.set_goal(goal)
+        if latest is not None:
+            stamp, theta_i, omega_i, horizon_i = latest
+            goal, rate = goal_from(theta_i, omega_i, horizon_i, (now - stamp) * 1e-9)
+            applied = goal
+            sim.controller.track(sim.goal_pose(goal), rate)
         sim.tick()
         now += tick_ns
 

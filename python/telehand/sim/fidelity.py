@@ -1,0 +1,126 @@
+"""The operator's view on MuJoCo: the twelve objects O1-O12 about x, y and z
+through the whole pipeline (`telehand.sim.pipeline.teleoperate`: operator ->
+glove estimator with the shipped calibration -> predictor -> link -> the
+Rust controller -> MuJoCo), scored against the operator's true rotation
+with the fit of `teleopd eval` (docs/fidelity.md).
+
+    python -m telehand.sim.fidelity --out docs/fidelity-mujoco.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from .evaluate import HOLD_EPS, HOLD_MIN, TOLERANCE
+from .objects import OBJECTS
+from .pipeline import teleoperate
+
+AXES = ("x", "y", "z")
+
+
+def fit_gain_lag(t_u: np.ndarray, u: np.ndarray, t_o: np.ndarray, o: np.ndarray) -> tuple[float, float]:
+    """`o(t) = k u(t - L) + c` by least squares for L in -100..500 ms (1 ms);
+    the (k, L in ms) of the smallest mean squared residual."""
+    best = (np.inf, np.nan, np.nan)
+    for lag_ms in range(-100, 501):
+        at = t_o - lag_ms * 1e-3
+        keep = (at >= t_u[0]) & (at <= t_u[-1])
+        if keep.sum() < 10:
+            continue
+        x = np.interp(at[keep], t_u, u)
+        y = o[keep]
+        vx = np.var(x)
+        if vx <= 1e-12:
+            continue
+        k = np.mean((x - x.mean()) * (y - y.mean())) / vx
+        c = y.mean() - k * x.mean()
+        mse = np.mean((y - k * x - c) ** 2)
+        if mse < best[0]:
+            best = (mse, k, float(lag_ms))
+    return best[1], best[2]
+
+
+def holds(t: np.ndarray, u: np.ndarray) -> list[tuple[float, float]]:
+    """Intervals where the operator's angle stays within HOLD_EPS for at
+    least HOLD_MIN s."""
+    out, start = [], 0
+    for i in range(1, len(t) + 1):
+        if i == len(t) or abs(u[i] - u[start]) > HOLD_EPS:
+            if t[i - 1] - t[start] >= HOLD_MIN:
+                out.append((t[start], t[i - 1]))
+            start = i
+    return out
+
+
+def score(obj: str, axis: str, duration: float, predictor: str, link: str, profile: str, seed: int) -> dict:
+    r = teleoperate(obj, axis, duration=duration, predictor=predictor, link=link, profile=profile, seed=seed)
+    a = AXES.index(axis)
+    u, o = r.truth[:, a], r.achieved[:, a]
+    k, lag = fit_gain_lag(r.t, u, r.t, o)
+    rng = float(u.max() - u.min())
+    off = [b for b in range(3) if b != a]
+    hs = holds(r.t, u)
+    reached = sum(1 for (_, t1) in hs if abs(np.interp(t1, r.t, o) - np.interp(t1, r.t, u)) <= TOLERANCE)
+    return {
+        "object": obj,
+        "axis": axis,
+        "gain": k,
+        "lag_ms": lag,
+        "rms_share": float(np.sqrt(np.mean((o - u) ** 2)) / rng),
+        "leak_share": float(np.sqrt(np.mean(np.sum(r.achieved[:, off] ** 2, axis=1))) / rng),
+        "dropped": bool(r.summary["dropped"]),
+        "holds": len(hs),
+        "holds_reached": reached,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="docs/fidelity-mujoco.md")
+    ap.add_argument("--duration", type=float, default=8.0)
+    ap.add_argument("--predictor", default="attention-cnn")
+    ap.add_argument("--link", default="5g")
+    ap.add_argument("--profile", default="steady")
+    ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
+    args = ap.parse_args(argv)
+    objs = [o.key for o in OBJECTS] if args.objects == "all" else args.objects.split(",")
+    started = time.time()
+    rows = []
+    for i, key in enumerate(objs):
+        for j, axis in enumerate(AXES):
+            rows.append(score(key, axis, args.duration, args.predictor, args.link, args.profile, seed=31 * i + j))
+            print(rows[-1], flush=True)
+    took = time.time() - started
+    full = [r for r in rows if not r["dropped"] and r["holds"] > 0 and r["holds_reached"] == r["holds"]]
+    lines = [
+        "# The operator's view on MuJoCo (generated)",
+        "",
+        f"Command: `python -m telehand.sim.fidelity --out {args.out}` ({took:.0f} s). Operator `{args.profile}`, "
+        f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
+        "`calibration/synthetic-steady.toml`, the daemon's controller (100 Hz resolved rate, goal rate fed forward) on "
+        "the simulation's gains, MuJoCo as the hand. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
+        "operator's true rotation); a hold is reached when the object is within "
+        f"{TOLERANCE} rad of the operator's angle at its end.",
+        "",
+        f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
+        f"**{sum(r['dropped'] for r in rows)}**; gain median {np.median([r['gain'] for r in rows]):.2f}; "
+        f"lag median {np.median([r['lag_ms'] for r in rows]):.0f} ms.",
+        "",
+        "| object | axis | gain | lag ms | RMS | leak | dropped | holds reached |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['object']} | {r['axis']} | {r['gain']:.2f} | {r['lag_ms']:.0f} | {100 * r['rms_share']:.1f} % | "
+            f"{100 * r['leak_share']:.1f} % | {'yes' if r['dropped'] else 'no'} | {r['holds_reached']} / {r['holds']} |"
+        )
+    with open(args.out, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
