@@ -100,8 +100,8 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"Command: `python -m telehand.sim.fidelity --out {args.out}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
-        "`calibration/synthetic-steady.toml`, the daemon's controller (100 Hz resolved rate, goal rate fed forward) on "
-        "the simulation's gains, MuJoCo as the hand. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
+        "`calibration/synthetic-steady.toml`, the daemon's controller as config/teleopd-mujoco.toml sets it (100 Hz "
+        "resolved rate, goal rate fed forward, eta 4, at most 1 rad/s) on the simulation's gains, MuJoCo as the hand. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
         "",

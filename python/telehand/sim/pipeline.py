@@ -33,11 +33,13 @@ from .objects import by_key
 #: sample is only what the trace calls `predicted`.)
 DEFAULT_LOOKAHEAD = 4
 
-#: The daemon's controller (config/teleopd.toml): resolved rate at 100 Hz
-#: with the goal's rate fed forward, on the simulation's gains.
+#: The daemon's controller with the MuJoCo plant (config/teleopd-mujoco.toml):
+#: resolved rate at 100 Hz with the goal's rate fed forward, eta 4 and at
+#: most 1 rad/s (MuJoCo's soft contacts shake loose at the Rust plant's
+#: eta 8), on the simulation's gains.
 PIPELINE_CONTROLLER = {
     **SIM_CONTROLLER,
-    "resolved_rate": {"rate_hz": 100.0, "feed_forward": True, "eta": 8.0, "max_angular_speed": 3.0},
+    "resolved_rate": {"rate_hz": 100.0, "feed_forward": True, "eta": 4.0, "max_angular_speed": 1.0},
 }
 
 #: The robot's response lag the slave adds to each intent's own delay when it
