@@ -480,7 +480,7 @@ pub fn traces_csv(results: &[RunResult], pick: &[usize]) -> String {
         let r = &results[i];
         let a = r.spec.axis.index();
         let label = format!(
-            "{} {} {} about {} ({}, {})",
+            "{} {} {} about {} ({}; {})",
             r.spec.variant.name(),
             r.spec.operator.name,
             r.spec.object.key,
