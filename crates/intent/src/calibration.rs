@@ -89,11 +89,15 @@ impl Calibration {
         match table.get("version") {
             Some(toml::Value::Integer(v)) if *v == i64::from(CALIBRATION_VERSION) => {}
             Some(other) => {
-                return Err(err(format!("key `version`: this telehand reads version {CALIBRATION_VERSION}, found {other}")));
+                return Err(err(format!(
+                    "key `version`: this telehand reads version {CALIBRATION_VERSION}, found {other}"
+                )));
             }
             None => return Err(err("key `version` is missing".into())),
         }
-        let c: Calibration = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| err(e.to_string().trim().replace('\n', " ")))?;
+        let c: Calibration = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| err(e.to_string().trim().replace('\n', " ")))?;
         for (r, row) in c.fit.matrix.iter().enumerate() {
             for (k, x) in row.iter().enumerate() {
                 if !x.is_finite() {
@@ -102,8 +106,10 @@ impl Calibration {
             }
         }
         let det = c.matrix().determinant();
-        if !(det.abs() > 1e-3) {
-            return Err(err(format!("key `fit.matrix`: singular (determinant {det:.3e}); the routine did not cover every axis")));
+        if det.is_nan() || det.abs() <= 1e-3 {
+            return Err(err(format!(
+                "key `fit.matrix`: singular (determinant {det:.3e}); the routine did not cover every axis"
+            )));
         }
         if !(c.fit.residual_rms_rad.is_finite() && c.fit.residual_rms_rad >= 0.0) {
             return Err(err("key `fit.residual_rms_rad`: must be a finite number >= 0".into()));
@@ -114,7 +120,8 @@ impl Calibration {
     /// Reads a calibration file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|error| IntentError::Io { path: path.to_path_buf(), error })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|error| IntentError::Io { path: path.to_path_buf(), error })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -162,7 +169,7 @@ pub fn fit_matrix(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> Result<(Matrix3<f64
     }
     let smin = ee.symmetric_eigen().eigenvalues.min();
     let smax = ee.symmetric_eigen().eigenvalues.max();
-    if !(smin > 1e-6 * smax.max(1e-12)) {
+    if smin.is_nan() || smin <= 1e-6 * smax.max(1e-12) {
         return Err(IntentError::Config {
             what: "calibration",
             why: "the holds' estimates do not span all three axes (did the glove move?)".into(),
@@ -247,7 +254,8 @@ impl Routine {
     /// integrated estimate or an offset of the grasp does not bias the fit.
     pub fn pairs(&self, axis: usize, estimates: &[(f64, Vector3<f64>)]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
         let mean_in = |a: f64, b: f64| -> Option<Vector3<f64>> {
-            let inside: Vec<&Vector3<f64>> = estimates.iter().filter(|(t, _)| *t >= a && *t <= b).map(|(_, v)| v).collect();
+            let inside: Vec<&Vector3<f64>> =
+                estimates.iter().filter(|(t, _)| *t >= a && *t <= b).map(|(_, v)| v).collect();
             (!inside.is_empty()).then(|| inside.iter().copied().sum::<Vector3<f64>>() / inside.len() as f64)
         };
         let mut holds = Vec::new();
@@ -298,7 +306,8 @@ mod tests {
 
     #[test]
     fn holds_on_one_axis_only_cannot_calibrate() {
-        let pairs: Vec<_> = [0.3, -0.3].iter().map(|&a| (Vector3::new(a, 0.0, 0.0), Vector3::new(a, 0.0, 0.0))).collect();
+        let pairs: Vec<_> =
+            [0.3, -0.3].iter().map(|&a| (Vector3::new(a, 0.0, 0.0), Vector3::new(a, 0.0, 0.0))).collect();
         assert!(fit_matrix(&pairs).is_err());
     }
 }

@@ -58,7 +58,13 @@ impl GloveGrasp {
     /// Jacobians at the midpoint configuration, fingertip velocities
     /// `J_c q̇`, and the least-squares rigid twist `v_c = v + ω × (r_c − p̄)`
     /// (the centroid p̄ only shifts v, never ω).
-    fn twist(&mut self, prev: &[f64; GLOVE_ENCODERS], now: &[f64; GLOVE_ENCODERS], dt: f64, rcond: f64) -> Result<[f64; 6]> {
+    fn twist(
+        &mut self,
+        prev: &[f64; GLOVE_ENCODERS],
+        now: &[f64; GLOVE_ENCODERS],
+        dt: f64,
+        rcond: f64,
+    ) -> Result<[f64; 6]> {
         for i in 0..GLOVE_ENCODERS {
             self.q_mid[i] = 0.5 * (prev[i] + now[i]);
         }
@@ -98,7 +104,8 @@ impl GloveGrasp {
         }
         let svd = a.svd(true, true);
         let smax = svd.singular_values.max();
-        let x = svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
+        let x =
+            svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
         let v = self.mirror_vector.component_mul(&Vector3::new(x[0], x[1], x[2]));
         let w = self.mirror_rotation.component_mul(&Vector3::new(x[3], x[4], x[5]));
         Ok([v.x, v.y, v.z, w.x, w.y, w.z])

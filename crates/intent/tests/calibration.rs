@@ -23,7 +23,8 @@ fn the_routine_fit_recovers_a_known_synthetic_scale() {
             let prompts: Vec<(f64, f64)> = routine.block(a).iter().map(|p| (p.start_s, sign[a] * p.angle)).collect();
             let task = TaskSpec::new(axis).with_duration(routine.block_s());
             let profile = OperatorProfile::by_name("steady").unwrap();
-            let mut op = Operator::scripted(profile, ObjectSpec::new(Shape::Cube, 0.06), task, 11 + a as u64, &prompts).unwrap();
+            let mut op =
+                Operator::scripted(profile, ObjectSpec::new(Shape::Cube, 0.06), task, 11 + a as u64, &prompts).unwrap();
             let mut est =
                 IntentEstimator::dexmo_allegro(EstimatorConfig { contacts: ContactModel::Glove, ..Default::default() })
                     .unwrap();

@@ -26,7 +26,12 @@ fn estimator(config: &Config) -> Result<IntentEstimator> {
 
 /// Fits the calibration from every block's `(prompted, mean estimate)`
 /// pairs.
-fn finish(config: &Config, operator: &str, routine_text: String, pairs: &[(Vector3<f64>, Vector3<f64>)]) -> Result<Calibration> {
+fn finish(
+    config: &Config,
+    operator: &str,
+    routine_text: String,
+    pairs: &[(Vector3<f64>, Vector3<f64>)],
+) -> Result<Calibration> {
     let (m, rms) = fit_matrix(pairs).context("calibration fit")?;
     let est = estimator(config)?;
     Ok(Calibration {
@@ -43,7 +48,13 @@ fn finish(config: &Config, operator: &str, routine_text: String, pairs: &[(Vecto
 /// The synthetic operator `profile` performs the routine holding `object`.
 /// Only the prompts and the glove's encoders are used; the operator's true
 /// rotation is not read.
-pub fn synthetic(config: &Config, profile: &OperatorProfile, object: ObjectSpec, seed: u64, routine: &Routine) -> Result<Calibration> {
+pub fn synthetic(
+    config: &Config,
+    profile: &OperatorProfile,
+    object: ObjectSpec,
+    seed: u64,
+    routine: &Routine,
+) -> Result<Calibration> {
     let binding = Binding::dexmo_to_allegro();
     // Prompts are hand-frame angles; the operator turns its own (left) hand,
     // mirrored.
@@ -100,7 +111,12 @@ pub fn live(
             if let Some(p) = prompts.peek()
                 && t >= p.start_s
             {
-                say(&format!("  turn to {:+.2} rad about {} within {:.1} s, then hold", p.angle, axis.name(), p.move_s));
+                say(&format!(
+                    "  turn to {:+.2} rad about {} within {:.1} s, then hold",
+                    p.angle,
+                    axis.name(),
+                    p.move_s
+                ));
                 prompts.next();
             }
             match source.next_sample()? {

@@ -628,7 +628,10 @@ mod tests {
         // untouched keys keep the default, inside a changed table too
         let (rr, drr) = (&c.slave.controller.resolved_rate, &d.slave.controller.resolved_rate);
         assert_eq!((rr.eta, rr.max_angular_speed), (4.0, 1.0));
-        assert_eq!((rr.feed_forward, rr.lambda_max, rr.position_margin), (drr.feed_forward, drr.lambda_max, drr.position_margin));
+        assert_eq!(
+            (rr.feed_forward, rr.lambda_max, rr.position_margin),
+            (drr.feed_forward, drr.lambda_max, drr.position_margin)
+        );
         assert_eq!(c.slave.controller.watchdog, d.slave.controller.watchdog);
         assert_eq!((c.slave.shape.as_str(), c.run.seed, &c.master), (d.slave.shape.as_str(), d.run.seed, &d.master));
         // and the effective configuration the supervisor writes reads back whole

@@ -86,7 +86,13 @@ pub fn operators() -> Vec<OperatorProfile> {
     let spec = DatasetSpec::default();
     let roster = spec.roster();
     let mut v = OperatorProfile::named();
-    v.extend(roster.iter().enumerate().filter(|(i, _)| Split::of_operator(*i, spec.operators) == Split::Test).map(|(_, p)| p.clone()));
+    v.extend(
+        roster
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| Split::of_operator(*i, spec.operators) == Split::Test)
+            .map(|(_, p)| p.clone()),
+    );
     v
 }
 
@@ -289,8 +295,8 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
     let mut trace = Trace::default();
     let mut first_position: Option<Vector3<f64>> = None;
     let mut moved = 0.0f64;
-    let outcome = lockstep::run_observed(&config, GloveInput::Recorded(Box::new(operator)), f64::INFINITY, None, |e| {
-        match e {
+    let outcome =
+        lockstep::run_observed(&config, GloveInput::Recorded(Box::new(operator)), f64::INFINITY, None, |e| match e {
             Event::Glove(g) if g.has_truth == 1 => {
                 trace.t_truth.push((g.header.stamp_ns - t0) as f64 * 1e-9);
                 trace.truth.push(binding.mirror_rotation(&Vector3::from(g.truth_rotation)));
@@ -308,8 +314,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
                 moved = moved.max((p - p0).norm());
             }
             _ => {}
-        }
-    });
+        });
     let (summary_lookahead, lost) = match outcome {
         Ok(summary) => (summary.lookahead, false),
         // The Rust plant loses the object's pose when its contacts fail.
@@ -335,10 +340,11 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
     let n = o.len().max(1) as f64;
     let iu: Vec<f64> = trace.intent.iter().map(|v| v[a]).collect();
     let (intent_gain, intent_lag_ms, _) = fit_gain_lag(&trace.t_truth, &u, &trace.t_intent_sample, &iu);
-    let intent_leak = (trace.intent.iter().map(|v| (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>()).sum::<f64>()
-        / trace.intent.len().max(1) as f64)
-        .sqrt()
-        / range;
+    let intent_leak =
+        (trace.intent.iter().map(|v| (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>()).sum::<f64>()
+            / trace.intent.len().max(1) as f64)
+            .sqrt()
+            / range;
     Ok(RunResult {
         intent_lag_ms,
         intent_gain,
@@ -369,7 +375,7 @@ pub fn run_grid(base: &Config, specs: &[RunSpec], threads: usize, progress: bool
                         break;
                     }
                     let r = run_one(base, &specs[i]);
-                    if progress && (i + 1) % 100 == 0 {
+                    if progress && (i + 1).is_multiple_of(100) {
                         eprintln!("eval: {} of {} runs", i + 1, specs.len());
                     }
                     results.lock().expect("no thread panics holding it")[i] = Some(r);
@@ -542,8 +548,10 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
     );
     md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (variant, link, pred) in &keys {
-        let g: Vec<&RunResult> =
-            results.iter().filter(|r| r.spec.variant == *variant && &r.spec.link == link && &r.spec.predictor == pred).collect();
+        let g: Vec<&RunResult> = results
+            .iter()
+            .filter(|r| r.spec.variant == *variant && &r.spec.link == link && &r.spec.predictor == pred)
+            .collect();
         let (gm, gl, gh) = stats(&mut g.iter().map(|r| r.gain).collect::<Vec<_>>());
         let (lm, ll, lh) = stats(&mut g.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
         let (rm, _, rh) = stats(&mut g.iter().map(|r| r.rms_share).collect::<Vec<_>>());
@@ -577,7 +585,8 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
         md.push_str("| object | axis | gain [min, max] | lag ms [min, max] | RMS max | leak max | dropped |\n|---|---|---|---|---|---|---|\n");
         for obj in OBJECTS {
             for axis in Axis::ALL {
-                let h: Vec<&&RunResult> = g.iter().filter(|r| r.spec.object.key == obj.key && r.spec.axis == axis).collect();
+                let h: Vec<&&RunResult> =
+                    g.iter().filter(|r| r.spec.object.key == obj.key && r.spec.axis == axis).collect();
                 if h.is_empty() {
                     continue;
                 }
@@ -633,15 +642,32 @@ pub struct Only {
     pub predictors: Option<Vec<String>>,
 }
 
-pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Option<usize>, task_s: f64, only: &Only) -> Result<()> {
+pub fn main(
+    config: &Config,
+    output: &std::path::Path,
+    quick: bool,
+    threads: Option<usize>,
+    task_s: f64,
+    only: &Only,
+) -> Result<()> {
     let all_ops = operators();
     let default_predictor = config.master.predictor.clone();
     let (ops, objects, links, predictors): (Vec<OperatorProfile>, Vec<EvalObject>, Vec<&str>, Vec<&str>) = if quick {
-        let ops = all_ops.iter().filter(|p| ["steady", "fast"].contains(&p.name.as_str()) || p.name.contains('#')).take(3).cloned().collect();
+        let ops = all_ops
+            .iter()
+            .filter(|p| ["steady", "fast"].contains(&p.name.as_str()) || p.name.contains('#'))
+            .take(3)
+            .cloned()
+            .collect();
         let objects = OBJECTS.iter().filter(|o| ["O1", "O3", "O5", "O10"].contains(&o.key)).copied().collect();
         (ops, objects, vec!["5g"], vec!["hold", default_predictor.as_str()])
     } else {
-        (all_ops, OBJECTS.to_vec(), vec!["ideal", "5g", "satellite"], vec!["hold", "constant-velocity", default_predictor.as_str()])
+        (
+            all_ops,
+            OBJECTS.to_vec(),
+            vec!["ideal", "5g", "satellite"],
+            vec!["hold", "constant-velocity", default_predictor.as_str()],
+        )
     };
     let mut predictors = predictors;
     predictors.dedup();
@@ -671,16 +697,15 @@ pub fn main(config: &Config, output: &std::path::Path, quick: bool, threads: Opt
     let command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" };
     let mut md = markdown(&results, command, &calibration, &default_predictor);
     // The hand-written reading of the figures, kept beside the page.
-    let notes = output.with_file_name(format!("{}-notes.md", output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")));
+    let notes = output
+        .with_file_name(format!("{}-notes.md", output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")));
     if let Ok(text) = std::fs::read_to_string(&notes) {
         md.push('\n');
         md.push_str(&text);
     }
     let csv_path = output.with_extension("csv");
-    let traces_path = output.with_file_name(format!(
-        "{}-traces.csv",
-        output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")
-    ));
+    let traces_path = output
+        .with_file_name(format!("{}-traces.csv", output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")));
     let find = |variant: Variant, op: &str, obj: &str, axis: Axis| {
         results.iter().position(|r| {
             r.spec.variant == variant

@@ -88,9 +88,10 @@ impl ResponseLag {
     }
 
     fn fit(&self) -> Option<f64> {
-        let (lo, hi) = self.samples.iter().fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| {
-            (l.inf(&s.1), h.sup(&s.1))
-        });
+        let (lo, hi) = self
+            .samples
+            .iter()
+            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
         if (hi - lo).max() < self.min_motion {
             return None;
         }

@@ -631,7 +631,12 @@ mod tests {
     /// = 0.01·k rad, from θ = 0 at its glove sample.
     fn moving_intent(stamp_ns: u64) -> Intent {
         let identity = PoseMsg::default();
-        let mut i = Intent { header: Header { seq: 1, stamp_ns }, estimated: identity, predicted: identity, ..Intent::default() };
+        let mut i = Intent {
+            header: Header { seq: 1, stamp_ns },
+            estimated: identity,
+            predicted: identity,
+            ..Intent::default()
+        };
         for k in 1..=10 {
             i.horizon[k - 1] = [0.0, 0.0, 0.01 * k as f64];
         }
@@ -691,7 +696,7 @@ mod tests {
                 let now = 1_000 * MS + ms * MS;
                 if ms % 10 == 0 {
                     let t = ms as f64 * 1e-3;
-                    let theta = 0.5 * (t - 0.3).max(0.0).min(0.5); // ramp 0 -> 0.25 rad
+                    let theta = 0.5 * (t - 0.3).clamp(0.0, 0.5); // ramp 0 -> 0.25 rad
                     let mut i = Intent { header: Header { seq: ms, stamp_ns: now }, ..Intent::default() };
                     i.theta_predicted = [0.0, 0.0, theta];
                     i.omega = [0.0, 0.0, if (0.3..0.8).contains(&t) { 0.5 } else { 0.0 }];
