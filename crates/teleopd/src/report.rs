@@ -47,6 +47,12 @@ pub struct Summary {
     pub slave_latency_ms: (f64, f64),
     /// RMS object-to-goal angle at the slave (rad).
     pub goal_error_rms_rad: f64,
+    /// The robot's response lag as the slave measured it (ms), and whether
+    /// it was measured (false: still the configured first guess).
+    pub response_lag_ms: (f64, bool),
+    /// How far ahead of its intent's glove sample the slave's last goal was
+    /// taken (ms): that intent's delay plus the response lag.
+    pub goal_lookahead_ms: f64,
 }
 
 impl Summary {
@@ -69,6 +75,8 @@ impl Summary {
             slave_rejected: slave.rejected,
             slave_latency_ms: (slave.latency_ms.percentile(50.0), slave.latency_ms.percentile(99.0)),
             goal_error_rms_rad: slave.goal_error.rms(),
+            response_lag_ms: (slave.response_lag.lag_ns() * 1e-6, slave.response_lag.fits() > 0),
+            goal_lookahead_ms: slave.goal_lookahead_ns() as f64 * 1e-6,
         }
     }
 
@@ -94,6 +102,12 @@ impl Summary {
         row("slave intents applied / rejected", format!("{} / {}", self.slave_applied, self.slave_rejected));
         row("glove → applied latency, p50 / p99", p50_p99(self.slave_latency_ms.0, self.slave_latency_ms.1));
         row("object-to-goal error RMS (slave)", format!("{:.4} rad", self.goal_error_rms_rad));
+        let (lag, measured) = self.response_lag_ms;
+        row(
+            "robot response lag (slave, online)",
+            format!("{lag:.1} ms{}", if measured { "" } else { " (first guess, not yet measured)" }),
+        );
+        row("slave goal lookahead (intent delay + response lag)", format!("{:.1} ms", self.goal_lookahead_ms));
         s
     }
 }

@@ -161,6 +161,12 @@ impl SlaveStage {
         })
     }
 
+    /// How far ahead of its intent's glove sample the goal in force was
+    /// taken from the predicted trajectory (ns).
+    pub fn goal_lookahead_ns(&self) -> u64 {
+        self.goal_lookahead_ns
+    }
+
     /// Whether the hand state comes from an external plant.
     pub fn has_external_plant(&self) -> bool {
         matches!(self.plant, Plant::External { .. })
