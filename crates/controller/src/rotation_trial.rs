@@ -62,6 +62,9 @@ pub struct RotationResult {
     pub failed_solves: usize,
     /// Whether q ever left the joint limits (never expected).
     pub limits_violated: bool,
+    /// Overshoot: how far past the goal the object turned along the step,
+    /// as a fraction of the step (0 when it never passed the goal).
+    pub overshoot: f64,
 }
 
 impl RotationTrial {
@@ -136,6 +139,8 @@ impl RotationTrial {
                 }
             }
             let err = log_so3(&(pose.rotation.transpose() * goal.rotation)).norm();
+            let progress = log_so3(&(start.rotation.transpose() * pose.rotation)).dot(&self.axis) / self.angle;
+            r.overshoot = r.overshoot.max(progress - 1.0);
             if err > self.tolerance {
                 last_out = t + self.plant_dt;
             }
