@@ -105,6 +105,8 @@ class StageStats(ctypes.Structure):
         ("feedback_rendered", ctypes.c_uint64),
         ("feedback_zeroed", ctypes.c_uint64),
         ("feedback_peak", _F64),
+        ("response_lag_ms", _F64),
+        ("goal_lookahead_ms", _F64),
     ]
 
     @staticmethod

@@ -390,6 +390,14 @@ pub struct StageStats {
     /// Master only: the largest feedback value rendered so far.
     #[serde(deserialize_with = "nan_if_null")]
     pub feedback_peak: f64,
+    /// The robot's response lag (ms): the slave's online measurement (on
+    /// the master, as the hand states reported it; NaN until they did).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub response_lag_ms: f64,
+    /// Slave only: how far ahead of its intent's glove sample the goal was
+    /// taken from the predicted trajectory (ms).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub goal_lookahead_ms: f64,
 }
 
 /// Haptic feedback as the master renders it for the operator's glove

@@ -226,6 +226,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             s.error_rms_rad = master.prediction_error.rms();
             s.tracking_rms_rad = master.tracking_error.rms();
             s.lookahead = master.current_lookahead as u32;
+            s.response_lag_ms = master.response_lag_ns.map_or(f64::NAN, |l| l * 1e-6);
             s.rejected = master.rejected;
             s.latency_p50_ms = master.round_trip_ms.percentile(50.0);
             s.latency_p99_ms = master.round_trip_ms.percentile(99.0);
@@ -362,6 +363,8 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
             s.latency_p99_ms = slave.latency_ms.percentile(99.0);
             s.error_rms_rad = slave.goal_error.rms();
             s.rejected = slave.rejected + slave.plant_rejected;
+            s.response_lag_ms = slave.response_lag.lag_ns() * 1e-6;
+            s.goal_lookahead_ms = slave.goal_lookahead_ns() as f64 * 1e-6;
             if let Some((joint, rad)) = slave.start_blocked {
                 s.start_blocked_joint = joint as u32 + 1;
                 s.start_blocked_rad = rad;

@@ -295,8 +295,13 @@ fn live_line(t: f64, latest: &HashMap<u32, StageStats>, config: &Config) -> Stri
     if let Some(v) = get(StageId::Slave) {
         let _ = write!(
             s,
-            " slave lat p50 {:.1} p99 {:.1} ms, goal err {:.4} rad, misses {} |",
-            v.latency_p50_ms, v.latency_p99_ms, v.error_rms_rad, v.deadline_misses
+            " slave lat p50 {:.1} p99 {:.1} ms, goal err {:.4} rad, response lag {:.0} ms, goal +{:.0} ms, misses {} |",
+            v.latency_p50_ms,
+            v.latency_p99_ms,
+            v.error_rms_rad,
+            v.response_lag_ms,
+            v.goal_lookahead_ms,
+            v.deadline_misses
         );
         if let Some(why) = start_blocked(v, config) {
             let _ = write!(s, " WAITING: {why} |");
@@ -357,7 +362,10 @@ fn report(
             Stage::Master => {
                 format!("pred {:.4}, track {:.4} rad (m = {})", x.error_rms_rad, x.tracking_rms_rad, x.lookahead)
             }
-            Stage::Slave => format!("goal {:.4} rad", x.error_rms_rad),
+            Stage::Slave => format!(
+                "goal {:.4} rad; response lag {:.0} ms, goal taken {:.0} ms ahead",
+                x.error_rms_rad, x.response_lag_ms, x.goal_lookahead_ms
+            ),
             _ => String::new(),
         };
         let lat = if *stage == Stage::Record {
