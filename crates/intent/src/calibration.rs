@@ -167,8 +167,8 @@ pub fn fit_matrix(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> Result<(Matrix3<f64
         te += t * e.transpose();
         ee += e * e.transpose();
     }
-    let smin = ee.symmetric_eigen().eigenvalues.min();
-    let smax = ee.symmetric_eigen().eigenvalues.max();
+    let eigenvalues = ee.symmetric_eigen().eigenvalues;
+    let (smin, smax) = (eigenvalues.min(), eigenvalues.max());
     if smin.is_nan() || smin <= 1e-6 * smax.max(1e-12) {
         return Err(IntentError::Config {
             what: "calibration",

@@ -370,13 +370,13 @@ impl IntentEstimator {
                 self.counts.gaps += 1;
             } else {
                 dt = gap;
-                for i in 0..GLOVE_ENCODERS {
-                    self.qdot[i] = (s.encoders[i] - last_q[i]) / dt;
-                }
                 if let Some(g) = self.glove_grasp.as_mut() {
                     let x = g.twist(&last_q, &s.encoders, dt, self.config.rcond)?;
                     self.twist.copy_from_slice(&x);
                 } else {
+                    for i in 0..GLOVE_ENCODERS {
+                        self.qdot[i] = (s.encoders[i] - last_q[i]) / dt;
+                    }
                     self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
                     self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
                 }

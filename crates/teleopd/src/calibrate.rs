@@ -28,12 +28,12 @@ fn estimator(config: &Config) -> Result<IntentEstimator> {
 /// pairs.
 fn finish(
     config: &Config,
+    est: &IntentEstimator,
     operator: &str,
     routine_text: String,
     pairs: &[(Vector3<f64>, Vector3<f64>)],
 ) -> Result<Calibration> {
     let (m, rms) = fit_matrix(pairs).context("calibration fit")?;
-    let est = estimator(config)?;
     Ok(Calibration {
         format: CALIBRATION_FORMAT.into(),
         version: CALIBRATION_VERSION,
@@ -60,11 +60,12 @@ pub fn synthetic(
     // mirrored.
     let sign = binding.mirror_rotation(&Vector3::repeat(1.0));
     let mut pairs = Vec::new();
+    let mut est = estimator(config)?;
     for (a, axis) in Axis::ALL.into_iter().enumerate() {
         let prompts: Vec<(f64, f64)> = routine.block(a).iter().map(|p| (p.start_s, sign[a] * p.angle)).collect();
         let task = TaskSpec::new(axis).with_duration(routine.block_s()).with_rate(config.master.glove_rate_hz);
         let mut op = Operator::scripted(profile.clone(), object, task, seed.wrapping_add(a as u64), &prompts)?;
-        let mut est = estimator(config)?;
+        est.reset();
         let mut estimates = Vec::new();
         while let Some(s) = op.next_sample()? {
             if let Ok(e) = est.step(&s) {
@@ -81,7 +82,7 @@ pub fn synthetic(
         routine.move_s,
         routine.hold_s
     );
-    finish(config, &profile.name, text, &pairs)
+    finish(config, &est, &profile.name, text, &pairs)
 }
 
 /// A person performs the routine with the live glove `source`: each prompt
@@ -95,13 +96,14 @@ pub fn live(
     mut say: impl FnMut(&str),
 ) -> Result<Calibration> {
     let mut pairs = Vec::new();
+    let mut est = estimator(config)?;
     for (a, axis) in Axis::ALL.into_iter().enumerate() {
         say(&format!(
             "block {}: hold the reference object still in your grasp; rotations about {} follow",
             a + 1,
             axis.name()
         ));
-        let mut est = estimator(config)?;
+        est.reset();
         let mut prompts = routine.block(a).into_iter().peekable();
         let start = Instant::now();
         let mut estimates = Vec::new();
@@ -138,5 +140,5 @@ pub fn live(
         "live glove, {} rad about x, y, z; move {} s, hold {} s",
         routine.amplitude, routine.move_s, routine.hold_s
     );
-    finish(config, operator, text, &pairs)
+    finish(config, &est, operator, text, &pairs)
 }

@@ -687,11 +687,10 @@ pub fn main(
     let results = run_grid(config, &specs, threads, true)?;
     eprintln!("eval: done in {:.0} s", started.elapsed().as_secs_f64());
     let calibration = match config.calibration()? {
-        Some((path, c)) => format!(
+        Some((_, c)) => format!(
             "`{}` (operator `{}`, {} holds, residual {:.4} rad; {})",
             config.master.calibration, c.operator, c.fit.holds, c.fit.residual_rms_rad, c.routine
-        )
-        .replace(&path.display().to_string(), &config.master.calibration),
+        ),
         None => "none".into(),
     };
     let command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" };

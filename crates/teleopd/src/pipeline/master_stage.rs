@@ -37,6 +37,9 @@ pub struct MasterStage {
     pub current_lookahead: usize,
     /// The link's round trip (ns), smoothed; `None` until a state came back.
     rtt_ns_ewma: Option<f64>,
+    /// Whether intents carry the predicted trajectory (not for hold, whose
+    /// trajectory would only repeat θ).
+    sends_horizon: bool,
     /// The robot's response lag as the slave measured it (ns); `None`
     /// until it reported one (then `master.response_lag_ms` stands in).
     pub response_lag_ns: Option<f64>,
@@ -137,6 +140,7 @@ impl MasterStage {
             current_lookahead: 0,
             rtt_ns_ewma: None,
             response_lag_ns: None,
+            sends_horizon: config.master.predictor != "hold",
             glove_seq: 0,
             intent_seq: 0,
             history: VecDeque::with_capacity(512),
@@ -252,9 +256,8 @@ impl MasterStage {
         let mut intent = estimate.to_intent(self.intent_seq);
         self.intent_seq += 1;
         // The whole predicted trajectory, so the slave can take the sample
-        // that matches each message's own delay (none for hold: its
-        // trajectory would only repeat θ).
-        if self.config.master.predictor != "hold" {
+        // that matches each message's own delay.
+        if self.sends_horizon {
             let h = self.predictors.iter().map(|p| p.max_lookahead()).min().unwrap_or(0).min(INTENT_HORIZON);
             let mut len = 0;
             for k in 1..=h {

@@ -6,11 +6,14 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 
+/// Step of the coarse lag search (ns).
+const COARSE_NS: u64 = 5_000_000;
+
 /// Online estimate of the lag `L` in `object(t) ≈ goal(t − L)`.
 ///
 /// Samples (goal and object rotation vectors, at the hand-state rate) are
 /// kept for `window_ns`; every `refit_ns` the lag from 0 to `max_lag_ns`
-/// (1 ms steps, the goal linearly interpolated) with the smallest mean
+/// (to 1 ms, coarse to fine; the goal linearly interpolated) with the smallest mean
 /// squared difference is found, provided the goal moved enough in the
 /// window to tell lags apart, and the estimate moves halfway toward it.
 #[derive(Clone, Debug)]
@@ -76,17 +79,6 @@ impl ResponseLag {
         }
     }
 
-    fn goal_at(&self, t: u64) -> Option<Vector3<f64>> {
-        let i = self.samples.partition_point(|s| s.0 <= t);
-        if i == 0 || i >= self.samples.len() {
-            return None;
-        }
-        let (t0, g0, _) = self.samples[i - 1];
-        let (t1, g1, _) = self.samples[i];
-        let s = (t - t0) as f64 / (t1 - t0) as f64;
-        Some(g0 + (g1 - g0) * s)
-    }
-
     fn fit(&self) -> Option<f64> {
         let (lo, hi) = self
             .samples
@@ -95,22 +87,45 @@ impl ResponseLag {
         if (hi - lo).max() < self.min_motion {
             return None;
         }
+        // Coarse to fine: every 5 ms, then every 1 ms around the best (the
+        // squared error is smooth in the lag for a hand's motion); a quarter
+        // of the lags, so a fit costs the slave's loop well under a period.
+        let coarse = (0..=self.max_lag_ns / COARSE_NS).map(|k| k * COARSE_NS);
+        let best = self.best_of(coarse)?;
+        let lo = best.saturating_sub(COARSE_NS - 1_000_000);
+        let fine = (0..2 * COARSE_NS / 1_000_000 - 1).map(|k| lo + k * 1_000_000).filter(|&l| l <= self.max_lag_ns);
+        self.best_of(fine).map(|l| l as f64)
+    }
+
+    /// The lag among `lags` (ns) with the smallest mean squared difference
+    /// `|object(t) − goal(t − lag)|²` (at least 20 samples), if any.
+    fn best_of(&self, lags: impl Iterator<Item = u64>) -> Option<u64> {
         let mut best = (f64::INFINITY, 0u64);
-        let mut lag = 0;
-        while lag <= self.max_lag_ns {
+        let len = self.samples.len();
+        for lag in lags {
             let (mut se, mut n) = (0.0, 0usize);
+            // `t − lag` grows with t: one sweep finds each bracketing pair
+            // (i: the first sample later than t − lag).
+            let mut i = 0;
             for &(t, _, o) in &self.samples {
-                if let Some(g) = t.checked_sub(lag).and_then(|at| self.goal_at(at)) {
-                    se += (o - g).norm_squared();
-                    n += 1;
+                let Some(at) = t.checked_sub(lag) else { continue };
+                while i < len && self.samples[i].0 <= at {
+                    i += 1;
                 }
+                if i == 0 || i >= len {
+                    continue;
+                }
+                let (t0, g0, _) = self.samples[i - 1];
+                let (t1, g1, _) = self.samples[i];
+                let g = g0 + (g1 - g0) * ((at - t0) as f64 / (t1 - t0) as f64);
+                se += (o - g).norm_squared();
+                n += 1;
             }
             if n >= 20 && se / (n as f64) < best.0 {
                 best = (se / n as f64, lag);
             }
-            lag += 1_000_000;
         }
-        best.0.is_finite().then_some(best.1 as f64)
+        best.0.is_finite().then_some(best.1)
     }
 }
 

@@ -34,8 +34,6 @@ pub struct SlaveStage {
     state_period_ns: u64,
     next_state_ns: u64,
     start_ns: Option<u64>,
-    last_intent_seq: Option<u64>,
-    last_intent_stamp: u64,
     /// When (slave clock) the last intent was applied.
     last_intent_applied_ns: u64,
     /// The last intent applied: its predicted trajectory is followed
@@ -132,8 +130,6 @@ impl SlaveStage {
             state_period_ns: (1e9 / config.slave.state_rate_hz) as u64,
             next_state_ns: 0,
             start_ns: None,
-            last_intent_seq: None,
-            last_intent_stamp: 0,
             last_intent_applied_ns: 0,
             latest: None,
             shared_clock: config.slave.clock == "shared",
@@ -203,23 +199,22 @@ impl SlaveStage {
     /// Ordered by the master's clock (the glove sample's time), not by
     /// sequence number: a restarted master numbers its intents from 0 again.
     pub fn on_intent(&mut self, intent: &Intent, now: u64) -> bool {
-        let older = self.last_intent_seq.is_some() && intent.header.stamp_ns <= self.last_intent_stamp;
+        let older = self.latest.as_ref().is_some_and(|l| intent.header.stamp_ns <= l.header.stamp_ns);
         if intent.validate().is_err() || older {
             self.rejected += 1;
             return false;
         }
         let t = self.seconds(now);
         let (goal, rate, ahead) = self.goal_from(intent, now, now);
-        if !self.ctrl.set_goal(&self.goal_pose(&goal), t) {
+        let pose = self.goal_pose(&goal);
+        if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
             return false;
         }
-        self.ctrl.track(&self.goal_pose(&goal), &rate);
+        self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
         self.goal_lookahead_ns = ahead;
         self.latest = Some(*intent);
-        self.last_intent_seq = Some(intent.header.seq);
-        self.last_intent_stamp = intent.header.stamp_ns;
         self.last_intent_applied_ns = now;
         self.applied += 1;
         if now >= intent.header.stamp_ns {
@@ -276,8 +271,8 @@ impl SlaveStage {
         let t = self.seconds(now);
         // Between intents the goal moves on along the latest one's
         // predicted trajectory.
-        if let Some(intent) = self.latest {
-            let (goal, rate, ahead) = self.goal_from(&intent, now, self.last_intent_applied_ns);
+        if let Some(intent) = self.latest.as_ref() {
+            let (goal, rate, ahead) = self.goal_from(intent, now, self.last_intent_applied_ns);
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
                 self.goal_lookahead_ns = ahead;
@@ -345,12 +340,12 @@ impl SlaveStage {
             _ if never_measured || self.start_blocked.is_some() => HandMode::Idle,
             (false, _) => HandMode::Hold,
             (true, WatchdogState::Tracking) => HandMode::Track,
-            _ if self.last_intent_seq.is_none() => HandMode::Idle,
+            _ if self.latest.is_none() => HandMode::Idle,
             _ => HandMode::Hold,
         };
         let mut command = HandCommand {
             header: Header { seq: self.command_seq, stamp_ns: now },
-            intent_seq: self.last_intent_seq.unwrap_or(0),
+            intent_seq: self.latest.as_ref().map_or(0, |i| i.header.seq),
             tau: tau.unwrap_or([0.0; HAND_JOINTS]),
             mode: mode as u32,
             ..HandCommand::default()
@@ -383,13 +378,13 @@ impl SlaveStage {
         let rotation: Vector3<f64> = log_so3(&(pose.rotation * self.reference.rotation.transpose()));
         let mut s = HandState {
             header: Header { seq: self.state_seq, stamp_ns: now },
-            intent_seq: self.last_intent_seq.unwrap_or(0),
+            intent_seq: self.latest.as_ref().map_or(0, |i| i.header.seq),
             object: PoseMsg {
                 position: pose.translation.into(),
                 orientation: telehand_intent::quaternion_xyzw(&pose.rotation),
             },
             object_rotation: rotation.into(),
-            intent_stamp_ns: self.last_intent_stamp,
+            intent_stamp_ns: self.latest.as_ref().map_or(0, |i| i.header.stamp_ns),
             intent_held_ns: now.saturating_sub(self.last_intent_applied_ns),
             response_lag_ns: self.response_lag.lag_ns() as u64,
             goal_lookahead_ns: self.goal_lookahead_ns,
