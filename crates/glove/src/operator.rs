@@ -50,9 +50,14 @@ struct Move {
 /// [`OperatorProfile`]'s move-and-wait motion. Each sample's encoders come
 /// from an inverse-kinematics fit of the glove model
 /// (`urdf/dexmo_glove_left.urdf`) to the rotated contact points (a few
-/// damped-least-squares iterations per chain, warm-started, clamped to the
-/// joint limits; with two joints per finger this is a least-squares fit,
-/// so the glove sees a projection of the motion, as a real glove does),
+/// damped-least-squares iterations per chain, warm-started, bounded by the
+/// joint limits: a joint the fit would push past its stop rests on it and
+/// the rest of the chain fits; with two joints per finger this is a
+/// least-squares fit, so the glove sees a projection of the motion, as a
+/// real glove does). The contacts are the fingertips after the initial fit
+/// (where a finger cannot reach the object's surface, it touches the
+/// object where it stops), so the object's rotation moves points the glove
+/// measures,
 /// plus Gaussian noise and 12-bit quantisation over each joint's range.
 /// The true rotation vector rides along as ground truth.
 ///
@@ -161,6 +166,15 @@ impl Operator {
             n,
         };
         op.solve(0.0, IK_SETTLE)?;
+        // The grasp is where the fingertips are: a finger that cannot
+        // reach its surface point (a joint at its limit) touches the
+        // object where it stops, so the held object's contacts are the
+        // settled fingertips and its rotation is a rigid motion of points
+        // the glove does measure.
+        frames_forward_kinematics(&op.model, &mut op.data, &op.q)?;
+        for c in 0..5 {
+            op.contacts[c] = op.data.omf[op.tips[c]].translation - op.centre;
+        }
         Ok(op)
     }
 
@@ -260,7 +274,24 @@ impl Operator {
                 )?;
                 let n = self.chains[c].len();
                 self.dq.resize(n, 0.0);
-                self.dls[c].solve(self.jac[c].rows(0, 3), e.as_slice(), IK_LAMBDA, &mut self.dq)?;
+                // Bounded least squares by active set: a joint the step would
+                // push past its stop moves onto the stop and leaves the
+                // solve; the other joints of the chain take up what remains
+                // of the error (a finger on its stop is a shorter chain).
+                let mut e = e;
+                let mut fixed = 0usize;
+                for _ in 0..=n {
+                    self.dls[c].solve(self.jac[c].rows(0, 3), e.as_slice(), IK_LAMBDA, &mut self.dq)?;
+                    let over = self.chains[c].iter().enumerate().find(|&(i, &iv)| {
+                        fixed & (1 << i) == 0 && !(self.lower[iv]..=self.upper[iv]).contains(&(self.q[iv] + self.dq[i]))
+                    });
+                    let Some((i, &iv)) = over else { break };
+                    let to_stop = (self.q[iv] + self.dq[i]).clamp(self.lower[iv], self.upper[iv]) - self.q[iv];
+                    self.q[iv] += to_stop;
+                    e -= self.jac[c].fixed_view::<3, 1>(0, i) * to_stop;
+                    self.jac[c].column_mut(i).fill(0.0);
+                    fixed |= 1 << i;
+                }
                 // A 2-DoF finger cannot reach every 3-D target; near such a
                 // configuration the least-squares step can flip between two
                 // branches sample after sample. Bounding the step keeps the
@@ -373,3 +404,4 @@ fn check(p: &OperatorProfile, o: &ObjectSpec, t: &TaskSpec) -> Result<()> {
     }
     Ok(())
 }
+

@@ -62,6 +62,12 @@ pub struct EstimatorConfig {
     pub max_gap_s: f64,
     /// Hand reference (grasp) configuration, `q` order of the hand model.
     pub hand_reference: Vec<f64>,
+    /// [`ContactModel::Glove`]: a joint whose readings are both within this
+    /// (rad, at least one 12-bit encoder step) of a URDF limit rests on its
+    /// stop, and its column leaves the fingertip's measured span: it cannot
+    /// follow the object past the stop. A few standard deviations of the
+    /// encoders' noise.
+    pub stop_band_rad: f64,
 }
 
 impl Default for EstimatorConfig {
@@ -74,6 +80,7 @@ impl Default for EstimatorConfig {
             range_margin: 0.05,
             max_gap_s: 0.25,
             hand_reference: ALLEGRO_REFERENCE.to_vec(),
+            stop_band_rad: 0.01,
         }
     }
 }

@@ -30,6 +30,11 @@ struct GloveGrasp {
     tips: [FrameId; 5],
     jac: DMatrix<f64>,
     q_mid: Vec<f64>,
+    /// Joint limits and the band inside each ([`EstimatorConfig::stop_band_rad`],
+    /// at least one 12-bit encoder step) where a joint rests on its stop.
+    lower: [f64; GLOVE_ENCODERS],
+    upper: [f64; GLOVE_ENCODERS],
+    stop_band: [f64; GLOVE_ENCODERS],
     /// Per-component signs that take a glove-frame vector and rotation
     /// vector (a pseudo-vector) into the hand's frame: the binding's mirror.
     mirror_vector: Vector3<f64>,
@@ -37,10 +42,18 @@ struct GloveGrasp {
 }
 
 impl GloveGrasp {
-    fn new(glove: &Model, binding: &Binding) -> Result<Self> {
+    fn new(glove: &Model, binding: &Binding, stop_band_rad: f64) -> Result<Self> {
         let mut tips = [0; 5];
         for (t, name) in tips.iter_mut().zip(GLOVE_TIPS) {
             *t = glove.frame_id(name)?;
+        }
+        let mut lower = [0.0; GLOVE_ENCODERS];
+        let mut upper = [0.0; GLOVE_ENCODERS];
+        let mut stop_band = [0.0; GLOVE_ENCODERS];
+        for (i, j) in glove.joints[1..].iter().enumerate() {
+            lower[i] = j.limits.lower;
+            upper[i] = j.limits.upper;
+            stop_band[i] = ((j.limits.upper - j.limits.lower) / f64::from((1u32 << 12) - 1)).max(stop_band_rad);
         }
         Ok(Self {
             model: glove.clone(),
@@ -48,6 +61,9 @@ impl GloveGrasp {
             tips,
             jac: DMatrix::zeros(6, glove.nv),
             q_mid: vec![0.0; glove.nv],
+            lower,
+            upper,
+            stop_band,
             mirror_vector: binding.mirror_vector(&Vector3::repeat(1.0)),
             mirror_rotation: binding.mirror_rotation(&Vector3::repeat(1.0)),
         })
@@ -74,6 +90,17 @@ impl GloveGrasp {
         let mut b = SVector::<f64, TIP_ROWS>::zeros();
         for (c, &f) in self.tips.iter().enumerate() {
             frame_jacobian(&self.model, &self.data, f, ReferenceFrame::LocalWorldAligned, self.jac.as_view_mut())?;
+            // A joint resting on its stop in both readings cannot follow the
+            // object past it: its column leaves the span, so the direction
+            // it would have measured is not read as "no motion".
+            for i in 0..GLOVE_ENCODERS {
+                let band = self.stop_band[i];
+                let at_lower = prev[i] <= self.lower[i] + band && now[i] <= self.lower[i] + band;
+                let at_upper = prev[i] >= self.upper[i] - band && now[i] >= self.upper[i] - band;
+                if at_lower || at_upper {
+                    self.jac.column_mut(i).fill(0.0);
+                }
+            }
             // The glove sees a fingertip's motion only within the span of
             // its chain's Jacobian (a 2-DoF finger moves on a surface): the
             // rigid-body rows are projected onto that span, so the part of
@@ -183,11 +210,12 @@ impl IntentEstimator {
             });
         }
         let pos = [config.rcond, config.max_gap_s];
-        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || config.range_margin.is_nan() || config.range_margin < 0.0
+        let non_negative = [config.range_margin, config.stop_band_rad];
+        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || non_negative.iter().any(|x| !(x.is_finite() && *x >= 0.0))
         {
             return Err(IntentError::Config {
                 what: "estimator",
-                why: "rcond and max_gap_s must be > 0, range_margin >= 0".into(),
+                why: "rcond and max_gap_s must be > 0, range_margin and stop_band_rad >= 0".into(),
             });
         }
         let resolved = binding.resolve(glove, hand)?;
@@ -226,7 +254,7 @@ impl IntentEstimator {
         }
         let glove_grasp = match config.contacts {
             ContactModel::Paper => None,
-            ContactModel::Glove => Some(Box::new(GloveGrasp::new(glove, binding)?)),
+            ContactModel::Glove => Some(Box::new(GloveGrasp::new(glove, binding, config.stop_band_rad)?)),
         };
         Ok(Self {
             glove_grasp,
