@@ -29,6 +29,7 @@ pub struct ResolvedRate {
     lower: Vec<f64>,
     upper: Vec<f64>,
     vmax: Vec<f64>,
+    mid: Vec<f64>,
     qdot: Vec<f64>,
     out: ResolvedRateOutput,
 }
@@ -43,6 +44,7 @@ impl ResolvedRate {
         let lower: Vec<f64> = model.lower_limits().iter().map(|l| l + m).collect();
         let upper: Vec<f64> = model.upper_limits().iter().map(|u| u - m).collect();
         let vmax = model.joints[1..].iter().map(|j| j.limits.velocity * config.velocity_fraction).collect();
+        let mid = model.lower_limits().iter().zip(model.upper_limits().iter()).map(|(l, u)| 0.5 * (l + u)).collect();
         let mut out = ResolvedRateOutput::new(nv);
         check_len("grasp q_ref", nv, grasp.q_ref.len())?;
         for i in 0..nv {
@@ -56,6 +58,7 @@ impl ResolvedRate {
             lower,
             upper,
             vmax,
+            mid,
             qdot: vec![0.0; nv],
             out,
         })
@@ -147,12 +150,44 @@ impl ResolvedRate {
             // $_RH = J_o $_o: v_i = v_o + ω_o × (p_i − p_o).
             let p = chain.tip_position(&self.data);
             let vi = v + w.cross(&(p - object.translation));
-            let j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
-            let (l2, smin) = adaptive_damping(&j, c.lambda_max, c.singular_epsilon);
-            smin_all = smin_all.min(smin);
-            let dq = damped_solve(&j, &vi, l2);
+            let mut j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
+            // Joint limits by active set: a joint this step would carry past
+            // its limit goes only as far as the limit and leaves the solve;
+            // the finger's other joints (four for three tip directions) make
+            // up the rest of the tip's velocity.
+            let mut rate = [0.0; 4];
+            let mut fixed = [false; 4];
+            let mut vi = vi;
+            let mut smin = f64::INFINITY;
+            // The secondary motion toward mid-range, through the null space:
+            // `q̇ = J⁺(v − J z) + z` moves the tip by `v` whatever `z` is.
+            let mut z = nalgebra::Vector4::zeros();
             for k in 0..4 {
-                self.qdot[chain.idx[k]] = dq[k];
+                z[k] = c.null_space_gain * (self.mid[chain.idx[k]] - self.out.q_des[chain.idx[k]]);
+            }
+            for _ in 0..4 {
+                let (l2, s) = adaptive_damping(&j, c.lambda_max, c.singular_epsilon);
+                smin = s;
+                let dq = damped_solve(&j, &(vi - j * z), l2) + z;
+                for k in (0..4).filter(|&k| !fixed[k]) {
+                    rate[k] = dq[k];
+                }
+                let leaving = (0..4).find(|&k| {
+                    let (i, next) = (chain.idx[k], self.out.q_des[chain.idx[k]] + dq[k] * dt);
+                    !fixed[k] && (next > self.upper[i] || next < self.lower[i])
+                });
+                let Some(k) = leaving else { break };
+                let i = chain.idx[k];
+                let q = self.out.q_des[i];
+                rate[k] = ((q + dq[k] * dt).clamp(self.lower[i], self.upper[i]) - q) / dt;
+                vi -= j.column(k) * rate[k];
+                j.column_mut(k).fill(0.0);
+                z[k] = 0.0;
+                fixed[k] = true;
+            }
+            smin_all = smin_all.min(smin);
+            for k in 0..4 {
+                self.qdot[chain.idx[k]] = rate[k];
             }
         }
         // Uniform scaling to the velocity limits keeps the direction.
@@ -163,10 +198,11 @@ impl ResolvedRate {
                 scale = scale.min(self.vmax[i] / a);
             }
         }
-        // Position limits: the largest fraction of the step that keeps every
-        // joint inside, applied to all joints so the fingertips still move
-        // as one rigid body with the object (a clamped finger with the
-        // others moving on would squeeze or tear the grasp).
+        // Position limits, where the fingers' own redundancy (above) could
+        // not keep a joint inside: the largest fraction of the step that
+        // keeps every joint inside, applied to all joints so the fingertips
+        // still move as one rigid body with the object (a clamped finger
+        // with the others moving on would squeeze or tear the grasp).
         let mut alpha: f64 = 1.0;
         for i in 0..nv {
             let d = self.qdot[i] * scale * dt;

@@ -31,6 +31,12 @@ pub struct ResolvedRateConfig {
     /// (`ω = ω_goal + η · log(Rᵀ R_o)`), so a moving goal is followed
     /// without the first-order lag `1/η`; the paper has none (false).
     pub feed_forward: bool,
+    /// Each finger's fourth joint is redundant for its tip's three
+    /// directions: its null space pulls the joints toward the middle of
+    /// their ranges at this rate (1/s; `q̇ += (I − J⁺J)·k·(q_mid − q_des)`),
+    /// so no finger curls into a limit it then cannot leave. The paper has
+    /// none (0).
+    pub null_space_gain: f64,
 }
 
 impl Default for ResolvedRateConfig {
@@ -46,6 +52,7 @@ impl Default for ResolvedRateConfig {
             velocity_fraction: 1.0,
             position_margin: 0.01,
             feed_forward: false,
+            null_space_gain: 0.0,
         }
     }
 }
@@ -60,7 +67,9 @@ impl ResolvedRateConfig {
             && pos(self.lambda_max)
             && pos(self.singular_epsilon)
             && pos(self.velocity_fraction)
-            && self.position_margin >= 0.0)
+            && self.position_margin >= 0.0
+            && self.null_space_gain.is_finite()
+            && self.null_space_gain >= 0.0)
         {
             return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
         }

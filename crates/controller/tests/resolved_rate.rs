@@ -131,3 +131,57 @@ fn per_finger_solve_matches_stacked_pinv() {
         assert!((out.q_des[i] - q0[i] - qd[i]).abs() < 1e-6, "joint {i}: {} vs {}", out.q_des[i] - q0[i], qd[i]);
     }
 }
+
+/// A joint on its limit leaves the solve (active set): the finger's three
+/// other joints deliver the tip's rigid-body velocity `ω × (p − p_o)`
+/// exactly (the reference: the tip's Jacobian from the kinematics, times the
+/// commanded joint step), and the joint stays inside its limit. Before,
+/// the whole hand stopped.
+#[test]
+fn a_joint_on_its_limit_leaves_the_solve_and_the_finger_still_follows() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let cfg = ResolvedRateConfig {
+        singular_epsilon: 1e-9, // no damping
+        eta: 1.0,
+        max_angular_speed: 10.0,
+        max_linear_speed: 10.0,
+        ..Default::default()
+    };
+    let index = FingerChain::new(&model, Finger::Index).unwrap();
+    let distal = index.idx[3];
+    let bound = model.lower_limits()[distal] + cfg.position_margin;
+    let mut q = grasp.q_ref.clone();
+    q[distal] = bound;
+    let mut data = Data::new(&model);
+    frames_forward_kinematics(&model, &mut data, &q).unwrap();
+    let mut j = DMatrix::zeros(6, model.nv);
+    frame_jacobian(&model, &data, index.tip, ReferenceFrame::LocalWorldAligned, j.as_view_mut()).unwrap();
+    let lin = j.rows(0, 3).columns(0, model.nv).clone_owned();
+    let object = grasp.reference_pose;
+    let p = data.omf[index.tip].translation;
+    let mut checked = 0;
+    for w in [Vector3::new(0.0, 0.02, 0.0), Vector3::new(0.0, -0.02, 0.0), Vector3::new(0.02, 0.0, 0.01)] {
+        for sign in [1.0, -1.0] {
+            let w = w * sign;
+            // Only the directions in which the unconstrained finger would
+            // drive the distal joint past its limit.
+            let jf = lin.columns(index.idx[0], 4).clone_owned();
+            let v = w.cross(&(p - object.translation));
+            let free = telehand_kinematics::linalg::pseudo_inverse(&jf, 1e-12) * v;
+            if free[3] >= 0.0 {
+                continue;
+            }
+            let mut rr = ResolvedRate::new(&model, &grasp, cfg.clone()).unwrap();
+            rr.reset(&q).unwrap();
+            let goal = Se3::new(exp_so3(&w) * object.rotation, object.translation);
+            let out = rr.step(&model, &q, &object, &goal, 1.0).unwrap().clone();
+            assert!(out.q_des[distal] >= bound - 1e-12, "distal joint left its limit: {}", out.q_des[distal]);
+            let dq = nalgebra::DVector::from_iterator(model.nv, (0..model.nv).map(|i| out.q_des[i] - q[i]));
+            let tip: Vector3<f64> = Vector3::from_iterator((&lin * dq).iter().copied());
+            assert!((tip - v).norm() < 1e-9, "tip moved {tip:?}, wanted {v:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 0, "no direction pushed the distal joint onto its limit");
+}

@@ -404,4 +404,3 @@ fn check(p: &OperatorProfile, o: &ObjectSpec, t: &TaskSpec) -> Result<()> {
     }
     Ok(())
 }
-

@@ -211,7 +211,8 @@ impl IntentEstimator {
         }
         let pos = [config.rcond, config.max_gap_s];
         let non_negative = [config.range_margin, config.stop_band_rad];
-        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0)) || non_negative.iter().any(|x| !(x.is_finite() && *x >= 0.0))
+        if pos.iter().any(|x| !(x.is_finite() && *x > 0.0))
+            || non_negative.iter().any(|x| !(x.is_finite() && *x >= 0.0))
         {
             return Err(IntentError::Config {
                 what: "estimator",

@@ -168,6 +168,12 @@ pub struct MasterConfig {
     pub lookahead: toml::Value,
     /// Robot response lag for the automatic lookahead (ms).
     pub response_lag_ms: f64,
+    /// The goal's angular velocity sent with each intent (`Intent::omega`,
+    /// which the slave feeds forward without a predicted trajectory) is the
+    /// least-squares slope of θ over this window (ms): the per-sample ω is
+    /// the encoders' noise differentiated.
+    #[serde(default = "default_rate_window_ms")]
+    pub rate_window_ms: f64,
     /// Cap on the lookahead (samples).
     pub max_lookahead: usize,
     /// Where glove samples come from.
@@ -331,6 +337,10 @@ fn default_plant_timeout_ms() -> f64 {
     50.0
 }
 
+fn default_rate_window_ms() -> f64 {
+    60.0
+}
+
 fn default_start_max_error_rad() -> f64 {
     0.8
 }
@@ -486,7 +496,10 @@ impl Config {
                 bail!("master.udp_bind must be \"HOST:PORT\", not {:?}", self.master.udp_bind);
             }
         }
-        positive("master.response_lag_ms", self.master.response_lag_ms + 1.0)?;
+        if !(self.master.response_lag_ms.is_finite() && self.master.response_lag_ms >= 0.0) {
+            bail!("master.response_lag_ms must be a number >= 0, not {}", self.master.response_lag_ms);
+        }
+        positive("master.rate_window_ms", self.master.rate_window_ms)?;
         positive("slave.resolved_rate_hz", self.slave.resolved_rate_hz)?;
         positive("slave.impedance_hz", self.slave.impedance_hz)?;
         positive("slave.plant_hz", self.slave.plant_hz)?;

@@ -254,6 +254,7 @@ impl MasterStage {
             }
         }
         let mut intent = estimate.to_intent(self.intent_seq);
+        intent.omega = self.windowed_rate(estimate.stamp_ns).into();
         self.intent_seq += 1;
         // The whole predicted trajectory, so the slave can take the sample
         // that matches each message's own delay.
@@ -294,6 +295,27 @@ impl MasterStage {
         }
         self.current_lookahead = m;
         Ok(Some((sample, Some(intent))))
+    }
+
+    /// The goal's angular velocity at `now_ns` (rad/s): the least-squares
+    /// slope of θ over the samples of the last `master.rate_window_ms`
+    /// (zero until two are there). One line per axis through the window's
+    /// points; its slope is the rate at the window's centre.
+    fn windowed_rate(&self, now_ns: u64) -> Vector3<f64> {
+        let from = now_ns.saturating_sub((self.config.master.rate_window_ms * 1e6) as u64);
+        let window = self.history.iter().rev().take_while(|(t, _)| *t >= from);
+        let (mut n, mut st, mut stt) = (0.0, 0.0, 0.0);
+        let (mut sy, mut sty) = (Vector3::zeros(), Vector3::zeros());
+        for (t, theta) in window {
+            let t = (*t as f64 - now_ns as f64) * 1e-9;
+            n += 1.0;
+            st += t;
+            stt += t * t;
+            sy += theta;
+            sty += theta * t;
+        }
+        let d = n * stt - st * st;
+        if n < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sty * n - sy * st) / d }
     }
 
     /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`

@@ -690,6 +690,9 @@ mod tests {
                 c.slave.controller.resolved_rate.feed_forward = false;
                 c.slave.controller.resolved_rate.eta = 4.0;
                 c.slave.controller.resolved_rate.max_angular_speed = 1.0;
+                c.slave.controller.resolved_rate.null_space_gain = 0.0;
+                c.slave.controller.resolved_rate.lambda_max = 0.01;
+                c.slave.controller.resolved_rate.singular_epsilon = 0.01;
             }
             let mut s = SlaveStage::new(&c).unwrap();
             let (mut goals, mut objects) = (Vec::new(), Vec::new());
