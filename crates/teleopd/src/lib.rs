@@ -11,6 +11,7 @@ pub mod cli;
 pub mod clock;
 pub mod config;
 pub mod eval;
+pub mod foxglove;
 pub mod lockstep;
 pub mod pipeline;
 pub mod preflight;

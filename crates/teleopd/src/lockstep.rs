@@ -46,6 +46,7 @@ pub fn run_observed(
     let mut recorder = record.map(Recorder::create).transpose()?;
     if let Some(r) = recorder.as_mut() {
         r.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
+        r.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
     }
 
     let t0: u64 = 1_000_000_000;

@@ -7,10 +7,16 @@
 //! written; `crate::recovery` makes what it left a finished file again.
 //! `finish` writes the summary and indexes.
 //!
+//! With a [`HandScene`] attached ([`Recorder::attach_hand_scene`]) every
+//! hand state the slave publishes is also written as the hand's, the
+//! object's and the goal's frames, with the URDF and the object's shape, so
+//! Foxglove's 3D panel draws the run (`crate::foxglove`).
+//!
 //! JSON has no NaN: serde_json writes a non-finite float as `null` (a
 //! stage's figures are NaN until it has samples), and every float field's
 //! schema says `"type": ["number", "null"]`; `null` reads back as NaN.
 
+use std::any::Any;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -22,6 +28,8 @@ use serde_json::{Map, Value, json};
 use telehand_msgs::{
     GloveSample, HandCommand, HandState, HapticFeedback, Intent, MCAP_MESSAGE_ENCODING, StageStats, Wire, services,
 };
+
+use crate::foxglove::{self, HandScene, RobotDescription};
 
 /// Chunk size (bytes).
 pub const CHUNK_SIZE: u64 = 64 * 1024;
@@ -38,6 +46,11 @@ pub struct Recorder {
     /// The JSON encoding of the message being written, reused: nothing
     /// allocates per message once it has grown to the largest.
     json: Vec<u8>,
+    /// The hand drawn from the slave's streams, once attached.
+    scene: Option<HandScene>,
+    /// Log time the scene entities were last written (None: not yet, nor
+    /// the URDF).
+    scene_written_ns: Option<u64>,
     /// Messages written.
     pub messages: u64,
 }
@@ -94,6 +107,8 @@ impl Recorder {
             channels: BTreeMap::new(),
             last_flush_ns: 0,
             json: Vec::with_capacity(4096),
+            scene: None,
+            scene_written_ns: None,
             messages: 0,
         };
         r.add::<GloveSample>(services::GLOVE)?;
@@ -109,8 +124,12 @@ impl Recorder {
     }
 
     fn add<T: Serialize + Default + Wire>(&mut self, topic: &'static str) -> Result<()> {
-        let schema = serde_json::to_vec(&json_schema::<T>())?;
-        let schema_id = self.writer.add_schema(T::NAME, "jsonschema", &schema).context("MCAP schema")?;
+        self.add_channel(topic, T::NAME, &json_schema::<T>())
+    }
+
+    fn add_channel(&mut self, topic: &'static str, schema_name: &str, schema: &Value) -> Result<()> {
+        let schema = serde_json::to_vec(schema)?;
+        let schema_id = self.writer.add_schema(schema_name, "jsonschema", &schema).context("MCAP schema")?;
         let channel = self
             .writer
             .add_channel(schema_id, topic, MCAP_MESSAGE_ENCODING, &BTreeMap::new())
@@ -119,15 +138,74 @@ impl Recorder {
         Ok(())
     }
 
+    /// Draws the hand from now on: adds the channels of `crate::foxglove`;
+    /// from the first hand state on `telehand/slave/hand_state`, writes the
+    /// URDF (attachment and `/robot_description`), the scene entities
+    /// (again every [`foxglove::SCENE_PERIOD_NS`]) and, with every hand
+    /// state, its frames. Intents on `telehand/slave/intent` give the goals.
+    pub fn attach_hand_scene(&mut self, scene: HandScene) -> Result<()> {
+        self.add_channel(foxglove::TF_TOPIC, "foxglove.FrameTransforms", &foxglove::frame_transforms_schema())?;
+        self.add_channel(foxglove::SCENE_TOPIC, "foxglove.SceneUpdate", &foxglove::scene_update_schema())?;
+        self.add_channel(foxglove::ROBOT_DESCRIPTION_TOPIC, "std_msgs/String", &foxglove::robot_description_schema())?;
+        self.scene = Some(scene);
+        Ok(())
+    }
+
     /// Writes `msg` on `topic` at `log_time` (ns); `publish_time` is the
-    /// message's own stamp.
-    pub fn write<T: Serialize>(
+    /// message's own stamp. With a hand scene attached, a hand state on
+    /// `telehand/slave/hand_state` also writes its frames, and an intent on
+    /// `telehand/slave/intent` is remembered for the goals.
+    pub fn write<T: Serialize + 'static>(
         &mut self,
         topic: &'static str,
         log_time: u64,
         publish_time: u64,
         msg: &T,
     ) -> Result<()> {
+        self.write_json(topic, log_time, publish_time, msg)?;
+        if self.scene.is_some() {
+            self.draw(topic, log_time, msg as &dyn Any)?;
+        }
+        Ok(())
+    }
+
+    /// The scene's share of a message written on `topic`.
+    fn draw(&mut self, topic: &'static str, log_time: u64, msg: &dyn Any) -> Result<()> {
+        let Some(mut scene) = self.scene.take() else { return Ok(()) };
+        let result = (|| -> Result<()> {
+            if topic == services::INTENT_RX
+                && let Some(intent) = msg.downcast_ref::<Intent>()
+            {
+                scene.on_intent(intent);
+            } else if topic == services::HAND_STATE_TX
+                && let Some(state) = msg.downcast_ref::<HandState>()
+            {
+                if self.scene_written_ns.is_none() {
+                    let urdf = mcap::Attachment {
+                        log_time,
+                        create_time: log_time,
+                        name: scene.urdf_name(),
+                        media_type: "application/xml".into(),
+                        data: std::borrow::Cow::Borrowed(scene.urdf().as_bytes()),
+                    };
+                    self.writer.attach(&urdf).with_context(|| format!("{}: URDF attachment", self.path.display()))?;
+                    let description = RobotDescription { data: scene.urdf() };
+                    self.write_json(foxglove::ROBOT_DESCRIPTION_TOPIC, log_time, log_time, &description)?;
+                }
+                if self.scene_written_ns.is_none_or(|t| log_time.saturating_sub(t) >= foxglove::SCENE_PERIOD_NS) {
+                    self.write_json(foxglove::SCENE_TOPIC, log_time, log_time, &scene.scene_update(log_time))?;
+                    self.scene_written_ns = Some(log_time);
+                }
+                let frames = scene.transforms(state)?;
+                self.write_json(foxglove::TF_TOPIC, log_time, state.header.stamp_ns, frames)?;
+            }
+            Ok(())
+        })();
+        self.scene = Some(scene);
+        result
+    }
+
+    fn write_json<T: Serialize>(&mut self, topic: &'static str, log_time: u64, publish_time: u64, msg: &T) -> Result<()> {
         let (channel_id, seq) = self.channels.get_mut(topic).with_context(|| format!("no MCAP channel {topic}"))?;
         self.json.clear();
         serde_json::to_writer(&mut self.json, msg)?;

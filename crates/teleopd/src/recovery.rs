@@ -225,6 +225,13 @@ pub fn recover(input: &Path, output: &Path) -> Result<PartReport> {
             }
             Record::DataEnd(_) | Record::Footer(_) => break,
             Record::Metadata(m) => out.writer.write_metadata(&m)?,
+            Record::Attachment { header, data, .. } => out.writer.attach(&mcap::Attachment {
+                log_time: header.log_time,
+                create_time: header.create_time,
+                name: header.name,
+                media_type: header.media_type,
+                data,
+            })?,
             r => {
                 if let Some(r) = owned(r) {
                     out.put(r)?;

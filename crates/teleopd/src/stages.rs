@@ -410,6 +410,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let mut vitals = Vitals::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
     rec.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
+    rec.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
     let mut rate = RateLoop::new(200.0);
     while !stop.load(Ordering::Relaxed) {
