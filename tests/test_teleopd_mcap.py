@@ -3,7 +3,8 @@
 must be finalised (summary present), chunked, and every message must decode
 as JSON that validates against its channel's JSON Schema (the `jsonschema`
 package: field names, types, fixed array lengths; a NaN figure is written
-as `null`, which the schema allows)."""
+as `null`, which the schema allows). Its Foxglove frames match Pinocchio
+and the shipped layout reads from it (tests/recording_checks.py)."""
 
 import json
 import os
@@ -15,6 +16,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 from mcap.reader import make_reader
+from recording_checks import check_frames, check_layout, read
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,6 +77,12 @@ def test_sigint_leaves_a_valid_mcap(tmp_path, teleopd):
     assert counts.get("telehand/master/glove", 0) > 200, counts
     assert counts.get("telehand/slave/intent", 0) > 200, counts
     assert counts.get("telehand/master/hand_state", 0) > 100, counts
+    # What Foxglove gets (tests/recording_checks.py): every hand state's
+    # link frames against Pinocchio, the URDF, the object; and every topic
+    # and plot path of config/foxglove-layout.json reads from this recording.
+    rec = read(path)
+    assert check_frames(rec) > 100
+    check_layout(rec, need_messages=True)
 
 
 def test_the_recording_names_the_calibration_it_applied(tmp_path, teleopd):
