@@ -261,12 +261,40 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
     }
     let restarts: Vec<(Stage, u32)> = running.iter().map(|r| (r.stage, r.restarts)).collect();
     let mut report = report(config, start.elapsed().as_secs_f64(), &latest, &restarts, outcome);
+    let parts: Vec<PathBuf> = recordings.iter().map(|p| p.path.clone()).collect();
     let _ = write!(report, "{}", recording_section(recordings, start_ns));
     let report_path = out.join("report.md");
     std::fs::write(&report_path, &report).with_context(|| format!("writing {}", report_path.display()))?;
     let mut stdout = std::io::stdout();
     let _ = stdout.write_all(report.as_bytes());
+    let _ = stdout.write_all(where_things_are(&parts, &report_path, &out.join("config.toml")).as_bytes());
     Ok((outcome, report_path))
+}
+
+/// The closing lines of a run: where its files are and how to open them.
+fn where_things_are(parts: &[PathBuf], report: &Path, config: &Path) -> String {
+    let layout = crate::config::resolve_path("config/foxglove-layout.json");
+    let mut s = String::from("\nFiles:\n");
+    for p in parts {
+        let _ = writeln!(s, "  recording  {}", p.display());
+    }
+    let _ = writeln!(s, "  report     {}", report.display());
+    let _ = writeln!(s, "  config     {}", config.display());
+    let _ = writeln!(
+        s,
+        "Open the recording in Foxglove (Open local file) and import the layout {} (3D hand, goal vs object, \
+         link delay, feedback).",
+        layout.display()
+    );
+    if let Some(first) = parts.first() {
+        let _ = writeln!(
+            s,
+            "Render it as a video: python -m telehand.view {} --out {} (scripts/run.sh --video does it after the run).",
+            first.display(),
+            first.with_extension("gif").display()
+        );
+    }
+    s
 }
 
 fn live_line(t: f64, latest: &HashMap<u32, StageStats>, config: &Config) -> String {

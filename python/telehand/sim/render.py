@@ -1,13 +1,75 @@
 """Headless rendering: PNG snapshots and MP4 videos through MuJoCo's
-offscreen renderer (set MUJOCO_GL=egl or osmesa before importing mujoco),
-and matplotlib plots of the object angle when no renderer is available."""
+offscreen renderer, and matplotlib plots of the object angle when no
+renderer is available. :func:`choose_gl_backend` picks the OpenGL platform
+(MUJOCO_GL: egl, then osmesa) before mujoco is imported."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
+
+#: The headless OpenGL platforms MuJoCo offers, in the order tried.
+HEADLESS_BACKENDS = ("egl", "osmesa")
+
+_PROBE = (
+    "import mujoco\n"
+    "m = mujoco.MjModel.from_xml_string(\"<mujoco><worldbody><geom size='1'/></worldbody></mujoco>\")\n"
+    "r = mujoco.Renderer(m, 16, 16); r.render(); r.close()\n"
+)
+
+
+class RendererUnavailable(RuntimeError):
+    """No OpenGL platform MuJoCo can render offscreen with."""
+
+
+def _probe(backend: str) -> str | None:
+    """None if MuJoCo renders offscreen with `backend` (in a fresh process:
+    MUJOCO_GL is read when mujoco is imported), else why not."""
+    env = {**os.environ, "MUJOCO_GL": backend}
+    if backend == "osmesa":
+        env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    try:
+        done = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        return "timed out"
+    if done.returncode == 0:
+        return None
+    lines = [line for line in done.stderr.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else f"exit status {done.returncode}"
+
+
+def choose_gl_backend() -> str:
+    """Sets MUJOCO_GL to an OpenGL platform that renders offscreen here and
+    returns it: the one already set if it works, else the first of
+    :data:`HEADLESS_BACKENDS` that does. Call before mujoco is imported;
+    once it is, the platform it loaded is checked instead. Raises
+    :class:`RendererUnavailable` naming each platform tried and why it
+    failed."""
+    if "mujoco" in sys.modules:
+        if renderer_available():
+            return os.environ.get("MUJOCO_GL", "default")
+        raise RendererUnavailable(
+            f"mujoco was imported with MUJOCO_GL={os.environ.get('MUJOCO_GL', '(unset)')}, which cannot render "
+            "offscreen; choose the platform before importing mujoco")
+    tried = [os.environ["MUJOCO_GL"]] if os.environ.get("MUJOCO_GL") else list(HEADLESS_BACKENDS)
+    why = {}
+    for backend in tried:
+        reason = _probe(backend)
+        if reason is None:
+            os.environ["MUJOCO_GL"] = backend
+            if backend == "osmesa":
+                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+            return backend
+        why[backend] = reason
+    raise RendererUnavailable(
+        "MuJoCo cannot render offscreen here: "
+        + "; ".join(f"MUJOCO_GL={b}: {r}" for b, r in why.items())
+        + " (EGL needs libEGL and a GPU or Mesa's llvmpipe, e.g. Debian's libegl1 and libgl1-mesa-dri; "
+        "OSMesa needs libosmesa6)")
 
 
 def renderer_available() -> bool:
