@@ -323,14 +323,17 @@ def write_mp4(frames: list[np.ndarray], path: Path, fps: float) -> None:
         raise ViewError(f"{path}: ffmpeg failed: {done.stderr.decode().strip()}")
 
 
-def write(frames: list[np.ndarray], path: str | Path, fps: float) -> Path:
-    """Writes `frames` as GIF or MP4, by `path`'s suffix."""
+def write(frames: list[np.ndarray], path: str | Path, fps: float, colors: int = 48) -> Path:
+    """Writes `frames` as GIF (a palette of `colors`) or MP4, by `path`'s suffix."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ViewError(f"{path}: the video is written as .gif or .mp4, not {suffix or 'no suffix'}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    (write_gif if suffix == ".gif" else write_mp4)(frames, path, fps)
+    if suffix == ".gif":
+        write_gif(frames, path, fps, colors)
+    else:
+        write_mp4(frames, path, fps)
     return path
 
 
@@ -344,6 +347,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--height", type=int, default=270, help="of the 3D view; the plot strip is 90 px below it")
     p.add_argument("--start", type=float, default=0.0, help="from this many seconds into the run")
     p.add_argument("--duration", type=float, default=None, help="this many seconds of the run (default: to its end)")
+    p.add_argument("--colors", type=int, default=48, help="GIF palette size (default 48; fewer: smaller file)")
     p.add_argument("--still", type=Path, default=None, help="also write one frame as PNG")
     p.add_argument("--still-at", type=float, default=None, help="the still's time in the run (s; default: the middle)")
     a = p.parse_args(argv)
@@ -355,7 +359,7 @@ def main(argv: list[str] | None = None) -> int:
             frames = render(replay, a.fps, a.speed, a.width, a.height, start=a.start, duration=a.duration)
         except RendererUnavailable as e:
             raise ViewError(str(e)) from None
-        out = write(frames, a.out, a.fps)
+        out = write(frames, a.out, a.fps, a.colors)
         print(f"{out}: {len(frames)} frames, {out.stat().st_size / 1024:.0f} kB "
               f"({replay.t[-1]:.1f} s of {a.recording} at {a.speed:g}x)")
         if a.still is not None:
