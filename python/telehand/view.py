@@ -237,12 +237,11 @@ class Renderer:
 def plot_strip(replay: Replay, width: int, height: int, start: float, end: float):
     """The strip under the video: operator vs object angle per axis over
     [start, end]. Returns the image and a function from time to pixel column."""
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
+    fig = Figure(figsize=(width / 100, height / 100), dpi=100)
+    canvas = FigureCanvasAgg(fig)
     ax = fig.add_axes((0.09, 0.2, 0.89, 0.72))
     colours = ("#d62728", "#2ca02c", "#1f77b4")
     for k, (axis, c) in enumerate(zip("xyz", colours)):
@@ -256,11 +255,10 @@ def plot_strip(replay: Replay, width: int, height: int, start: float, end: float
     ax.set_ylabel("rad", fontsize=6, labelpad=1)
     ax.set_title(f"solid: robot's object, dashed: {replay.operator_label}; x red, y green, z blue",
                  fontsize=6, pad=2)
-    fig.canvas.draw()
-    img = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    canvas.draw()
+    img = np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
     x0, x1 = (ax.transData.transform([(start, 0.0), (end, 0.0)])[:, 0])
     y0, y1 = ax.get_window_extent().y0, ax.get_window_extent().y1
-    plt.close(fig)
     rows = (int(height - y1), int(height - y0))
 
     def column(t: float) -> int:
