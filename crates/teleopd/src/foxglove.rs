@@ -281,8 +281,7 @@ impl HandScene {
             transforms.transforms.push(entry(&j.parent.link, &j.child.link));
         }
         let children: std::collections::BTreeSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-        let roots: Vec<&str> =
-            robot.links.iter().map(|l| l.name.as_str()).filter(|l| !children.contains(l)).collect();
+        let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !children.contains(l)).collect();
         let [root] = roots[..] else {
             bail!("{}: expected one root link, found {roots:?}", urdf.display());
         };
@@ -344,7 +343,8 @@ impl HandScene {
             Some(i) => (Vector3::from(i.theta), Vector3::from(i.theta_predicted)),
             None => (Vector3::zeros(), Vector3::zeros()),
         };
-        let goal = |theta: &Vector3<f64>| Se3::new(exp_so3(theta) * self.reference.rotation, self.reference.translation);
+        let goal =
+            |theta: &Vector3<f64>| Se3::new(exp_so3(theta) * self.reference.rotation, self.reference.translation);
         let object = Se3::new(
             nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
                 state.object.orientation[3],
@@ -374,7 +374,9 @@ impl HandScene {
             let pose = Pose::default();
             let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
             match self.shape {
-                ObjectShape::Cube { side } => cubes.push(BoxLike { pose, size: Vec3 { x: side, y: side, z: side }, color }),
+                ObjectShape::Cube { side } => {
+                    cubes.push(BoxLike { pose, size: Vec3 { x: side, y: side, z: side }, color })
+                }
                 ObjectShape::Sphere { radius } => {
                     let d = 2.0 * radius;
                     spheres.push(BoxLike { pose, size: Vec3 { x: d, y: d, z: d }, color })
@@ -432,7 +434,10 @@ fn object(title: Option<&str>, props: &[(&str, Value)]) -> Value {
 fn time(title: &str) -> Value {
     let mut t = object(
         Some(title),
-        &[("sec", json!({"type": "integer", "minimum": 0})), ("nsec", json!({"type": "integer", "minimum": 0, "maximum": 999_999_999}))],
+        &[
+            ("sec", json!({"type": "integer", "minimum": 0})),
+            ("nsec", json!({"type": "integer", "minimum": 0, "maximum": 999_999_999})),
+        ],
     );
     if title == "duration" {
         t["properties"]["sec"] = json!({"type": "integer"});
@@ -547,7 +552,10 @@ mod tests {
                 t.rotation.y,
                 t.rotation.z,
             ));
-            Se3::new(r.to_rotation_matrix().into_inner(), Vector3::new(t.translation.x, t.translation.y, t.translation.z))
+            Se3::new(
+                r.to_rotation_matrix().into_inner(),
+                Vector3::new(t.translation.x, t.translation.y, t.translation.z),
+            )
         };
         for tip in ["index_tip", "middle_tip", "ring_tip", "thumb_tip"] {
             let mut frame = tip.to_string();
@@ -571,7 +579,9 @@ mod tests {
         let reference = s.reference;
         let mut state = HandState { intent_seq: 4, intent_stamp_ns: 40, ..HandState::default() };
         state.object.orientation = [0.0, 0.0, 0.0, 1.0];
-        let goal = |tf: &FrameTransforms, frame: &str| tf.transforms.iter().find(|t| t.child_frame_id == frame).unwrap().rotation;
+        let goal = |tf: &FrameTransforms, frame: &str| {
+            tf.transforms.iter().find(|t| t.child_frame_id == frame).unwrap().rotation
+        };
         let q0 = goal(s.transforms(&state).unwrap(), GOAL_PREDICTED_FRAME);
         let [x, y, z, w] = telehand_intent::quaternion_xyzw(&reference.rotation);
         assert!((q0.x - x).abs() + (q0.y - y).abs() + (q0.z - z).abs() + (q0.w - w).abs() < 1e-15);

@@ -205,7 +205,13 @@ impl Recorder {
         result
     }
 
-    fn write_json<T: Serialize>(&mut self, topic: &'static str, log_time: u64, publish_time: u64, msg: &T) -> Result<()> {
+    fn write_json<T: Serialize>(
+        &mut self,
+        topic: &'static str,
+        log_time: u64,
+        publish_time: u64,
+        msg: &T,
+    ) -> Result<()> {
         let (channel_id, seq) = self.channels.get_mut(topic).with_context(|| format!("no MCAP channel {topic}"))?;
         self.json.clear();
         serde_json::to_writer(&mut self.json, msg)?;
