@@ -308,7 +308,7 @@ pub fn repair_in_place(path: &Path) -> Result<PartReport> {
 
 #[cfg(test)]
 mod tests {
-    use telehand_msgs::{GloveSample, Header, services};
+    use telehand_msgs::{GloveSample, HandState, Header, services};
 
     use super::*;
     use crate::recorder::{CHUNK_MAX_AGE_NS, Recorder};
@@ -335,6 +335,40 @@ mod tests {
             .into_iter()
             .map(|(_, g)| g.header.seq)
             .collect()
+    }
+
+    /// A killed recorder that drew the hand: its repaired part still has
+    /// the URDF attachment, the description and the frames of every kept
+    /// hand state.
+    #[test]
+    fn a_killed_recording_keeps_the_hand_scene() {
+        let dir = tempfile::tempdir().unwrap();
+        let (live, damaged, repaired) =
+            (dir.path().join("live.mcap"), dir.path().join("killed.mcap"), dir.path().join("repaired.mcap"));
+        let mut r = Recorder::create(&live).unwrap();
+        let urdf = std::path::Path::new(crate::config::HAND_URDF);
+        r.attach_hand_scene(crate::foxglove::HandScene::new(urdf, "cube", 0.055, 0.0).unwrap()).unwrap();
+        for i in 0..2000u64 {
+            let mut s = HandState { header: Header { seq: i, stamp_ns: i * 1_000_000 }, ..Default::default() };
+            s.object.orientation = [0.0, 0.0, 0.0, 1.0];
+            r.write(services::HAND_STATE_TX, 1_000_000_000 + i * 1_000_000, s.header.stamp_ns, &s).unwrap();
+        }
+        std::mem::forget(r);
+        std::fs::copy(&live, &damaged).unwrap();
+        recover(&damaged, &repaired).unwrap();
+        let bytes = std::fs::read(&repaired).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert_eq!(summary.attachment_indexes.len(), 1);
+        let attachment = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
+        assert_eq!(attachment.name, "allegro_hand_right.urdf");
+        assert_eq!(&attachment.data[..], std::fs::read(urdf).unwrap().as_slice());
+        let count = |topic: &str| {
+            mcap::MessageStream::new(&bytes).unwrap().filter(|m| m.as_ref().unwrap().channel.topic == topic).count()
+        };
+        let states = count(services::HAND_STATE_TX);
+        assert!(states > 1000, "{states}");
+        assert_eq!(count(crate::foxglove::TF_TOPIC), states);
+        assert_eq!(count(crate::foxglove::ROBOT_DESCRIPTION_TOPIC), 1);
     }
 
     #[test]
