@@ -10,7 +10,8 @@
 //!   `goal_estimated` / `goal_predicted`, the goal the slave builds from the
 //!   intent it had applied (`exp(θ) · R_ref` at the reference grasp's
 //!   position, as `SlaveStage::goal_pose`; `θ` the intent's `theta` or
-//!   `theta_predicted`; the reference grasp itself before any intent).
+//!   `theta_predicted`; the newest intent recorded if that one was not;
+//!   the reference grasp itself before any intent).
 //! - `/robot_description` (a `std_msgs/String`-shaped `{"data": URDF}`):
 //!   the name Foxglove's 3D panel reads a URDF from; its links are drawn at
 //!   the frames above. The URDF is also an MCAP attachment (its file name,
@@ -327,12 +328,15 @@ impl HandScene {
     }
 
     /// The intent `state` applied: the newest remembered one with its
-    /// sequence number and stamp.
+    /// sequence number and stamp, else (a recorder started after it
+    /// arrived) the newest remembered.
     fn applied(&self, state: &HandState) -> Option<&Intent> {
         let n = self.recent.len();
-        (0..n)
-            .map(|k| &self.recent[(self.next_recent + n - 1 - k) % n])
+        let mut newest_first = (0..n).map(|k| &self.recent[(self.next_recent + n - 1 - k) % n]);
+        newest_first
+            .clone()
             .find(|i| i.header.seq == state.intent_seq && i.header.stamp_ns == state.intent_stamp_ns)
+            .or_else(|| newest_first.next())
     }
 
     /// The frames at `state`: every URDF joint, the object, the goals.
@@ -572,7 +576,7 @@ mod tests {
     }
 
     /// The goal frames are the applied intent's, found by its number and
-    /// stamp; before any, the reference grasp.
+    /// stamp (else the newest seen); before any, the reference grasp.
     #[test]
     fn goals_follow_the_applied_intent() {
         let mut s = scene();
@@ -599,5 +603,9 @@ mod tests {
         };
         assert!((angle(goal(&tf, GOAL_ESTIMATED_FRAME)).z - 0.04).abs() < 1e-12);
         assert!((angle(goal(&tf, GOAL_PREDICTED_FRAME)).z - 0.08).abs() < 1e-12);
+        // an intent the recorder never saw (it started later): the newest it has
+        let unseen = HandState { intent_seq: 4, intent_stamp_ns: 41, ..state };
+        let tf = s.transforms(&unseen).unwrap().clone();
+        assert!((angle(goal(&tf, GOAL_ESTIMATED_FRAME)).z - 0.09).abs() < 1e-12);
     }
 }
