@@ -33,8 +33,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     daemon.resolved_rate.eta = 8.0;
     daemon.resolved_rate.max_angular_speed = 3.0;
     daemon.resolved_rate.feed_forward = true;
+    daemon.resolved_rate.null_space_gain = 2.0;
+    daemon.resolved_rate.lambda_max = 0.015;
+    daemon.resolved_rate.singular_epsilon = 0.015;
     let configs = [
-        ("the daemon's controller: resolved rate 100 Hz (η = 8, ≤ 3 rad/s, goal rate fed forward)", daemon),
+        (
+            "the daemon's controller: resolved rate 100 Hz (η = 8, ≤ 3 rad/s, goal rate fed forward, null space 2/s, damping 0.015 m)",
+            daemon,
+        ),
         ("the paper's controller: resolved rate 20 Hz (η = 4, ≤ 1 rad/s)", ControllerConfig::default()),
     ];
     let mut md = String::new();
