@@ -1,12 +1,14 @@
 """The results table and plot, in one command::
 
-    .venv/bin/python -m telehand_train.evaluate --dataset data/dataset.safetensors
+    PYTHONPATH=python .venv/bin/python -m telehand_train.evaluate
 
 Runs the Rust predictors (``cargo run -p telehand-predictor --release
 --example evaluate``: what the daemon runs, not the PyTorch models) on the
-test split, which writes ``docs/predictor-results.md`` and the trajectories
-CSV, then draws ``docs/predictor-trajectories.png`` (predicted vs true θ of
-one test sequence for lookaheads m = 1, 5, 10, 20).
+test split of the training motion families and on the held-out family,
+for the shipped models and every seed of every protocol under
+``models/runs``, which writes ``docs/predictor-results.md`` and the
+trajectories CSV, then draws ``docs/predictor-trajectories.png`` (predicted
+vs true θ of one test sequence for lookaheads m = 1, 5, 10, 20).
 """
 
 from __future__ import annotations
@@ -53,15 +55,20 @@ def plot(csv_path: Path, png: Path) -> None:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--dataset", default="data/dataset.safetensors")
+    ap.add_argument("--dataset", nargs="+", default=["data/dataset.safetensors", "data/dataset-sines.safetensors"],
+                    help="datasets of the training motion families (their validation split tunes the baselines)")
+    ap.add_argument("--heldout", nargs="*", default=["data/dataset-via-points.safetensors"],
+                    help="datasets of motion families never trained on")
     ap.add_argument("--models", default="models")
+    ap.add_argument("--runs", default="models/runs", help="<protocol>/<arch>-s<seed>.safetensors of every training run")
     ap.add_argument("--out", default="docs/predictor-results.md")
     ap.add_argument("--csv", default="docs/predictor-trajectories.csv")
     ap.add_argument("--png", default="docs/predictor-trajectories.png")
     ap.add_argument("--show", type=int, default=0, help="test sequence to plot")
     a = ap.parse_args(argv)
     cmd = ["cargo", "run", "-q", "-p", "telehand-predictor", "--release", "--example", "evaluate", "--",
-           "--dataset", a.dataset, "--models", a.models, "--out", a.out, "--csv", a.csv, "--show", str(a.show)]
+           "--dataset", *a.dataset, *(["--heldout", *a.heldout] if a.heldout else []), "--models", a.models,
+           "--runs", a.runs, "--out", a.out, "--csv", a.csv, "--show", str(a.show)]
     subprocess.run(cmd, check=True, cwd=ROOT)
     plot(ROOT / a.csv, ROOT / a.png)
     md = ROOT / a.out

@@ -10,7 +10,10 @@ Metadata (the safetensors ``__metadata__``, all strings) - read and checked by
 ``config``         JSON of the hyper-parameters (r, m, channels, ...)
 ``r``, ``m``       window length and output length (also in ``config``)
 ``channels``       1 (per axis) or 3
-``normalisation``  ``"relative_last"`` (see :mod:`telehand_train.normalise`)
+``normalisation``  ``"relative_last"`` (a residual over hold) or
+                   ``"relative_last_cv"`` (a residual over constant velocity,
+                   see :mod:`telehand_train.normalise`)
+``cv_window``      K of the constant-velocity base (``"0"`` for hold)
 ``scale``          the fixed scale (rad), decimal
 ``data_hash``      sha256 of the training dataset file
 ``data``           JSON: dataset file name, signal, axes, stride
@@ -35,11 +38,12 @@ import torch
 from . import FORMAT, FORMAT_VERSION
 from . import checksum
 from .models import build
-from .normalise import NAME as NORM_NAME
-from .normalise import denormalise, normalise
+from .normalise import baseline, denormalise, normalise
+from .normalise import name as norm_name
 
 
-def save_model(model: torch.nn.Module, path: str | Path, scale: float, data: dict, training: dict, data_hash: str) -> dict:
+def save_model(model: torch.nn.Module, path: str | Path, scale: float, data: dict, training: dict, data_hash: str,
+               cv_window: int = 0) -> dict:
     """Writes ``model`` to ``path`` with the metadata above; returns the metadata."""
     from safetensors.torch import save_file
 
@@ -52,7 +56,8 @@ def save_model(model: torch.nn.Module, path: str | Path, scale: float, data: dic
         "r": str(cfg["r"]),
         "m": str(cfg["m"]),
         "channels": str(cfg["channels"]),
-        "normalisation": NORM_NAME,
+        "normalisation": norm_name(cv_window),
+        "cv_window": str(int(cv_window)),
         "scale": repr(float(scale)),
         "data_hash": data_hash,
         "data": json.dumps(data, sort_keys=True),
@@ -82,12 +87,17 @@ def load_model(path: str | Path) -> tuple[torch.nn.Module, dict]:
     return model, meta
 
 
-def predict(model: torch.nn.Module, windows: np.ndarray, scale: float) -> np.ndarray:
+def cv_window_of(meta: dict) -> int:
+    """K of a model's constant-velocity base (0: hold), from its metadata."""
+    return int(meta.get("cv_window", "0"))
+
+
+def predict(model: torch.nn.Module, windows: np.ndarray, scale: float, cv_window: int = 0) -> np.ndarray:
     """θ̂(t+1..t+m) (N, m, C) float64 for raw windows (N, r, C) float64."""
-    x, last = normalise(windows, scale)
+    x, _ = normalise(windows, scale)
     with torch.no_grad():
         y = model(torch.from_numpy(x)).numpy()
-    return denormalise(y, last, scale)
+    return denormalise(y, baseline(windows, y.shape[1], cv_window), scale)
 
 
 def golden_windows(n: int, r: int, seed: int = 7) -> np.ndarray:
@@ -111,7 +121,7 @@ def write_golden(model_path: str | Path, out_path: str | Path, n: int = 16) -> d
     model, meta = load_model(model_path)
     r, scale = int(meta["r"]), float(meta["scale"])
     w = golden_windows(n, r)
-    p = predict(model, w, scale)
+    p = predict(model, w, scale, cv_window_of(meta))
     doc = {
         "model": Path(model_path).name,
         "architecture": meta["architecture"],

@@ -102,6 +102,10 @@ class AttentionCnn(nn.Module):
         self.fc1 = nn.Linear(cfg.r * cfg.d_model, cfg.hidden)
         self.fc2 = nn.Linear(cfg.hidden, cfg.m * cfg.channels)
 
+    def output_layer(self) -> nn.Linear:
+        """The last dense layer (rows ``k * C + c``: lookahead k+1, channel c)."""
+        return self.fc2
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         b = x.shape[0]
         h = self.inp(x)
@@ -123,10 +127,22 @@ class Lstm(nn.Module):
         self.lstm = nn.LSTM(cfg.channels, cfg.hidden, cfg.layers, batch_first=True)
         self.fc = nn.Linear(cfg.hidden, cfg.m * cfg.channels)
 
+    def output_layer(self) -> nn.Linear:
+        """The last dense layer (rows ``k * C + c``: lookahead k+1, channel c)."""
+        return self.fc
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         out, _ = self.lstm(x)
         y = self.fc(out[:, -1, :])
         return y.view(x.shape[0], self.cfg.m, self.cfg.channels)
+
+
+def zero_output(model: nn.Module) -> None:
+    """Zeroes the output layer: the model then predicts exactly its
+    normalisation's base (hold or constant velocity), where training starts."""
+    with torch.no_grad():
+        model.output_layer().weight.zero_()
+        model.output_layer().bias.zero_()
 
 
 def build(architecture: str, config: dict) -> nn.Module:

@@ -7,7 +7,7 @@ use safetensors::Dtype;
 use safetensors::tensor::TensorView;
 use serde::{Deserialize, Serialize};
 
-use crate::{Axis, GloveError, ObjectSpec, Operator, OperatorProfile, Result, Sequence, Split, TaskSpec};
+use crate::{Axis, GloveError, MotionModel, ObjectSpec, Operator, OperatorProfile, Result, Sequence, Split, TaskSpec};
 
 /// What dataset to generate (see `crates/glove/DATASET.md`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,11 +25,23 @@ pub struct DatasetSpec {
     pub repeats: usize,
     /// Master seed.
     pub seed: u64,
+    /// The model of human motion every operator follows
+    /// ([`MotionModel::MoveAndWait`], the profiles' own, unless asked).
+    #[serde(default)]
+    pub motion: MotionModel,
 }
 
 impl Default for DatasetSpec {
     fn default() -> Self {
-        Self { operators: 12, spread: 0.15, duration_s: 16.0, rate_hz: 100.0, repeats: 1, seed: 2024 }
+        Self {
+            operators: 12,
+            spread: 0.15,
+            duration_s: 16.0,
+            rate_hz: 100.0,
+            repeats: 1,
+            seed: 2024,
+            motion: MotionModel::MoveAndWait,
+        }
     }
 }
 
@@ -73,7 +85,7 @@ impl DatasetSpec {
                             .with_rate(self.rate_hz)
                             .with_task_id(out.len() as u32);
                         let seed = self.sequence_seed(i, j, axis, repeat);
-                        let mut op = Operator::new(profile.clone(), *object, task, seed)?;
+                        let mut op = Operator::with_motion(profile.clone(), *object, task, seed, self.motion)?;
                         let mut samples = Vec::with_capacity(task.samples());
                         while let Some(s) = op.step()? {
                             samples.push(s);
@@ -184,6 +196,7 @@ impl DatasetSpec {
         );
         meta.insert("objects".to_string(), json(&objects.iter().map(|o| (o.name(), *o)).collect::<Vec<_>>()));
         meta.insert("object_split".to_string(), json(&(0..objects.len()).map(Split::of_object).collect::<Vec<_>>()));
+        meta.insert("motion".to_string(), self.motion.name().to_string());
         meta.insert("axes".to_string(), r#"["x","y","z"]"#.to_string());
         meta.insert("encoder_names".to_string(), json(&crate::ENCODER_NAMES.to_vec()));
         meta.insert("extra".to_string(), json(&extra.iter().map(|(n, _)| *n).collect::<Vec<_>>()));

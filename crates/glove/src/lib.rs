@@ -34,6 +34,7 @@ pub mod datagram;
 mod dataset;
 mod error;
 pub mod feedback_datagram;
+mod motion;
 mod object;
 mod operator;
 mod pca;
@@ -49,6 +50,7 @@ pub use datagram::{DATAGRAM_LEN, DatagramError, crc32, decode_datagram, encode_d
 pub use dataset::DatasetSpec;
 pub use error::{GloveError, Result};
 pub use feedback_datagram::{FEEDBACK_LEN, decode_feedback, encode_feedback};
+pub use motion::MotionModel;
 pub use object::{ObjectSpec, Shape};
 pub use operator::{ENCODER_BITS, GLOVE_REFERENCE, GLOVE_TIPS, GLOVE_URDF, Operator, profile_shape};
 pub use pca::pca_explained_variance;

@@ -10,7 +10,8 @@ use telehand_kinematics::spatial::exp_so3;
 use telehand_kinematics::{Data, FrameId, Model, ReferenceFrame, frame_chain_jacobian, frames_forward_kinematics};
 use telehand_msgs::{GLOVE_ENCODERS, GloveSample, Header};
 
-use crate::{GloveError, GloveSource, ObjectSpec, OperatorProfile, Result, TaskSpec};
+use crate::motion::Trajectory;
+use crate::{GloveError, GloveSource, MotionModel, ObjectSpec, OperatorProfile, Result, TaskSpec};
 
 /// The glove model (`urdf/dexmo_glove_left.urdf`), embedded.
 pub const GLOVE_URDF: &str = include_str!("../../../urdf/dexmo_glove_left.urdf");
@@ -88,6 +89,8 @@ pub struct Operator {
     axis: Vector3<f64>,
     moves: Vec<Move>,
     move_idx: usize,
+    /// The planned angle of a [`MotionModel`] other than move-and-wait.
+    trajectory: Option<Trajectory>,
     tremor_phase: f64,
     tremor_mod_phase: f64,
     rng: ChaCha8Rng,
@@ -154,6 +157,7 @@ impl Operator {
             axis,
             moves,
             move_idx: 0,
+            trajectory: None,
             tremor_phase,
             tremor_mod_phase,
             rng,
@@ -161,6 +165,24 @@ impl Operator {
             n,
         };
         op.solve(0.0, IK_SETTLE)?;
+        Ok(op)
+    }
+
+    /// An operator whose motion follows another [`MotionModel`] than the
+    /// profile's move-and-wait (same profile scale, tremor, glove fit and
+    /// noise). [`MotionModel::MoveAndWait`] gives exactly
+    /// [`Operator::new`]'s samples; the other families draw their plan from
+    /// a stream of their own, seeded from `seed`.
+    pub fn with_motion(
+        profile: OperatorProfile,
+        object: ObjectSpec,
+        task: TaskSpec,
+        seed: u64,
+        motion: MotionModel,
+    ) -> Result<Self> {
+        let mut op = Self::new(profile, object, task, seed)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6D6F_7469_6F6E_0001);
+        op.trajectory = Trajectory::plan(motion, &op.profile, op.task.duration_s, &mut rng);
         Ok(op)
     }
 
@@ -222,6 +244,9 @@ impl Operator {
     /// The object angle (rad) about the task axis at time `t` (s from the
     /// task start), without tremor.
     pub fn planned_angle(&mut self, t: f64) -> f64 {
+        if let Some(tr) = &self.trajectory {
+            return tr.angle(t);
+        }
         while self.move_idx + 1 < self.moves.len() && t >= self.moves[self.move_idx + 1].start {
             self.move_idx += 1;
         }

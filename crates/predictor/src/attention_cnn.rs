@@ -216,8 +216,9 @@ impl AttentionCnn {
             }
             let mut y = [0.0f32; fixed::M];
             net.forward(&x, &mut y);
-            for (o, &y) in out.iter_mut().zip(&y) {
-                *o = last + scale * y as f64;
+            let rate = self.meta.base_rate(window);
+            for (k, (o, &y)) in out.iter_mut().zip(&y).enumerate() {
+                *o = last + (k + 1) as f64 * rate + scale * y as f64;
             }
             return;
         }
@@ -288,8 +289,9 @@ impl AttentionCnn {
         self.fc1.apply(&s.a, 1, &mut s.z);
         relu(&mut s.z);
         self.fc2.apply(&s.z, 1, &mut s.y);
-        for (o, &y) in out.iter_mut().zip(&s.y) {
-            *o = last + scale * y as f64;
+        let rate = self.meta.base_rate(window);
+        for (k, (o, &y)) in out.iter_mut().zip(&s.y).enumerate() {
+            *o = last + (k + 1) as f64 * rate + scale * y as f64;
         }
     }
 }

@@ -167,8 +167,9 @@ impl Lstm {
         }
         // after the swap, seq_a holds the top layer's hidden states
         self.fc.apply(&self.seq_a[(r - 1) * h..r * h], 1, &mut self.y);
-        for (o, &y) in out.iter_mut().zip(&self.y) {
-            *o = last + scale * y as f64;
+        let rate = self.meta.base_rate(window);
+        for (k, (o, &y)) in out.iter_mut().zip(&self.y).enumerate() {
+            *o = last + (k + 1) as f64 * rate + scale * y as f64;
         }
     }
 }

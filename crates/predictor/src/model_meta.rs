@@ -22,8 +22,12 @@ pub struct ModelMeta {
     pub m: usize,
     /// Input channels (1: one axis).
     pub channels: usize,
-    /// Normalisation name (only `"relative_last"`).
+    /// Normalisation name: `"relative_last"` (a residual over hold) or
+    /// `"relative_last_cv"` (a residual over constant velocity).
     pub normalisation: String,
+    /// K of the constant-velocity base `θ(t) + k (θ(t) − θ(t−K)) / K` the
+    /// network's output is added to (`relative_last_cv`); 0 for hold.
+    pub cv_window: usize,
     /// Normalisation scale (rad).
     pub scale: f64,
     /// Hash of the training data.
@@ -39,10 +43,14 @@ impl ModelMeta {
     pub const FORMAT: &'static str = "telehand-predictor";
     /// The format version this crate reads.
     pub const VERSION: &'static str = "1";
-    /// The one normalisation this crate implements: the window relative to
+    /// The normalisation of a residual over hold: the window relative to
     /// its last sample, divided by `scale`; outputs scaled back and added to
     /// the last sample.
     pub const NORMALISATION: &'static str = "relative_last";
+    /// The normalisation of a residual over constant velocity: the same
+    /// input; outputs scaled back and added to `θ(t) + k (θ(t) − θ(t−K)) / K`
+    /// (`K` = the `cv_window` entry), so a zero output is constant velocity.
+    pub const NORMALISATION_CV: &'static str = "relative_last_cv";
 
     /// Reads and checks the metadata of the safetensors bytes `bytes` (`path` names them in errors).
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self> {
@@ -85,9 +93,22 @@ impl ModelMeta {
         };
         let (r, m, channels) = (int("r")?, int("m")?, int("channels")?);
         let normalisation = get("normalisation")?.clone();
-        if normalisation != Self::NORMALISATION {
-            return Err(bad("normalisation", format!("{normalisation:?} is not {:?}", Self::NORMALISATION)));
-        }
+        let cv_window = match normalisation.as_str() {
+            Self::NORMALISATION => 0,
+            Self::NORMALISATION_CV => {
+                let k = int("cv_window")?;
+                if k >= r {
+                    return Err(bad("cv_window", format!("{k} must be below the window length r = {r}")));
+                }
+                k
+            }
+            _ => {
+                return Err(bad(
+                    "normalisation",
+                    format!("{normalisation:?} is not {:?} or {:?}", Self::NORMALISATION, Self::NORMALISATION_CV),
+                ));
+            }
+        };
         let s = get("scale")?;
         let scale = s.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
         let scale = scale.ok_or_else(|| bad("scale", format!("{s:?} is not a positive number")))?;
@@ -105,11 +126,25 @@ impl ModelMeta {
             m,
             channels,
             normalisation,
+            cv_window,
             scale,
             data_hash: get("data_hash")?.clone(),
             config,
             raw,
         })
+    }
+
+    /// The base's rate per sample for a raw window (oldest first): `(θ(t) −
+    /// θ(t−K)) / K`, or 0 for a residual over hold. The prediction for
+    /// lookahead k is `θ(t) + k · rate + scale · y[k−1]`.
+    #[inline(always)]
+    pub(crate) fn base_rate(&self, window: &[f64]) -> f64 {
+        let n = window.len();
+        if self.cv_window == 0 {
+            0.0
+        } else {
+            (window[n - 1] - window[n - 1 - self.cv_window]) / self.cv_window as f64
+        }
     }
 
     /// The hyper-parameters as a typed config.
