@@ -47,7 +47,9 @@ def test_shipped_metadata(arch):
         meta = f.metadata()
         dtypes = {f.get_slice(k).get_dtype() for k in f.keys()}
     assert meta["format"] == "telehand-predictor" and meta["version"] == "1"
-    assert meta["architecture"] == arch and meta["normalisation"] == "relative_last"
+    assert meta["architecture"] == arch and meta["normalisation"] in ("relative_last", "relative_last_cv")
+    if meta["normalisation"] == "relative_last_cv":
+        assert 1 <= int(meta["cv_window"]) < int(meta["r"])
     assert int(meta["r"]) == 20 and int(meta["m"]) == 20 and float(meta["scale"]) > 0
     assert meta["data_hash"].startswith("sha256:")
     assert dtypes == {"F32"}
@@ -134,3 +136,48 @@ def test_three_channel_option():
     xn, last = normalise.normalise(x, 1.0)
     with torch.no_grad():
         assert m(torch.from_numpy(xn)).shape == (len(x), 4, 3)
+
+
+@pytest.mark.parametrize("cls,cfg", [(AttentionCnn, AttentionCnnConfig(d_model=8, ff=8, hidden=8, blocks=1)),
+                                     (Lstm, LstmConfig(hidden=8))])
+def test_zero_output_residual_model_is_constant_velocity(tmp_path, cls, cfg):
+    """A residual model with its output layer at zero (where training starts) predicts
+    θ(t) + k (θ(t) − θ(t−K)) / K exactly, through export and load."""
+    from telehand_train.models import zero_output
+
+    torch.manual_seed(0)
+    m = cls(cfg).eval()
+    zero_output(m)
+    path = tmp_path / "cv.safetensors"
+    meta = export.save_model(m, path, 0.05, {"file": "x"}, {"epochs": 0}, "sha256:0", cv_window=5)
+    assert meta["normalisation"] == "relative_last_cv" and meta["cv_window"] == "5"
+    m2, meta2 = export.load_model(path)
+    w = export.golden_windows(8, 20)
+    k = np.arange(1, 21)[None, :, None]
+    want = w[:, -1:, :] + k * (w[:, -1:, :] - w[:, -6:-5, :]) / 5
+    np.testing.assert_allclose(export.predict(m2, w, 0.05, export.cv_window_of(meta2)), want, rtol=0, atol=1e-12)
+
+
+def test_lookahead_weights_and_gate():
+    """Weights equalise the base's residual per lookahead; the gate zeroes exactly the
+    outputs that do not beat the base on validation, and the model then predicts the base there."""
+    from telehand_train import train
+
+    rng = np.random.default_rng(3)
+    y = rng.normal(size=(500, 4, 1)) * np.array([1.0, 2.0, 4.0, 8.0])[None, :, None]
+    w = train.lookahead_weights(y)
+    assert w.shape == (4, 1) and abs(w.mean() - 1) < 1e-12
+    np.testing.assert_allclose(w[:, 0] * np.mean(y[:, :, 0] ** 2, axis=0), (w[0, 0] * np.mean(y[:, 0, 0] ** 2)), rtol=1e-9)
+
+    torch.manual_seed(0)
+    m = AttentionCnn(AttentionCnnConfig(m=4, d_model=8, ff=8, hidden=8, blocks=1)).eval()
+    x = rng.normal(size=(300, 20, 1)).astype(np.float32)
+    with torch.no_grad():
+        out = m(torch.from_numpy(x)).numpy()
+    # targets: the model's own output at k = 1, 3 (it wins there), noise elsewhere (it loses)
+    t = np.where(np.array([True, False, True, False])[None, :, None], out, 0.0).astype(np.float32)
+    gated = train.gate_lookaheads(m, x, t)
+    assert gated == [[2, 0], [4, 0]]
+    with torch.no_grad():
+        after = m(torch.from_numpy(x)).numpy()
+    assert np.all(after[:, [1, 3], 0] == 0) and np.array_equal(after[:, [0, 2], 0], out[:, [0, 2], 0])
