@@ -35,7 +35,7 @@ def test_golden_vectors_match_committed_weights(arch):
     model, meta = export.load_model(MODELS / f"{arch}.safetensors")
     w = np.array(doc["windows"])[..., None]
     assert np.array_equal(w, export.golden_windows(len(w), int(meta["r"]))), "golden windows changed"
-    p = export.predict(model, w, float(meta["scale"]))[..., 0]
+    p = export.predict(model, w, float(meta["scale"]), export.cv_window_of(meta))[..., 0]
     np.testing.assert_allclose(p, np.array(doc["predictions"]), rtol=0, atol=1e-6)
 
 
