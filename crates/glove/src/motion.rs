@@ -32,7 +32,9 @@ pub enum MotionModel {
     /// that pass through each via-point with a velocity (the slope between
     /// its neighbours, zero where the path turns back) and zero
     /// acceleration, so the hand slows at a via-point without stopping;
-    /// one via-point in four is a short dwell.
+    /// steps of 0.2-0.6 amplitude go on in the same direction four times in
+    /// five unless the amplitude runs out, so about half the via-points are
+    /// passed with speed; one in ten is a short dwell.
     ViaPoints,
 }
 
@@ -136,20 +138,20 @@ fn via_points(p: &OperatorProfile, duration_s: f64, rng: &mut ChaCha8Rng) -> Tra
     // peak-speed relation, as the operator's own moves, but without waits.
     let mut pts = vec![(p.reaction_s, 0.0f64)];
     let mut dwell = vec![false];
-    let (mut t, mut a) = (p.reaction_s, 0.0f64);
+    let (mut t, mut a, mut dir) = (p.reaction_s, 0.0f64, if rng.random::<f64>() < 0.5 { 1.0 } else { -1.0 });
     while t < duration_s + 1.0 {
-        let mut to = a;
-        for _ in 0..16 {
-            to = p.amplitude * (2.0 * rng.random::<f64>() - 1.0);
-            if (to - a).abs() >= 0.5 * p.min_step * p.amplitude {
-                break;
-            }
+        // Mostly on in the same direction (a via-point passed with speed),
+        // back where the amplitude runs out, or one time in five.
+        if a * dir > 0.7 * p.amplitude || rng.random::<f64>() < 0.2 {
+            dir = -dir;
         }
+        let step = p.amplitude * (0.2 + 0.4 * rng.random::<f64>());
+        let to = (a + dir * step).clamp(-p.amplitude, p.amplitude);
         let dur = (1.875 * (to - a).abs() / p.peak_speed).max(p.min_move_s) * (0.8 + 0.4 * rng.random::<f64>());
         t += dur;
         a = to;
         pts.push((t, a));
-        let d = rng.random::<f64>() < 0.25;
+        let d = rng.random::<f64>() < 0.1;
         dwell.push(d);
         if d {
             t += p.pause_min_s * rng.random::<f64>();
@@ -234,8 +236,8 @@ mod tests {
         }
     }
 
-    /// Via-point motion does not stop at most via-points (what sets it
-    /// apart from move-and-wait): the speed at the knots is mostly non-zero.
+    /// Via-point motion passes many via-points without stopping (what sets
+    /// it apart from move-and-wait): more than 40 % of the knots have speed.
     #[test]
     fn via_points_pass_through_with_speed() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -244,7 +246,7 @@ mod tests {
             unreachable!()
         };
         let moving = knots.iter().filter(|k| k.2 != 0.0).count();
-        assert!(moving * 4 > knots.len(), "{moving} of {} knots passed with speed", knots.len());
+        assert!(moving * 5 > knots.len() * 2, "{moving} of {} knots passed with speed", knots.len());
     }
 
     #[test]
