@@ -1,11 +1,11 @@
 //! The synthetic glove operator, glove samples and the dataset export.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use telehand_glove::{Axis, DatasetSpec, GloveSource, ObjectSpec, OperatorProfile, Shape, TaskSpec};
-use telehand_intent::{EstimatorConfig, Integration, IntentEstimator};
+use telehand_glove::{Axis, DatasetSpec, GloveSource, MotionModel, ObjectSpec, OperatorProfile, Shape, TaskSpec};
+use telehand_intent::{Calibration, ContactModel, EstimatorConfig, Integration, IntentEstimator};
 use telehand_msgs::{GLOVE_ENCODERS, GloveSample as Msg, Header};
 
 use crate::arrays::{vec_to_py, vector};
@@ -206,12 +206,19 @@ pub fn encoder_names() -> Vec<&'static str> {
 
 /// Generates the train/val/test dataset (crates/glove/DATASET.md) and
 /// writes it as safetensors to `path`, with the intent estimator's θ
-/// (`theta_est`, `theta_est_so3`) and the hand-frame truth
-/// (`theta_true_hand`) beside the glove data, exactly as
-/// `cargo run -p telehand-intent --example export_dataset` does. Returns the
-/// number of sequences per split. The GIL is released while it runs.
+/// (`theta_est` as the daemon computes it with `estimator` and
+/// `calibration`, `theta_est_so3`, `theta_est_paper`) and the hand-frame
+/// truth (`theta_true_hand`) beside the glove data, exactly as
+/// `cargo run -p telehand-intent --example export_dataset` does. `motion`
+/// is the model of human motion (`move-and-wait`, `sines`, `via-points`);
+/// `calibration` a file (looked up in the working directory, then the
+/// source tree) or `""` for none. Returns the number of sequences per split.
+/// The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (path, operators = 12, seconds = 16.0, repeats = 1, seed = 2024, rate = 100.0))]
+#[pyo3(signature = (path, operators = 12, seconds = 16.0, repeats = 1, seed = 2024, rate = 100.0,
+                    motion = "move-and-wait", estimator = "glove",
+                    calibration = "calibration/synthetic-steady.toml"))]
+#[allow(clippy::too_many_arguments)]
 pub fn export_dataset<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
@@ -220,16 +227,47 @@ pub fn export_dataset<'py>(
     repeats: usize,
     seed: u64,
     rate: f64,
+    motion: &str,
+    estimator: &str,
+    calibration: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = DatasetSpec { operators, duration_s: seconds, repeats, seed, rate_hz: rate, ..DatasetSpec::default() };
+    let bad = |what: String| pyo3::exceptions::PyValueError::new_err(what);
+    let motion = MotionModel::by_name(motion).ok_or_else(|| bad(format!("unknown motion {motion:?}")))?;
+    let contacts = match estimator {
+        "glove" => ContactModel::Glove,
+        "paper" => ContactModel::Paper,
+        other => return Err(bad(format!("unknown estimator {other:?}"))),
+    };
+    let matrix = if calibration.is_empty() {
+        Matrix3::identity()
+    } else {
+        let mut file = std::path::PathBuf::from(calibration);
+        if !file.exists() && file.is_relative() {
+            file = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(calibration);
+        }
+        let c = Calibration::from_file(&file).map_err(errors::intent)?;
+        let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)
+            .map_err(|e| bad(e.to_string()))?;
+        c.check_matches(&glove.name, contacts, &file.display().to_string()).map_err(errors::intent)?;
+        c.matrix()
+    };
+    let spec =
+        DatasetSpec { operators, duration_s: seconds, repeats, seed, rate_hz: rate, motion, ..DatasetSpec::default() };
     let counts = py.detach(|| -> PyResult<[usize; 3]> {
         let seqs = spec.generate(|_| true).map_err(errors::glove)?;
         let mut extras = Vec::new();
-        for (name, integration) in [("theta_est", Integration::Paper), ("theta_est_so3", Integration::So3)] {
+        let runs = [
+            ("theta_est", contacts, Integration::Paper, matrix),
+            ("theta_est_so3", contacts, Integration::So3, matrix),
+            ("theta_est_paper", ContactModel::Paper, Integration::Paper, Matrix3::identity()),
+        ];
+        for (name, contacts, integration, m) in runs {
             let mut v: Vec<Vec<[f64; 3]>> = Vec::with_capacity(seqs.len());
             for q in &seqs {
-                let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() })
-                    .map_err(errors::intent)?;
+                let mut est =
+                    IntentEstimator::dexmo_allegro(EstimatorConfig { integration, contacts, ..Default::default() })
+                        .map_err(errors::intent)?;
+                est.set_calibration(m);
                 let mut th = Vec::with_capacity(q.samples.len());
                 for s in &q.samples {
                     th.push(<[f64; 3]>::from(est.step(s).map_err(errors::intent)?.theta));

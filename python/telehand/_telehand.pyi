@@ -220,6 +220,9 @@ def export_dataset(
     repeats: int = 1,
     seed: int = 2024,
     rate: float = 100.0,
+    motion: str = "move-and-wait",
+    estimator: str = "glove",
+    calibration: str = "calibration/synthetic-steady.toml",
 ) -> dict[str, int]: ...
 
 # ---- intent ----------------------------------------------------------------
