@@ -246,8 +246,8 @@ pub fn export_dataset<'py>(
             file = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(calibration);
         }
         let c = Calibration::from_file(&file).map_err(errors::intent)?;
-        let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)
-            .map_err(|e| bad(e.to_string()))?;
+        let glove =
+            telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF).map_err(|e| bad(e.to_string()))?;
         c.check_matches(&glove.name, contacts, &file.display().to_string()).map_err(errors::intent)?;
         c.matrix()
     };

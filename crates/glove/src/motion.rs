@@ -125,7 +125,8 @@ fn sines(p: &OperatorProfile, duration_s: f64, rng: &mut ChaCha8Rng) -> Trajecto
     let peak = (0..=2000)
         .map(|k| {
             let t = span * k as f64 / 2000.0;
-            (parts.iter().map(|&(a, f, ph)| a * (std::f64::consts::TAU * f * t + ph).sin()).sum::<f64>() - offset0).abs()
+            (parts.iter().map(|&(a, f, ph)| a * (std::f64::consts::TAU * f * t + ph).sin()).sum::<f64>() - offset0)
+                .abs()
         })
         .fold(1e-12, f64::max);
     let g = p.amplitude / peak;
@@ -241,7 +242,8 @@ mod tests {
     #[test]
     fn via_points_pass_through_with_speed() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let Trajectory::ViaPoints { knots } = Trajectory::plan(MotionModel::ViaPoints, &steady(), 60.0, &mut rng).unwrap()
+        let Trajectory::ViaPoints { knots } =
+            Trajectory::plan(MotionModel::ViaPoints, &steady(), 60.0, &mut rng).unwrap()
         else {
             unreachable!()
         };

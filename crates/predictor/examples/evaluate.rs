@@ -22,9 +22,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use safetensors::{Dtype, SafeTensors};
-use telehand_predictor::{
-    AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor, load_predictor,
-};
+use telehand_predictor::{AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor, load_predictor};
 
 const MS: [usize; 12] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15, 20];
 const NM: usize = MS.len();
@@ -44,7 +42,8 @@ fn load_split(path: &Path, split: &str, signal: &str) -> (Vec<Series>, String) {
         .ok()
         .and_then(|(_, m)| m.metadata().as_ref().and_then(|m| m.get("motion").cloned()))
         .unwrap_or_else(|| "move-and-wait".into());
-    let v = st.tensor(&format!("{split}/{signal}")).unwrap_or_else(|e| panic!("{}: {split}/{signal}: {e}", path.display()));
+    let v =
+        st.tensor(&format!("{split}/{signal}")).unwrap_or_else(|e| panic!("{}: {split}/{signal}: {e}", path.display()));
     assert_eq!(v.dtype(), Dtype::F32);
     let (n, t, c) = (v.shape()[0], v.shape()[1], v.shape()[2]);
     let data: Vec<f32> = v.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
@@ -347,8 +346,11 @@ fn main() {
         CV_KS
             .iter()
             .map(|&k| {
-                (format!("k={k}"), Box::new(move || Box::new(ConstantVelocity::new(k, 20).unwrap()) as Box<dyn Predictor>)
-                    as Box<dyn Fn() -> Box<dyn Predictor>>)
+                (
+                    format!("k={k}"),
+                    Box::new(move || Box::new(ConstantVelocity::new(k, 20).unwrap()) as Box<dyn Predictor>)
+                        as Box<dyn Fn() -> Box<dyn Predictor>>,
+                )
             })
             .collect(),
         &val,

@@ -140,11 +140,7 @@ impl ModelMeta {
     #[inline(always)]
     pub(crate) fn base_rate(&self, window: &[f64]) -> f64 {
         let n = window.len();
-        if self.cv_window == 0 {
-            0.0
-        } else {
-            (window[n - 1] - window[n - 1 - self.cv_window]) / self.cv_window as f64
-        }
+        if self.cv_window == 0 { 0.0 } else { (window[n - 1] - window[n - 1 - self.cv_window]) / self.cv_window as f64 }
     }
 
     /// The hyper-parameters as a typed config.

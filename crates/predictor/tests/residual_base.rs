@@ -101,11 +101,9 @@ fn a_zero_residual_is_constant_velocity() {
 #[test]
 fn the_base_is_added_after_the_network() {
     let k_cv = 6;
-    let a = predictors(
-        &variant("attention_cnn.safetensors", &[], hold()),
-        &variant("lstm.safetensors", &[], hold()),
-    );
-    let b = predictors(&variant("attention_cnn.safetensors", &[], cv(k_cv)), &variant("lstm.safetensors", &[], cv(k_cv)));
+    let a = predictors(&variant("attention_cnn.safetensors", &[], hold()), &variant("lstm.safetensors", &[], hold()));
+    let b =
+        predictors(&variant("attention_cnn.safetensors", &[], cv(k_cv)), &variant("lstm.safetensors", &[], cv(k_cv)));
     for ((name, mut p), (_, mut q)) in a.into_iter().zip(b) {
         let x = signal(50);
         for (t, &v) in x.iter().enumerate() {
