@@ -1,7 +1,10 @@
 //! `push` and `predict` allocate nothing, for every predictor (a counting
-//! global allocator; its own test binary so other tests cannot interfere).
+//! global allocator; its own test binary so other tests cannot interfere,
+//! and it counts only the measuring thread's allocations, so the test
+//! harness's own threads cannot either).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -10,16 +13,26 @@ use telehand_predictor::{AttentionCnn, AxisPredictors, ConstantVelocity, Hold, K
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    static MEASURED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if MEASURED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -29,6 +42,7 @@ static A: Counting = Counting;
 
 #[test]
 fn no_allocation_per_call() {
+    MEASURED.with(|m| m.set(true));
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
     let mut all: Vec<Box<dyn Predictor>> = vec![
         Box::new(Hold::default()),
