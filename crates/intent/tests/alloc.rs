@@ -1,17 +1,29 @@
 //! `IntentEstimator::step` does not allocate.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use telehand_intent::{EstimatorConfig, GLOVE_NEUTRAL, Integration, IntentEstimator};
+use telehand_intent::{ContactModel, EstimatorConfig, GLOVE_NEUTRAL, Integration, IntentEstimator};
 use telehand_msgs::{GloveSample, Header};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+// Only the measuring thread's allocations count, not the test harness's.
+thread_local! {
+    static MEASURED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if MEASURED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -24,8 +36,13 @@ static A: Counting = Counting;
 
 #[test]
 fn step_does_not_allocate() {
-    for integration in [Integration::Paper, Integration::So3] {
-        let cfg = EstimatorConfig { integration, rotation_only: false, ..Default::default() };
+    MEASURED.with(|m| m.set(true));
+    for (integration, contacts) in [
+        (Integration::Paper, ContactModel::Paper),
+        (Integration::So3, ContactModel::Paper),
+        (Integration::Paper, ContactModel::Glove),
+    ] {
+        let cfg = EstimatorConfig { integration, contacts, rotation_only: false, ..Default::default() };
         let mut est = IntentEstimator::dexmo_allegro(cfg).unwrap();
         let mut s = GloveSample { encoders: GLOVE_NEUTRAL, ..Default::default() };
         let before = ALLOCS.load(Ordering::SeqCst);

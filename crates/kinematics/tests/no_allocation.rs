@@ -3,6 +3,7 @@
 //! global allocator wrapper in this test binary.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::DMatrix;
@@ -12,16 +13,27 @@ use telehand_kinematics::prelude::*;
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+// Only the measuring thread's allocations count, not the test harness's.
+thread_local! {
+    static MEASURED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if MEASURED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -31,6 +43,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn hot_path_does_not_allocate() {
+    MEASURED.with(|m| m.set(true));
     let model =
         Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf")).unwrap();
     let mut data = Data::new(&model);
