@@ -212,12 +212,20 @@ fn datagram_round_trip_and_crc_reference_value() {
 fn dataset_splits_by_operator_and_object_and_serialises() {
     let spec = DatasetSpec { operators: 6, duration_s: 0.5, ..Default::default() };
     let seqs = spec.generate(|_| true).unwrap();
+    // No operator and no object is in two splits: the test split holds
+    // people and objects the model never saw.
+    let mut operator_split = std::collections::HashMap::new();
+    let mut object_split = std::collections::HashMap::new();
     for q in &seqs {
-        assert_eq!(Split::of_operator(q.operator, 6), q.split);
-        assert_eq!(Split::of_object(q.object), q.split);
+        let o = *operator_split.entry(q.operator).or_insert(q.split);
+        assert_eq!(o, q.split, "operator {} is in {:?} and {:?}", q.operator, o, q.split);
+        let b = *object_split.entry(q.object).or_insert(q.split);
+        assert_eq!(b, q.split, "object {} is in {:?} and {:?}", q.object, b, q.split);
     }
     for split in Split::ALL {
         assert!(seqs.iter().any(|q| q.split == split));
+        assert!(operator_split.values().any(|&s| s == split), "no operator in {split:?}");
+        assert!(object_split.values().any(|&s| s == split), "no object in {split:?}");
     }
     let extra: Vec<Vec<[f64; 3]>> = seqs.iter().map(|q| vec![[0.5; 3]; q.samples.len()]).collect();
     let bytes = spec.to_safetensors(&seqs, &[("theta_est", extra)]).unwrap();

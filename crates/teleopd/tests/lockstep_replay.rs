@@ -43,10 +43,33 @@ fn replay_of_a_recording_is_bit_identical() {
 
 #[test]
 fn the_slave_never_applies_an_older_intent() {
-    // wan-lossy reorders and duplicates.
+    // wan-lossy reorders and duplicates: intents arrive out of order, and the
+    // intent each hand state says it applied never goes back.
     let mut config = Config::default();
     config.link.to_robot = "wan-lossy".into();
-    let s = lockstep::run(&config, GloveInput::Synthetic, 3.0, None).unwrap();
-    assert!(s.slave_rejected > 0, "wan-lossy must reorder or duplicate something: {s:?}");
-    assert!(s.slave_applied > 0);
+    let (mut arrived, mut applied) = (Vec::new(), Vec::new());
+    let mut newest = None;
+    let s = lockstep::run_observed(&config, GloveInput::Synthetic, 3.0, None, |e| match e {
+        lockstep::Event::IntentArrived(i) => {
+            arrived.push(i.header.seq);
+            newest = newest.max(Some(i.header.seq));
+        }
+        // each state: the intent it applied, and the newest that had arrived
+        lockstep::Event::HandState(h) if h.intent_stamp_ns > 0 => applied.push((h.intent_seq, newest)),
+        _ => {}
+    })
+    .unwrap();
+    let late = arrived.windows(2).filter(|w| w[1] <= w[0]).count();
+    assert!(late > 0, "wan-lossy must reorder or duplicate something: {s:?}");
+    assert!(s.slave_rejected > 0 && s.slave_applied > 0, "{s:?}");
+    assert!(applied.len() > 100, "{} hand states with an intent", applied.len());
+    if let Some(w) = applied.windows(2).find(|w| w[1].0 < w[0].0) {
+        panic!("the slave went back from intent {} to {}", w[0].0, w[1].0);
+    }
+    // it applies only what has arrived, and it keeps up: by each state it
+    // applies the newest intent that had arrived by the state before
+    for w in applied.windows(2) {
+        assert!(Some(w[1].0) <= w[1].1, "applied {} before it arrived", w[1].0);
+        assert!(Some(w[1].0) >= w[0].1, "applied {} with {:?} arrived", w[1].0, w[0].1);
+    }
 }
