@@ -22,32 +22,18 @@ import random
 import re
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 from mcap.reader import make_reader
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from stage_processes import STAGES, stage_pids  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = ["master", "link", "slave", "record"]
 GLOVE = "telehand/master/glove"
-
-
-def stage_pids(supervisor: int) -> dict[str, int]:
-    out = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            args = [a.decode() for a in (entry / "cmdline").read_bytes().split(b"\0") if a]
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid == supervisor:
-            for stage in STAGES:
-                if stage in args[1:]:
-                    out[stage] = int(entry.name)
-    return out
 
 
 def main() -> None:

@@ -24,9 +24,9 @@ from pathlib import Path
 
 import jsonschema
 from mcap.reader import make_reader
+from stage_processes import STAGES, stage_pids
 
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = ["master", "link", "slave", "record"]
 # Streams numbered by the stage that writes them (the link forwards the
 # master's and the slave's numbers, with the emulated link's losses).
 OWN_STREAMS = {
@@ -34,26 +34,6 @@ OWN_STREAMS = {
     "telehand/master/intent": "master",
     "telehand/slave/hand_state": "slave",
 }
-
-
-def stage_pids(supervisor: int) -> dict[str, int]:
-    """The supervisor's children by stage subcommand."""
-    out = {}
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            args = (entry / "cmdline").read_bytes().split(b"\0")
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid != supervisor:
-            continue
-        names = [a.decode() for a in args if a]
-        for stage in STAGES:
-            if stage in names[1:]:
-                out[stage] = int(entry.name)
-    return out
 
 
 def hand_limits() -> tuple[list[float], list[float], list[float]]:

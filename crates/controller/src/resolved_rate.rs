@@ -149,7 +149,7 @@ impl ResolvedRate {
         for chain in &self.chains {
             // $_RH = J_o $_o: v_i = v_o + ω_o × (p_i − p_o).
             let p = chain.tip_position(&self.data);
-            let vi = v + w.cross(&(p - object.translation));
+            let mut vi = v + w.cross(&(p - object.translation));
             let mut j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
             // Joint limits by active set: a joint this step would carry past
             // its limit goes only as far as the limit and leaves the solve;
@@ -157,7 +157,6 @@ impl ResolvedRate {
             // up the rest of the tip's velocity.
             let mut rate = [0.0; 4];
             let mut fixed = [false; 4];
-            let mut vi = vi;
             let mut smin = f64::INFINITY;
             // The secondary motion toward mid-range, through the null space:
             // `q̇ = J⁺(v − J z) + z` moves the tip by `v` whatever `z` is.

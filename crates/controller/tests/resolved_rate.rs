@@ -92,6 +92,18 @@ fn damped_pinv_bounded_at_singular_configuration() {
     }
 }
 
+/// No damping, unit gain, speed caps out of the way: the plain
+/// pseudo-inverse, to compare with the kinematics' own.
+fn undamped() -> ResolvedRateConfig {
+    ResolvedRateConfig {
+        singular_epsilon: 1e-9,
+        eta: 1.0,
+        max_angular_speed: 10.0,
+        max_linear_speed: 10.0,
+        ..Default::default()
+    }
+}
+
 /// The block-diagonal per-finger solve equals the whole-hand damped
 /// pseudo-inverse of the stacked 3k x 16 Jacobian when the damping is zero
 /// (away from singularities).
@@ -99,13 +111,7 @@ fn damped_pinv_bounded_at_singular_configuration() {
 fn per_finger_solve_matches_stacked_pinv() {
     let model = common::model();
     let grasp = common::sphere_grasp(&model);
-    let cfg = ResolvedRateConfig {
-        singular_epsilon: 1e-9, // no damping
-        eta: 1.0,
-        max_angular_speed: 10.0,
-        max_linear_speed: 10.0,
-        ..Default::default()
-    };
+    let cfg = undamped();
     let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
     let object = grasp.reference_pose;
     let w = Vector3::new(0.02, -0.03, 0.05);
@@ -141,13 +147,7 @@ fn per_finger_solve_matches_stacked_pinv() {
 fn a_joint_on_its_limit_leaves_the_solve_and_the_finger_still_follows() {
     let model = common::model();
     let grasp = common::sphere_grasp(&model);
-    let cfg = ResolvedRateConfig {
-        singular_epsilon: 1e-9, // no damping
-        eta: 1.0,
-        max_angular_speed: 10.0,
-        max_linear_speed: 10.0,
-        ..Default::default()
-    };
+    let cfg = undamped();
     let index = FingerChain::new(&model, Finger::Index).unwrap();
     let distal = index.idx[3];
     let bound = model.lower_limits()[distal] + cfg.position_margin;

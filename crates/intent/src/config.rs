@@ -63,10 +63,10 @@ pub struct EstimatorConfig {
     /// Hand reference (grasp) configuration, `q` order of the hand model.
     pub hand_reference: Vec<f64>,
     /// [`ContactModel::Glove`]: a joint whose readings are both within this
-    /// (rad, at least one 12-bit encoder step) of a URDF limit rests on its
-    /// stop, and its column leaves the fingertip's measured span: it cannot
-    /// follow the object past the stop. A few standard deviations of the
-    /// encoders' noise.
+    /// (rad) of a URDF limit rests on its stop, and its column leaves the
+    /// fingertip's measured span: it cannot follow the object past the stop.
+    /// A few standard deviations of the encoders' noise (and more than one
+    /// encoder step).
     pub stop_band_rad: f64,
 }
 

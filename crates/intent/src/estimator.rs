@@ -30,11 +30,11 @@ struct GloveGrasp {
     tips: [FrameId; 5],
     jac: DMatrix<f64>,
     q_mid: Vec<f64>,
-    /// Joint limits and the band inside each ([`EstimatorConfig::stop_band_rad`],
-    /// at least one 12-bit encoder step) where a joint rests on its stop.
+    /// Joint limits, and the band inside them where a joint rests on its
+    /// stop ([`EstimatorConfig::stop_band_rad`]).
     lower: [f64; GLOVE_ENCODERS],
     upper: [f64; GLOVE_ENCODERS],
-    stop_band: [f64; GLOVE_ENCODERS],
+    stop_band: f64,
     /// Per-component signs that take a glove-frame vector and rotation
     /// vector (a pseudo-vector) into the hand's frame: the binding's mirror.
     mirror_vector: Vector3<f64>,
@@ -49,11 +49,9 @@ impl GloveGrasp {
         }
         let mut lower = [0.0; GLOVE_ENCODERS];
         let mut upper = [0.0; GLOVE_ENCODERS];
-        let mut stop_band = [0.0; GLOVE_ENCODERS];
         for (i, j) in glove.joints[1..].iter().enumerate() {
             lower[i] = j.limits.lower;
             upper[i] = j.limits.upper;
-            stop_band[i] = ((j.limits.upper - j.limits.lower) / f64::from((1u32 << 12) - 1)).max(stop_band_rad);
         }
         Ok(Self {
             model: glove.clone(),
@@ -63,7 +61,7 @@ impl GloveGrasp {
             q_mid: vec![0.0; glove.nv],
             lower,
             upper,
-            stop_band,
+            stop_band: stop_band_rad,
             mirror_vector: binding.mirror_vector(&Vector3::repeat(1.0)),
             mirror_rotation: binding.mirror_rotation(&Vector3::repeat(1.0)),
         })
@@ -94,7 +92,7 @@ impl GloveGrasp {
             // object past it: its column leaves the span, so the direction
             // it would have measured is not read as "no motion".
             for i in 0..GLOVE_ENCODERS {
-                let band = self.stop_band[i];
+                let band = self.stop_band;
                 let at_lower = prev[i] <= self.lower[i] + band && now[i] <= self.lower[i] + band;
                 let at_upper = prev[i] >= self.upper[i] - band && now[i] >= self.upper[i] - band;
                 if at_lower || at_upper {
