@@ -1,6 +1,6 @@
 //! A simulated hand: forward dynamics of the URDF model.
 
-use nalgebra::{DMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use telehand_kinematics::spatial::{Motion, Se3};
 use telehand_kinematics::{
     Data, Model, cholesky_in_place, cholesky_solve_in_place, crba, forward_dynamics, frames_forward_kinematics,
@@ -14,6 +14,10 @@ use crate::grasp_force_solver::min_norm_contact_forces;
 use crate::hand_state::HandState;
 use crate::plant_config::PlantConfig;
 use crate::sticking_object::StickingObject;
+
+/// Most projected Gauss-Seidel sweeps for the joints' Coulomb impulses (a
+/// hand's chains are independent, so a few suffice).
+const FRICTION_SWEEPS: usize = 50;
 
 struct HeldObject {
     object: StickingObject,
@@ -35,11 +39,11 @@ struct HeldObject {
 ///    the joints by `Jᵀ`;
 /// 3. `q̈ = M⁻¹ (τ − C − g + τ_contact)` (forward dynamics of the kinematics
 ///    crate, Cholesky);
-/// 4. semi-implicit Euler, `v += dt q̈`, then the URDF joint damping and
-///    Coulomb friction applied implicitly per joint with the diagonal
-///    inertia `M_jj` (the friction sticks a joint whose velocity it can
-///    stop within the substep: the stable limit of a `tanh` smoothing),
-///    then `q += dt v`;
+/// 4. semi-implicit Euler, `v += dt q̈`, with the URDF joint damping and
+///    Coulomb friction applied implicitly as joint torques through the full
+///    mass matrix (the friction sticks a joint whose velocity it can stop
+///    within the substep: the stable limit of a `tanh` smoothing; see
+///    `joint_friction`), then `q += dt v`;
 /// 5. hard joint limits: `q` clamped, the velocity into the limit zeroed.
 ///
 /// The input torque is clamped to the URDF effort limits. Allocation-free
@@ -57,6 +61,13 @@ pub struct HandPlant {
     upper: Vec<f64>,
     damping: Vec<f64>,
     friction: Vec<f64>,
+    /// Joint-friction workspace: `M + h B` (then its Cholesky factor), its
+    /// inverse, the velocities and the Coulomb impulses.
+    fa: DMatrix<f64>,
+    fa_inv: DMatrix<f64>,
+    fv: DVector<f64>,
+    fcol: DVector<f64>,
+    fp: Vec<f64>,
     jbuf: DMatrix<f64>,
     held: Option<HeldObject>,
     time: f64,
@@ -91,6 +102,11 @@ impl HandPlant {
             upper,
             damping: joints.iter().map(|j| j.dynamics.damping).collect(),
             friction: joints.iter().map(|j| j.dynamics.friction).collect(),
+            fa: DMatrix::zeros(nv, nv),
+            fa_inv: DMatrix::zeros(nv, nv),
+            fv: DVector::zeros(nv),
+            fcol: DVector::zeros(nv),
+            fp: vec![0.0; nv],
             jbuf: DMatrix::zeros(6, 4),
             held: None,
             time: 0.0,
@@ -140,6 +156,64 @@ impl HandPlant {
         Ok(())
     }
 
+    /// The velocity after one substep `h` under the URDF's joint damping
+    /// `b` and Coulomb friction `f_c`, both as joint torques through the
+    /// full mass matrix (a torque on one joint of a chain moves the others
+    /// too), left in `fv`:
+    /// `(M + h B) v⁺ = M (v + h q̈) − p`, with the Coulomb impulses
+    /// `|p_j| ≤ h f_c,j` opposing `v⁺_j` (a joint whose friction can stop
+    /// it sticks), solved by projected Gauss-Seidel on `(M + h B)⁻¹`.
+    fn joint_friction(&mut self, h: f64, arm: f64) -> Result<()> {
+        let nv = self.model.nv;
+        // fv = M_a (v + h q̈), M_a = M + armature.
+        for i in 0..nv {
+            let mut s = 0.0;
+            for j in 0..nv {
+                let m = self.data.m[(i, j)] + if i == j { arm } else { 0.0 };
+                s += m * (self.v[j] + h * self.data.ddq[j]);
+            }
+            self.fv[i] = s;
+        }
+        self.fa.copy_from(&self.data.m);
+        for k in 0..nv {
+            self.fa[(k, k)] += arm + h * self.damping[k];
+        }
+        cholesky_in_place(&mut self.fa, "the mass matrix plus joint damping")?;
+        cholesky_solve_in_place(&self.fa, &mut self.fv);
+        if self.friction.iter().all(|f| *f == 0.0) {
+            return Ok(());
+        }
+        for j in 0..nv {
+            self.fcol.fill(0.0);
+            self.fcol[j] = 1.0;
+            cholesky_solve_in_place(&self.fa, &mut self.fcol);
+            self.fa_inv.set_column(j, &self.fcol);
+        }
+        self.fp.iter_mut().for_each(|p| *p = 0.0);
+        for _ in 0..FRICTION_SWEEPS {
+            let mut change = 0.0f64;
+            for j in 0..nv {
+                let limit = h * self.friction[j];
+                if limit == 0.0 {
+                    continue;
+                }
+                let p = (self.fp[j] + self.fv[j] / self.fa_inv[(j, j)]).clamp(-limit, limit);
+                let dp = p - self.fp[j];
+                if dp != 0.0 {
+                    self.fp[j] = p;
+                    for i in 0..nv {
+                        self.fv[i] -= self.fa_inv[(i, j)] * dp;
+                    }
+                    change = change.max(dp.abs() / limit);
+                }
+            }
+            if change < 1e-9 {
+                break;
+            }
+        }
+        Ok(())
+    }
+
     fn substep(&mut self, h: f64) -> Result<()> {
         let nv = self.model.nv;
         self.tau_total.copy_from_slice(&self.tau);
@@ -164,12 +238,9 @@ impl HandPlant {
         } else {
             forward_dynamics(&self.model, &mut self.data, &self.q, &self.v, &self.tau_total)?;
         }
+        self.joint_friction(h, arm)?;
         for k in 0..nv {
-            let m = self.data.m[(k, k)] + arm;
-            let v_star = self.v[k] + h * self.data.ddq[k];
-            let v_lin = v_star / (1.0 + h * self.damping[k] / m);
-            let stop = h * self.friction[k] / m;
-            let mut v = if v_lin.abs() <= stop { 0.0 } else { v_lin - stop * v_lin.signum() };
+            let mut v = self.fv[k];
             let mut q = self.q[k] + h * v;
             if q <= self.lower[k] {
                 q = self.lower[k];

@@ -8,7 +8,10 @@ use crate::finger::Finger;
 use crate::finger_chain::FingerChain;
 use crate::impedance_config::ImpedanceConfig;
 
-/// `τ = K(q_des − q) + D(q̇_des − q̇) + M q̈_des + C + g + Σ J_iᵀ f_i`,
+/// `τ = K(q_des − q) + D(q̇_des − q̇) + M q̈_des + C + g + Σ J_iᵀ f_i`
+/// `+ c · (b · q̇_des + f_c · tanh(q̇_des / v_f))` (the joint friction of the
+/// URDF's `<dynamics damping friction>`, fed forward:
+/// [`ImpedanceConfig::friction_compensation`]),
 /// clamped to the URDF effort limits.
 ///
 /// The feed-forward `M(q_des) q̈_des + C(q_des, q̇_des) q̇_des + g(q_des)`
@@ -22,6 +25,10 @@ pub struct Impedance {
     kp: Vec<f64>,
     kd: Vec<f64>,
     effort: Vec<f64>,
+    /// `c · f_c` per joint (N·m).
+    friction: Vec<f64>,
+    /// `c · b` per joint (N·m·s/rad).
+    viscous: Vec<f64>,
     data: Data,
     jbuf: DMatrix<f64>,
     tau: Vec<f64>,
@@ -45,12 +52,17 @@ impl Impedance {
             chains.push(c);
         }
         let effort = model.joints[1..].iter().map(|j| j.limits.effort * config.effort_fraction).collect();
+        let c = config.friction_compensation;
+        let friction = model.joints[1..].iter().map(|j| j.dynamics.friction * c).collect();
+        let viscous = model.joints[1..].iter().map(|j| j.dynamics.damping * c).collect();
         Ok(Self {
             config,
             chains,
             kp,
             kd,
             effort,
+            friction,
+            viscous,
             data: Data::new(model),
             jbuf: DMatrix::zeros(6, 4),
             tau: vec![0.0; nv],
@@ -106,6 +118,7 @@ impl Impedance {
         }
         for i in 0..nv {
             self.tau[i] += self.kp[i] * (q_des[i] - q[i]) + self.kd[i] * (qd_des[i] - qd[i]);
+            self.tau[i] += self.viscous[i] * qd_des[i] + self.friction[i] * (qd_des[i] / self.config.friction_velocity).tanh();
         }
         if !grasp_forces.is_empty() {
             frames_forward_kinematics(model, &mut self.data, q)?;

@@ -18,6 +18,16 @@ pub struct ImpedanceConfig {
     pub feed_forward: bool,
     /// Fraction of each URDF effort limit the output may use.
     pub effort_fraction: f64,
+    /// Joint friction feed-forward: this fraction `c` of each joint's URDF
+    /// `<dynamics damping friction>` is added for the desired motion,
+    /// `c · (b · q̇_des + f · tanh(q̇_des / friction_velocity))` (0: off,
+    /// the paper's law). Without it a joint trails its reference by the
+    /// spring error `K (q_des − q)` that overcomes the friction, which
+    /// delays every motion.
+    pub friction_compensation: f64,
+    /// Joint speed (rad/s) at which the compensation reaches 76 % of its
+    /// full value (the tanh's scale), so it fades smoothly to zero at rest.
+    pub friction_velocity: f64,
 }
 
 impl Default for ImpedanceConfig {
@@ -28,6 +38,8 @@ impl Default for ImpedanceConfig {
             damping: [0.002, 0.002, 0.001, 0.0002],
             feed_forward: true,
             effort_fraction: 1.0,
+            friction_compensation: 0.0,
+            friction_velocity: 0.05,
         }
     }
 }
@@ -38,7 +50,10 @@ impl ImpedanceConfig {
             && self.rate_hz > 0.0
             && self.stiffness.iter().chain(self.damping.iter()).all(|x| x.is_finite() && *x >= 0.0)
             && self.effort_fraction > 0.0
-            && self.effort_fraction <= 1.0;
+            && self.effort_fraction <= 1.0
+            && (0.0..=1.0).contains(&self.friction_compensation)
+            && self.friction_velocity.is_finite()
+            && self.friction_velocity > 0.0;
         if ok { Ok(()) } else { Err(crate::ControllerError::InvalidConfig(format!("impedance: {self:?}"))) }
     }
 }

@@ -3,7 +3,7 @@ mod common;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use telehand_controller::{ControllerConfig, HandController, HandPlant, ImpedanceConfig, PlantConfig, RotationTrial};
+use telehand_controller::{ControllerConfig, HandController, HandPlant, Impedance, ImpedanceConfig, PlantConfig, RotationTrial};
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 
 #[test]
@@ -111,4 +111,40 @@ fn config_round_trips_through_toml_and_rejects_unknown_keys() {
     assert!(ControllerConfig::from_toml_str("[impedance]\nbogus = 1\n").is_err());
     let c2 = ControllerConfig::from_toml_str("[impedance]\nrate_hz = 1000.0\n").unwrap();
     assert_eq!(c2.impedance.rate_hz, 1000.0);
+}
+
+/// A joint that follows a ramp reference on the plant (which applies the
+/// URDF's viscous damping b and Coulomb friction f_c) trails it by the
+/// spring error that overcomes them, `(b·v + f_c) / K` (analytic: at a
+/// steady ramp q̇ = q̇_des, so the damping term and the feed-forward's
+/// inertia vanish). With the friction feed-forward the error is a small
+/// share of that; with half of it, about half.
+#[test]
+fn friction_feed_forward_cancels_the_ramp_error_of_joint_friction() {
+    let model = common::model();
+    let (lo, up) = (model.lower_limits(), model.upper_limits());
+    let q0: Vec<f64> = lo.iter().zip(&up).map(|(a, b)| 0.5 * (a + b)).collect();
+    let (joint, speed) = (1, 0.4); // the index finger's proximal joint, rad/s
+    let dynamics = &model.joints[joint + 1].dynamics;
+    let config = ImpedanceConfig { rate_hz: 1000.0, ..Default::default() };
+    let stiffness = config.stiffness[joint];
+    let expected = (dynamics.damping * speed + dynamics.friction) / stiffness;
+    assert!(expected > 1e-3, "the URDF models joint friction: {dynamics:?}");
+    let ramp_error = |compensation: f64| {
+        let config = ImpedanceConfig { friction_compensation: compensation, ..config.clone() };
+        let mut imp = Impedance::new(&model, config).unwrap();
+        let mut plant = HandPlant::new(model.clone(), &q0, PlantConfig::default()).unwrap();
+        let (mut q_des, mut qd_des, zero) = (q0.clone(), vec![0.0; model.nv], vec![0.0; model.nv]);
+        qd_des[joint] = speed;
+        for n in 0..600 {
+            q_des[joint] = q0[joint] + speed * n as f64 * 1e-3;
+            let tau = imp.step(&model, plant.q(), plant.v(), &q_des, &qd_des, &zero, &[]).unwrap().to_vec();
+            plant.step(&tau, 1e-3).unwrap();
+        }
+        q_des[joint] - plant.q()[joint]
+    };
+    let (none, half, full) = (ramp_error(0.0), ramp_error(0.5), ramp_error(1.0));
+    assert!((none - expected).abs() < 0.2 * expected, "uncompensated {none} vs (b v + f_c)/K = {expected}");
+    assert!((half - 0.5 * expected).abs() < 0.2 * expected, "half compensated {half} vs {}", 0.5 * expected);
+    assert!(full.abs() < 0.1 * expected, "compensated {full} vs uncompensated {expected}");
 }

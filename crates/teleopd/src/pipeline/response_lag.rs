@@ -9,13 +9,19 @@ use nalgebra::Vector3;
 /// Step of the coarse lag search (ns).
 const COARSE_NS: u64 = 5_000_000;
 
-/// Online estimate of the lag `L` in `object(t) ≈ goal(t − L)`.
+/// Online estimate of the lag `L_a` in `object_a(t) ≈ goal_a(t − L_a)`, per
+/// axis `a` of the rotation vector: a hand turns an object faster about
+/// some axes than others (fingers that must abduct are slower than
+/// fingers that curl), so one lag would over-compensate the fast axes and
+/// under-compensate the slow ones.
 ///
 /// Samples (goal and object rotation vectors, at the hand-state rate) are
-/// kept for `window_ns`; every `refit_ns` the lag from 0 to `max_lag_ns`
-/// (to 1 ms, coarse to fine; the goal linearly interpolated) with the smallest mean
-/// squared difference is found, provided the goal moved enough in the
-/// window to tell lags apart, and the estimate moves halfway toward it.
+/// kept for `window_ns`; every `refit_ns`, for each axis whose goal moved
+/// enough in the window to tell lags apart, the lag from 0 to `max_lag_ns`
+/// (to 1 ms, coarse to fine; the goal linearly interpolated) with the
+/// smallest mean squared difference on that axis is found, and that axis's
+/// estimate moves halfway toward it. An axis that has not moved keeps its
+/// estimate (at first the configured guess).
 #[derive(Clone, Debug)]
 pub struct ResponseLag {
     samples: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
@@ -24,8 +30,8 @@ pub struct ResponseLag {
     max_lag_ns: u64,
     min_motion: f64,
     last_fit_ns: u64,
-    lag_ns: f64,
-    fits: u64,
+    lag_ns: Vector3<f64>,
+    fits: [u64; 3],
 }
 
 impl ResponseLag {
@@ -38,19 +44,25 @@ impl ResponseLag {
             max_lag_ns: 200_000_000,
             min_motion: 0.02,
             last_fit_ns: 0,
-            lag_ns: initial_ns.max(0.0),
-            fits: 0,
+            lag_ns: Vector3::repeat(initial_ns.max(0.0)),
+            fits: [0; 3],
         }
     }
 
-    /// The current estimate (ns).
-    pub fn lag_ns(&self) -> f64 {
+    /// The current estimate per axis (ns).
+    pub fn axis_lag_ns(&self) -> Vector3<f64> {
         self.lag_ns
     }
 
-    /// Fits so far (0: still the initial guess).
+    /// The slowest axis's lag (ns): how far ahead a goal must reach for
+    /// every axis.
+    pub fn lag_ns(&self) -> f64 {
+        self.lag_ns.max()
+    }
+
+    /// Fits so far, over all axes (0: still the initial guess).
     pub fn fits(&self) -> u64 {
-        self.fits
+        self.fits.iter().sum()
     }
 
     /// Forgets the samples (a new grasp), keeping the estimate.
@@ -72,34 +84,35 @@ impl ResponseLag {
         self.samples.push_back((t_ns, goal, object));
         if t_ns >= self.last_fit_ns + self.refit_ns {
             self.last_fit_ns = t_ns;
-            if let Some(l) = self.fit() {
-                self.lag_ns = if self.fits == 0 { l } else { 0.5 * (self.lag_ns + l) };
-                self.fits += 1;
+            for a in 0..3 {
+                if let Some(l) = self.fit(a) {
+                    self.lag_ns[a] = if self.fits[a] == 0 { l } else { 0.5 * (self.lag_ns[a] + l) };
+                    self.fits[a] += 1;
+                }
             }
         }
     }
 
-    fn fit(&self) -> Option<f64> {
-        let (lo, hi) = self
-            .samples
-            .iter()
-            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
-        if (hi - lo).max() < self.min_motion {
+    fn fit(&self, axis: usize) -> Option<f64> {
+        let (lo, hi) =
+            self.samples.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
+        if hi - lo < self.min_motion {
             return None;
         }
         // Coarse to fine: every 5 ms, then every 1 ms around the best (the
         // squared error is smooth in the lag for a hand's motion); a quarter
         // of the lags, so a fit costs the slave's loop well under a period.
         let coarse = (0..=self.max_lag_ns / COARSE_NS).map(|k| k * COARSE_NS);
-        let best = self.best_of(coarse)?;
+        let best = self.best_of(axis, coarse)?;
         let lo = best.saturating_sub(COARSE_NS - 1_000_000);
         let fine = (0..2 * COARSE_NS / 1_000_000 - 1).map(|k| lo + k * 1_000_000).filter(|&l| l <= self.max_lag_ns);
-        self.best_of(fine).map(|l| l as f64)
+        self.best_of(axis, fine).map(|l| l as f64)
     }
 
     /// The lag among `lags` (ns) with the smallest mean squared difference
-    /// `|object(t) − goal(t − lag)|²` (at least 20 samples), if any.
-    fn best_of(&self, lags: impl Iterator<Item = u64>) -> Option<u64> {
+    /// `(object_a(t) − goal_a(t − lag))²` on `axis` (at least 20 samples),
+    /// if any.
+    fn best_of(&self, axis: usize, lags: impl Iterator<Item = u64>) -> Option<u64> {
         let mut best = (f64::INFINITY, 0u64);
         let len = self.samples.len();
         for lag in lags {
@@ -117,8 +130,8 @@ impl ResponseLag {
                 }
                 let (t0, g0, _) = self.samples[i - 1];
                 let (t1, g1, _) = self.samples[i];
-                let g = g0 + (g1 - g0) * ((at - t0) as f64 / (t1 - t0) as f64);
-                se += (o - g).norm_squared();
+                let g = g0[axis] + (g1[axis] - g0[axis]) * ((at - t0) as f64 / (t1 - t0) as f64);
+                se += (o[axis] - g).powi(2);
                 n += 1;
             }
             if n >= 20 && se / (n as f64) < best.0 {
@@ -145,6 +158,22 @@ mod tests {
         }
         assert!(r.fits() > 5);
         assert!((r.lag_ns() - 37e6).abs() < 2e6, "{}", r.lag_ns());
+    }
+
+    /// An object that follows about x 60 ms late and about z 10 ms late is
+    /// measured per axis; y, which never moves, keeps the guess.
+    #[test]
+    fn measures_each_axis_on_its_own() {
+        let mut r = ResponseLag::new(25e6);
+        let goal = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), 0.0, 0.2 * (3.0 * t).cos());
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            let object = Vector3::new(goal(t - 0.060).x, 0.0, goal(t - 0.010).z);
+            r.push(1_000_000_000 + k * 10_000_000, goal(t), object);
+        }
+        let l = r.axis_lag_ns();
+        assert!((l.x - 60e6).abs() < 2e6 && (l.z - 10e6).abs() < 2e6 && l.y == 25e6, "{l}");
+        assert_eq!(r.lag_ns(), l.x);
     }
 
     /// A goal that does not move tells nothing: the guess stays.

@@ -229,8 +229,9 @@ impl SlaveStage {
 
     /// The goal at `now` from `intent` (which arrived at `arrived`): the
     /// sample of its predicted trajectory that lies the intent's delay plus
-    /// the robot's response lag ahead of its glove sample (linearly
-    /// interpolated), and the trajectory's rate there; past the horizon's
+    /// the robot's response lag ahead of its glove sample, per axis (each
+    /// axis with its own measured lag; linearly interpolated), and the
+    /// trajectory's rate there; past the horizon's
     /// end, its last sample at rest (the hand follows late, never
     /// extrapolates). Without a trajectory (no predictor, or hold), the
     /// intent's goal and its estimated rate. Returns (θ, ω, how far ahead
@@ -248,19 +249,28 @@ impl SlaveStage {
             // since arrival.
             intent.lookahead_ns as f64 + now.saturating_sub(arrived) as f64
         };
-        let ahead = delay + if self.shared_clock { self.response_lag.lag_ns() } else { 0.0 };
-        let k = ahead / intent.horizon_period_ns as f64;
+        // Each axis reaches as far ahead as the robot trails on it.
+        let lag = if self.shared_clock { self.response_lag.axis_lag_ns() } else { Vector3::zeros() };
         let period_s = intent.horizon_period_ns as f64 * 1e-9;
-        let at = |i: usize| -> Vector3<f64> {
-            if i == 0 { Vector3::from(intent.theta) } else { Vector3::from(intent.horizon[i - 1]) }
+        let at = |i: usize, axis: usize| -> f64 {
+            if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] }
         };
-        if k >= n as f64 {
-            return (at(n), Vector3::zeros(), (n as u64) * intent.horizon_period_ns);
+        let (mut goal, mut rate, mut furthest) = (Vector3::zeros(), Vector3::zeros(), 0.0f64);
+        for axis in 0..3 {
+            let ahead = delay + lag[axis];
+            let k = ahead / intent.horizon_period_ns as f64;
+            if k >= n as f64 {
+                goal[axis] = at(n, axis);
+                furthest = furthest.max((n as u64 * intent.horizon_period_ns) as f64);
+                continue;
+            }
+            let i = k.floor() as usize;
+            let (a, b) = (at(i, axis), at(i + 1, axis));
+            goal[axis] = a + (b - a) * (k - i as f64);
+            rate[axis] = (b - a) / period_s;
+            furthest = furthest.max(ahead);
         }
-        let i = k.floor() as usize;
-        let s = k - i as f64;
-        let (a, b) = (at(i), at(i + 1));
-        (a + (b - a) * s, (b - a) / period_s, ahead as u64)
+        (goal, rate, furthest as u64)
     }
 
     /// Advances the controller (and the Rust plant) by one plant period at
