@@ -36,9 +36,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     daemon.resolved_rate.null_space_gain = 2.0;
     daemon.resolved_rate.lambda_max = 0.015;
     daemon.resolved_rate.singular_epsilon = 0.015;
+    daemon.impedance.friction_compensation = 1.0;
+    daemon.impedance.friction_velocity = 0.3;
     let configs = [
         (
-            "the daemon's controller: resolved rate 100 Hz (η = 8, ≤ 3 rad/s, goal rate fed forward, null space 2/s, damping 0.015 m)",
+            "the daemon's controller: resolved rate 100 Hz (η = 8, ≤ 3 rad/s, goal rate fed forward, null space 2/s, damping 0.015 m; the joints' friction fed forward)",
             daemon,
         ),
         ("the paper's controller: resolved rate 20 Hz (η = 4, ≤ 1 rad/s)", ControllerConfig::default()),
