@@ -32,7 +32,7 @@ fn publisher(wake: bool) {
     let t = Transport::new("bench-pub", NAMESPACE).unwrap();
     let p = t.publisher::<Intent>(services::INTENT_TX).unwrap();
     let waker = t.waker("bench-sub").unwrap();
-    p.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    p.handshake(1, Duration::from_secs(10), &std::sync::atomic::AtomicBool::new(false)).unwrap();
     for seq in 0..N as u64 {
         std::thread::sleep(gap());
         let mut i = Intent::default();
@@ -82,7 +82,7 @@ fn echo() {
     let t = Transport::new("bench-echo", NAMESPACE).unwrap();
     let sub = t.subscriber::<Intent>(services::INTENT_TX).unwrap();
     let back = t.publisher::<Intent>(services::INTENT_RX).unwrap();
-    back.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    back.handshake(1, Duration::from_secs(10), &std::sync::atomic::AtomicBool::new(false)).unwrap();
     let mut n = 0;
     while n < PINGS {
         n += sub.drain(|i| back.send(i).unwrap()).unwrap();
@@ -157,7 +157,7 @@ fn main() {
     let ping = t.publisher::<Intent>(services::INTENT_TX).unwrap();
     let pong = t.subscriber::<Intent>(services::INTENT_RX).unwrap();
     let mut child = spawn_publisher("echo");
-    ping.handshake(1, Duration::from_secs(10), &|| false).unwrap();
+    ping.handshake(1, Duration::from_secs(10), &std::sync::atomic::AtomicBool::new(false)).unwrap();
     let mut half = Window::new(PINGS);
     let deadline = now_ns() + 60_000_000_000;
     while half.len() < PINGS && now_ns() < deadline {

@@ -29,10 +29,17 @@ pub struct RateLoop {
 }
 
 impl RateLoop {
-    /// A loop at `rate_hz` starting now.
+    /// A loop at `rate_hz` starting now on the monotonic clock.
     pub fn new(rate_hz: f64) -> Self {
+        Self::starting_at(rate_hz, now_ns())
+    }
+
+    /// A loop at `rate_hz` whose first tick is at `start_ns` on whatever
+    /// clock the caller passes to [`take_tick`](Self::take_tick) (the
+    /// monotonic one or a simulated one).
+    pub fn starting_at(rate_hz: f64, start_ns: u64) -> Self {
         let period_ns = (1e9 / rate_hz).round().max(1.0) as u64;
-        Self { period_ns, next_ns: now_ns(), ticks: 0, misses: 0 }
+        Self { period_ns, next_ns: start_ns, ticks: 0, misses: 0 }
     }
 
     /// The period (ns).
@@ -45,21 +52,14 @@ impl RateLoop {
         self.next_ns
     }
 
-    /// If the next tick is due at `now`, counts it (and any missed ones)
-    /// and returns its scheduled time.
+    /// If the next tick is due at `now`, counts it (and skips any missed
+    /// ones, counting one miss) and returns its scheduled time. Reads no
+    /// clock.
     pub fn take_tick(&mut self, now: u64) -> Option<u64> {
         if now < self.next_ns {
             return None;
         }
-        Some(self.wait())
-    }
-
-    /// Sleeps until the next tick and returns its scheduled time.
-    pub fn wait(&mut self) -> u64 {
-        let now = now_ns();
-        if now < self.next_ns {
-            std::thread::sleep(Duration::from_nanos(self.next_ns - now));
-        } else if now > self.next_ns + self.period_ns {
+        if now > self.next_ns + self.period_ns {
             self.misses += 1;
             // Skip the missed ticks.
             let behind = (now - self.next_ns) / self.period_ns;
@@ -68,7 +68,39 @@ impl RateLoop {
         let tick = self.next_ns;
         self.next_ns += self.period_ns;
         self.ticks += 1;
-        tick
+        Some(tick)
+    }
+
+    /// For a source that samples on its own clock (the synthetic glove):
+    /// the earliest tick due at `now` not yet taken, one per call, so a
+    /// late caller gets every overdue tick in order, each counted a miss
+    /// if it is taken after its deadline. More than `max_behind` ticks
+    /// behind, the schedule skips ahead as [`take_tick`](Self::take_tick)
+    /// does. Reads no clock.
+    pub fn take_due(&mut self, now: u64, max_behind: u64) -> Option<u64> {
+        if now < self.next_ns {
+            return None;
+        }
+        if (now - self.next_ns) / self.period_ns >= max_behind.max(1) {
+            return self.take_tick(now);
+        }
+        let tick = self.next_ns;
+        if now > tick + self.period_ns {
+            self.misses += 1;
+        }
+        self.next_ns += self.period_ns;
+        self.ticks += 1;
+        Some(tick)
+    }
+
+    /// Sleeps until the next tick on the monotonic clock and returns its
+    /// scheduled time.
+    pub fn wait(&mut self) -> u64 {
+        let now = now_ns();
+        if now < self.next_ns {
+            std::thread::sleep(Duration::from_nanos(self.next_ns - now));
+        }
+        self.take_tick(now_ns().max(self.next_ns)).expect("due")
     }
 }
 
@@ -158,6 +190,25 @@ mod tests {
         w.push(1000.0); // overwrites 1
         assert_eq!(w.len(), 100);
         assert_eq!(w.percentile(100.0), 1000.0);
+    }
+
+    #[test]
+    fn a_late_tick_skips_ahead_and_a_late_source_catches_up() {
+        let mut skip = RateLoop::starting_at(100.0, 0);
+        assert_eq!(skip.take_tick(0), Some(0));
+        assert_eq!(skip.take_tick(5_000_000), None);
+        // 35 ms late: one miss, the missed ticks skipped
+        assert_eq!(skip.take_tick(45_000_000), Some(40_000_000));
+        assert_eq!((skip.ticks, skip.misses, skip.next_ns()), (2, 1, 50_000_000));
+        let mut due = RateLoop::starting_at(100.0, 0);
+        assert_eq!(due.take_due(0, 8), Some(0));
+        let got: Vec<u64> = std::iter::from_fn(|| due.take_due(45_000_000, 8)).collect();
+        assert_eq!(got, [10_000_000, 20_000_000, 30_000_000, 40_000_000]);
+        // taken at 45 ms, 10, 20 and 30 ms began after their deadlines (one period later)
+        assert_eq!((due.ticks, due.misses), (5, 3));
+        // beyond max_behind it skips
+        assert_eq!(due.take_due(1_000_000_000, 8), Some(1_000_000_000));
+        assert_eq!(due.misses, 4);
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod preflight;
 pub mod recorder;
 pub mod recovery;
 pub mod report;
+pub mod runner;
 pub mod stages;
 pub mod supervisor;
 pub mod transport;

@@ -1,7 +1,8 @@
-//! The whole pipeline in one thread on a simulated clock: the same stage
-//! logic the processes run, stepped in a fixed order every plant period.
-//! With the same seed and glove input it is deterministic bit for bit,
-//! which is what `teleopd replay` and the determinism test rely on.
+//! The whole pipeline in one thread on a simulated clock: the master, link
+//! and slave [`runner`](crate::runner) stages the processes run, each
+//! given a turn in that order every plant period over the in-memory
+//! [`Bus`]. With the same seed and glove input it is deterministic bit for
+//! bit, which is what `teleopd replay` and the determinism test rely on.
 
 use std::path::Path;
 
@@ -9,9 +10,10 @@ use anyhow::Result;
 use telehand_msgs::{GloveSample, HandState, Intent, services};
 
 use crate::config::Config;
-use crate::pipeline::{GloveInput, LinkStage, MasterStage, SlaveStage};
+use crate::pipeline::{GloveInput, LinkStage};
 use crate::recorder::Recorder;
 use crate::report::Summary;
+use crate::runner::{Bus, Clock, LinkTask, MasterTask, Msg, Recorded, Runner, SimulatedClock, SlaveTask, Stage};
 
 /// What happened at one instant of a simulated run, for callers that score
 /// it (`teleopd eval`); times are the simulated clock's (ns).
@@ -24,6 +26,9 @@ pub enum Event<'a> {
     /// A hand state the slave published (before the link).
     HandState(&'a HandState),
 }
+
+/// Simulated time starts here (ns).
+pub const START_NS: u64 = 1_000_000_000;
 
 /// Runs `duration_s` of simulated time (or until a recorded input ends),
 /// recording to `record` if given. Simulated time starts at 1 s.
@@ -40,74 +45,64 @@ pub fn run_observed(
     record: Option<&Path>,
     mut observe: impl FnMut(Event<'_>),
 ) -> Result<Summary> {
-    let mut master = MasterStage::new(config, input)?;
-    let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-    let mut slave = SlaveStage::new(config)?;
+    let t0 = START_NS;
+    let clock = SimulatedClock::starting_at(t0);
+    let mut master = Runner::new(MasterTask::new(config, input, t0)?, 0);
+    let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
+    let mut link = Runner::new(LinkTask::new(link), 0);
+    let mut slave = Runner::new(SlaveTask::new(config, t0)?, 0);
     let mut recorder = record.map(Recorder::create).transpose()?;
     if let Some(r) = recorder.as_mut() {
         r.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
         r.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
     }
+    // Every message sent, to the observer and the recording.
+    let mut tap = |m: &Recorded| -> Result<()> {
+        match (&m.msg, m.service) {
+            (Msg::Glove(g), _) => observe(Event::Glove(g)),
+            (Msg::Intent(i), services::INTENT_RX) => observe(Event::IntentArrived(i)),
+            (Msg::HandState(h), services::HAND_STATE_TX) => observe(Event::HandState(h)),
+            _ => {}
+        }
+        if let Some(r) = recorder.as_mut() {
+            write(r, m)?;
+        }
+        Ok(())
+    };
 
-    let t0: u64 = 1_000_000_000;
-    let plant_ns = (1e9 / config.slave.plant_hz).round() as u64;
-    let glove_ns = (1e9 / config.master.glove_rate_hz).round() as u64;
+    // One turn of each stage per plant period: the master's intents reach
+    // the link and the link's deliveries the slave in the same period, the
+    // slave's hand states the link in the next (sent at this one's time).
+    let step_ns = (1e9 / config.slave.plant_hz).round() as u64;
     let end = t0.saturating_add((duration_s * 1e9) as u64);
-    let mut next_glove = t0;
-    let mut now = t0;
-    let mut intents_rx = Vec::new();
-    let mut states_rx = Vec::new();
-    while now < end {
-        if now >= next_glove {
-            next_glove += glove_ns;
-            match master.tick(now)? {
-                Some((glove, intent)) => {
-                    observe(Event::Glove(&glove));
-                    if let Some(r) = recorder.as_mut() {
-                        r.write(services::GLOVE, now, glove.header.stamp_ns, &glove)?;
-                    }
-                    if let Some(intent) = intent {
-                        link.push_intent(intent, now);
-                        if let Some(r) = recorder.as_mut() {
-                            r.write(services::INTENT_TX, now, intent.header.stamp_ns, &intent)?;
-                        }
-                    }
-                }
-                None if master.is_finished() => break,
-                None => {}
-            }
+    let mut bus = Bus::new();
+    while clock.now() < end {
+        master.turn(&clock, &mut bus.port_of(master.role()))?;
+        if master.stage().is_finished() {
+            break;
         }
-        link.pop(now, |i| intents_rx.push(i), |s| states_rx.push(s));
-        for i in intents_rx.drain(..) {
-            observe(Event::IntentArrived(&i));
-            slave.on_intent(&i, now);
-            if let Some(r) = recorder.as_mut() {
-                r.write(services::INTENT_RX, now, i.header.stamp_ns, &i)?;
-            }
-        }
-        for s in states_rx.drain(..) {
-            master.on_hand_state(&s, now);
-            if let Some(r) = recorder.as_mut() {
-                r.write(services::HAND_STATE_RX, now, s.header.stamp_ns, &s)?;
-            }
-        }
-        let (command, state) = slave.tick(now)?;
-        if let Some(r) = recorder.as_mut()
-            && command.header.seq % 3 == 0
-        {
-            r.write(services::HAND_COMMAND, now, command.header.stamp_ns, &command)?;
-        }
-        if let Some(state) = state {
-            observe(Event::HandState(&state));
-            link.push_state(state, now);
-            if let Some(r) = recorder.as_mut() {
-                r.write(services::HAND_STATE_TX, now, state.header.stamp_ns, &state)?;
-            }
-        }
-        now += plant_ns;
+        link.turn(&clock, &mut bus.port_of(link.role()))?;
+        slave.turn(&clock, &mut bus.port_of(slave.role()))?;
+        bus.take_sent(&mut tap)?;
+        clock.advance(step_ns);
     }
+    bus.take_sent(&mut tap)?;
     if let Some(r) = recorder {
         r.finish()?;
     }
-    Ok(Summary::from_stages(&mut master, &link, &mut slave, (now - t0) as f64 * 1e-9))
+    let seconds = (clock.now() - t0) as f64 * 1e-9;
+    let (master, link, slave) = (master.stage_mut(), link.stage_mut(), slave.stage_mut());
+    Ok(Summary::from_stages(master.master_mut(), link.link(), slave.slave_mut(), seconds))
+}
+
+/// Writes one sent message to the recording, logged at its send time.
+fn write(r: &mut Recorder, m: &Recorded) -> Result<()> {
+    let stamp = m.msg.stamp_ns();
+    match &m.msg {
+        Msg::Glove(x) => r.write(m.service, m.at, stamp, x),
+        Msg::Intent(x) => r.write(m.service, m.at, stamp, x),
+        Msg::Command(x) => r.write(m.service, m.at, stamp, x),
+        Msg::HandState(x) => r.write(m.service, m.at, stamp, x),
+        Msg::Feedback(x) => r.write(m.service, m.at, stamp, x),
+    }
 }

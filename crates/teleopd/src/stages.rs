@@ -1,22 +1,23 @@
-//! The stage processes: each runs its stage's logic on the monotonic clock
-//! over iceoryx2, publishes heartbeats and statistics, and exits cleanly
-//! when `stop` turns true (SIGINT/SIGTERM).
+//! The stage processes: master, link and slave each run their
+//! [`runner`](crate::runner) stage on the monotonic clock over iceoryx2
+//! ([`run_process`]); the recorder has a loop of its own. Each publishes
+//! heartbeats and statistics and exits cleanly when `stop` turns true
+//! (SIGINT/SIGTERM).
 
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
-
 use anyhow::{Context, Result};
 use telehand_msgs::{
-    GloveSample, HandCommand, HandState, HapticFeedback, Header, Heartbeat, Intent, StageStats, services,
+    GloveSample, HandCommand, HandState, HapticFeedback, Heartbeat, Intent, StageStats, services,
 };
 
 use crate::clock::{RateLoop, now_ns};
 use crate::config::{Config, GloveSourceKind, Stage};
-use crate::pipeline::{FeedbackRenderer, GloveInput, LinkStage, MasterStage, SlaveStage};
+use crate::pipeline::{GloveInput, LinkStage};
 use crate::recorder::Recorder;
-use crate::transport::{Pub, Sub, Transport};
+use crate::runner::{IpcPorts, LinkTask, MasterTask, OutPort, SlaveTask, Stage as _, Vitals, run_process};
+use crate::transport::{Pub, Sub, Transport, WaitMode};
 
 /// Subscribers each publisher waits for before its first sample, given the
 /// stages configured.
@@ -36,71 +37,33 @@ pub fn expected_subscribers(service: &str, stages: &[Stage]) -> usize {
     }
 }
 
-/// Heartbeats and statistics of one stage.
-pub(crate) struct Vitals {
-    stage: Stage,
+/// A publisher of heartbeats and statistics for a stage loop of its own
+/// (the recorder's, the bridge's); the runner's stages send theirs
+/// through their ports.
+pub(crate) struct VitalsPub {
+    pub(crate) vitals: Vitals,
     heartbeat: Pub<Heartbeat>,
     stats: Pub<StageStats>,
-    seq: u64,
-    last_ns: u64,
-    step_ns_sum: f64,
-    step_ns_max: f64,
-    steps: u64,
 }
 
-impl Vitals {
+impl VitalsPub {
     pub(crate) fn new(t: &Transport, stage: Stage) -> Result<Self> {
         Ok(Self {
-            stage,
+            vitals: Vitals::new(stage, std::process::id()),
             heartbeat: t.publisher(services::HEARTBEAT)?,
             stats: t.publisher(services::STAGE_STATS)?,
-            seq: 0,
-            last_ns: 0,
-            step_ns_sum: 0.0,
-            step_ns_max: 0.0,
-            steps: 0,
         })
     }
 
-    pub(crate) fn step_took(&mut self, ns: u64) {
-        self.step_ns_sum += ns as f64;
-        self.step_ns_max = self.step_ns_max.max(ns as f64);
-        self.steps += 1;
-    }
-
-    /// Every 100 ms: a heartbeat and the statistics `fill` completes.
+    /// Every 100 ms: a heartbeat and the statistics `fill` completes, with
+    /// the loop's ticks and misses.
     pub(crate) fn maybe_send(&mut self, now: u64, rate: &RateLoop, fill: impl FnOnce(&mut StageStats)) -> Result<()> {
-        if now < self.last_ns + 100_000_000 {
-            return Ok(());
-        }
-        self.last_ns = now;
-        let header = Header { seq: self.seq, stamp_ns: now };
-        self.seq += 1;
-        self.heartbeat.send(Heartbeat { header, stage: self.stage.id() as u32, pid: std::process::id() })?;
-        let mut s = StageStats {
-            header,
-            iterations: rate.ticks,
-            deadline_misses: rate.misses,
-            mean_step_ns: if self.steps > 0 { self.step_ns_sum / self.steps as f64 } else { 0.0 },
-            max_step_ns: self.step_ns_max,
-            stage: self.stage.id() as u32,
-            ..StageStats::default()
-        };
+        let Some((heartbeat, mut s)) = self.vitals.due(now) else { return Ok(()) };
+        (s.iterations, s.deadline_misses) = (rate.ticks, rate.misses);
         fill(&mut s);
+        self.heartbeat.send(heartbeat)?;
         self.stats.send(s)
     }
-}
-
-/// A publisher's handshake: (subscribers expected, timeout, stop flag).
-type Handshake<'a> = &'a dyn Fn(usize, Duration, &dyn Fn() -> bool) -> Result<()>;
-
-fn handshake_all(config: &Config, stop: &AtomicBool, pubs: &[(Handshake<'_>, &str)]) -> Result<()> {
-    let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
-    for (f, service) in pubs {
-        let n = expected_subscribers(service, &config.run.stages) + bridge_subscribes(service, config) as usize;
-        f(n, timeout, &|| stop.load(Ordering::Relaxed))?;
-    }
-    Ok(())
 }
 
 /// Whether the bridge (`bridge.enabled` or listed in `run.stages`)
@@ -115,32 +78,10 @@ pub(crate) fn bridge_subscribes(service: &str, config: &Config) -> bool {
     [intents, states, services::HAND_COMMAND, services::FEEDBACK].contains(&service)
 }
 
-/// `teleopd master`.
+/// `teleopd master`: [`MasterTask`] on the monotonic clock over iceoryx2
+/// (the glove: synthetic, ROS 2 or UDP, `master.glove_source`).
 pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
     crate::clock::precise_timers();
-    let t = Transport::new("master", &config.run.ipc_namespace)?;
-    let states = t.subscriber::<HandState>(services::HAND_STATE_RX)?;
-    let glove_pub = t.publisher::<GloveSample>(services::GLOVE)?;
-    let intent_pub = t.publisher::<Intent>(services::INTENT_TX)?;
-    let feedback_pub = t.publisher::<HapticFeedback>(services::FEEDBACK)?;
-    let wake_link = t.waker("link")?;
-    // Woken when the link delivers a hand state, so its arrival time (and
-    // the round trip the lookahead comes from) is not rounded up to the
-    // next glove tick; the master's own wake-ups carry no latency target,
-    // so it never spins.
-    let mut woken = t.wake_listener("master", crate::transport::WaitMode::Event)?;
-    let mut vitals = Vitals::new(&t, Stage::Master)?;
-    handshake_all(
-        config,
-        &stop,
-        &[
-            (&|n, d, s| glove_pub.handshake(n, d, s), services::GLOVE),
-            (&|n, d, s| intent_pub.handshake(n, d, s), services::INTENT_TX),
-            (&|n, d, s| feedback_pub.handshake(n, d, s), services::FEEDBACK),
-        ],
-    )?;
-    let mut feedback =
-        FeedbackRenderer::new(config.master.feedback_rate_hz, (config.master.feedback_hold_ms * 1e6) as u64);
     let feedback_udp = match config.master.feedback_udp.as_str() {
         "" => None,
         to => {
@@ -152,10 +93,23 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             let socket = std::net::UdpSocket::bind(bind).context("feedback UDP socket")?;
             socket.set_nonblocking(true).context("feedback UDP socket")?;
             tracing::info!("master: haptic feedback datagrams to udp {to}");
-            Some((socket, to))
+            Some(OutPort::UdpFeedback { socket, to, failures: 0 })
         }
     };
-    let mut feedback_send_errors = 0u64;
+    let mut ports = IpcPorts::new(Stage::Master, config)?
+        .input::<HandState>(services::HAND_STATE_RX)?
+        .output::<GloveSample>(services::GLOVE)?
+        .output::<Intent>(services::INTENT_TX)?
+        .output::<HapticFeedback>(services::FEEDBACK)?
+        // Woken when the link delivers a hand state, so its arrival time
+        // (and the round trip the lookahead comes from) is not rounded up
+        // to the next glove tick; the master's own wake-ups carry no
+        // latency target, so it never spins.
+        .woken(WaitMode::Event, None)?;
+    if let Some(udp) = feedback_udp {
+        ports = ports.output_to(services::FEEDBACK, udp);
+    }
+    ports.handshake(config, &stop)?;
     let input = match config.master.glove_source {
         GloveSourceKind::Synthetic => GloveInput::Synthetic,
         GloveSourceKind::Ros => GloveInput::Live(Box::new(crate::bridge::RosGlove::open(config)?)),
@@ -167,210 +121,60 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             GloveInput::Live(Box::new(bridge))
         }
     };
-    let live = matches!(input, GloveInput::Live(_));
-    let mut master = MasterStage::new(config, input)?;
+    let master = MasterTask::new(config, input, now_ns())?;
     // A UDP glove's socket wakes the master too: its samples go through the
     // estimator as they arrive, not at the next glove tick.
-    let glove_fd = master.input_readable_fd();
-    let mut rate = RateLoop::new(config.master.glove_rate_hz);
-    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        let (_, glove_ready) = woken.wait_until_or_readable(rate.next_ns(), glove_fd);
-        let arrived = now_ns();
-        states.drain(|s| {
-            master.on_hand_state(&s, arrived);
-            feedback.on_state(&s, arrived);
-        })?;
-        // Haptic feedback, when due, after the intent on a glove tick (the
-        // control path first), else at once.
-        let mut render_feedback = |now: u64| -> Result<()> {
-            if let Some(f) = feedback.render(now) {
-                if let Some((socket, to)) = &feedback_udp {
-                    // Never blocks; a full socket buffer or an absent listener
-                    // loses this one datagram, the next comes a period later.
-                    if socket.send_to(&telehand_glove::encode_feedback(&f), to).is_err() {
-                        feedback_send_errors += 1;
-                    }
-                }
-                feedback_pub.send(f)?;
-            }
-            Ok(())
-        };
-        let ticked = rate.take_tick(arrived).is_some();
-        if !ticked && !glove_ready {
-            render_feedback(arrived)?;
-            continue;
-        }
-        let now = now_ns();
-        // The intent leaves first (and wakes the link); the glove sample
-        // (for the recorder) can wait. Hand states are read as they arrive.
-        // A live glove may have queued several samples since the last tick
-        // (its clock is not ours): each goes through the estimator, in order.
-        // One that has gone silent gives none, and no intent leaves.
-        loop {
-            let tick = master.tick(now)?;
-            let Some((glove, intent)) = tick else { break };
-            if let Some(i) = intent {
-                intent_pub.send(i)?;
-                wake_link.wake();
-            }
-            glove_pub.send(glove)?;
-            if !live {
-                break;
-            }
-        }
-        render_feedback(now)?;
-        vitals.step_took(now_ns() - now);
-        // The figures (sorts and sums over the windows) are computed only
-        // when the statistics go out, every 100 ms, not on every tick.
-        vitals.maybe_send(now, &rate, |s| {
-            s.error_rms_rad = master.prediction_error.rms();
-            s.tracking_rms_rad = master.tracking_error.rms();
-            s.lookahead = master.current_lookahead as u32;
-            s.response_lag_ms = master.response_lag_ns.map_or(f64::NAN, |l| l * 1e-6);
-            s.rejected = master.rejected;
-            s.latency_p50_ms = master.round_trip_ms.percentile(50.0);
-            s.latency_p99_ms = master.round_trip_ms.percentile(99.0);
-            (s.feedback_rendered, s.feedback_zeroed, s.feedback_peak) =
-                (feedback.rendered, feedback.zeroed, feedback.peak);
-            let drops = master.input_drops();
-            (s.input_malformed, s.input_stale, s.input_out_of_order) =
-                (drops.malformed, drops.stale, drops.out_of_order);
-        })?;
-    }
-    if feedback_send_errors > 0 {
-        tracing::warn!("master: {feedback_send_errors} feedback datagrams could not be sent");
+    let mut ports = ports.watch(master.readable_fd());
+    run_process(master, &mut ports, &stop, end_ns)?;
+    let failures = ports.udp_failures();
+    if failures > 0 {
+        tracing::warn!("master: {failures} feedback datagrams could not be sent");
     }
     Ok(())
 }
 
-/// `teleopd link`.
+/// The link's fallback poll: a wake-up lost costs at most this (ns).
+pub const LINK_POLL_NS: u64 = 500_000;
+
+/// `teleopd link`: [`LinkTask`] on the monotonic clock over iceoryx2, or
+/// with `dds.transport = "dds"` over DDS ([`crate::bridge::run_link_dds`]).
+/// Event-driven: woken when the master or the slave sends, and timed to
+/// the next delivery the channel model schedules.
 pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
     if config.dds.transport == crate::bridge::HopTransport::Dds {
         return crate::bridge::run_link_dds(config, stop, end_ns);
     }
     crate::clock::precise_timers();
-    let t = Transport::new("link", &config.run.ipc_namespace)?;
-    let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
-    let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
-    let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
-    let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
-    let wake_slave = t.waker("slave")?;
-    let wake_master = t.waker("master")?;
-    let mut woken = t.wake_listener("link", config.run.wait)?;
-    let mut vitals = Vitals::new(&t, Stage::Link)?;
-    handshake_all(
-        config,
-        &stop,
-        &[
-            (&|n, d, s| intents_out.handshake(n, d, s), services::INTENT_RX),
-            (&|n, d, s| states_out.handshake(n, d, s), services::HAND_STATE_RX),
-        ],
-    )?;
-    let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-    // Event-driven: woken when the master or the slave sends (its
-    // `WakeListener`), and timed to the next delivery the channel model
-    // schedules; the 2 kHz tick is a fallback poll and the statistics' cadence.
-    let mut rate = RateLoop::new(2000.0);
-    let mut out_i = Vec::new();
-    let mut out_s = Vec::new();
-    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        woken.wait_until(rate.next_ns().min(link.next_delivery().unwrap_or(u64::MAX)));
-        let now = now_ns();
-        intents_in.drain(|i| link.push_intent(i, now))?;
-        states_in.drain(|s| link.push_state(s, now))?;
-        link.pop(now, |i| out_i.push(i), |s| out_s.push(s));
-        if !out_i.is_empty() {
-            for i in out_i.drain(..) {
-                intents_out.send(i)?;
-            }
-            wake_slave.wake();
-        }
-        if !out_s.is_empty() {
-            for s in out_s.drain(..) {
-                states_out.send(s)?;
-            }
-            wake_master.wake();
-        }
-        if rate.take_tick(now).is_some() {
-            vitals.step_took(now_ns() - now);
-            vitals.maybe_send(now, &rate, |s| {
-                s.latency_p50_ms = link.intent_delay_ms.percentile(50.0);
-                s.latency_p99_ms = link.intent_delay_ms.percentile(99.0);
-                s.rejected = link.corrupted_dropped;
-            })?;
-        }
-    }
+    let mut ports = IpcPorts::new(Stage::Link, config)?
+        .input::<Intent>(services::INTENT_TX)?
+        .input::<HandState>(services::HAND_STATE_TX)?
+        .output::<Intent>(services::INTENT_RX)?
+        .output::<HandState>(services::HAND_STATE_RX)?
+        .woken(config.run.wait, Some(LINK_POLL_NS))?;
+    ports.handshake(config, &stop)?;
+    let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
+    run_process(LinkTask::new(link), &mut ports, &stop, end_ns)?;
     Ok(())
 }
 
-/// `teleopd slave`.
+/// `teleopd slave`: [`SlaveTask`] on the monotonic clock over iceoryx2
+/// (with `slave.plant = "external"`, the plant process's `PLANT_STATE`
+/// in, the ROS 2 robot inputs if configured).
 pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
     crate::clock::precise_timers();
-    let t = Transport::new("slave", &config.run.ipc_namespace)?;
-    let intents = t.subscriber::<Intent>(services::INTENT_RX)?;
-    let plant_states = match config.slave.plant.as_str() {
-        "external" => Some(t.subscriber::<HandState>(services::PLANT_STATE)?),
-        _ => None,
-    };
-    let command_pub = t.publisher::<HandCommand>(services::HAND_COMMAND)?;
-    let state_pub = t.publisher::<HandState>(services::HAND_STATE_TX)?;
-    let wake_link = t.waker("link")?;
-    let mut woken = t.wake_listener("slave", config.run.wait)?;
-    let mut vitals = Vitals::new(&t, Stage::Slave)?;
-    handshake_all(
-        config,
-        &stop,
-        &[
-            (&|n, d, s| command_pub.handshake(n, d, s), services::HAND_COMMAND),
-            (&|n, d, s| state_pub.handshake(n, d, s), services::HAND_STATE_TX),
-        ],
-    )?;
-    let mut slave = SlaveStage::new(config)?;
-    let mut ros_inputs = crate::bridge::RobotInputs::from_config(config)?;
-    let mut rate = RateLoop::new(config.slave.plant_hz);
-    let command_every = (config.slave.plant_hz / config.slave.impedance_hz).round().max(1.0) as u64;
-    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-        // Woken as soon as the link delivers an intent (applied at once, so
-        // its latency is the hops', not the 1 kHz period's), else at the tick.
-        woken.wait_until(rate.next_ns());
-        let now = now_ns();
-        intents.drain(|i| {
-            slave.on_intent(&i, now);
-        })?;
-        if rate.take_tick(now).is_none() {
-            continue;
-        }
-        if let Some(p) = &plant_states {
-            p.drain(|s| {
-                slave.on_plant_state(&s, now);
-            })?;
-        }
-        let (command, state) = slave.tick(now)?;
-        if command.header.seq % command_every == 0 {
-            command_pub.send(command)?;
-        }
-        if let Some(mut s) = state {
-            if let Some(r) = ros_inputs.as_mut() {
-                r.poll();
-                r.apply(&mut s);
-            }
-            state_pub.send(s)?;
-            wake_link.wake();
-        }
-        vitals.step_took(now_ns() - now);
-        vitals.maybe_send(now, &rate, |s| {
-            s.latency_p50_ms = slave.latency_ms.percentile(50.0);
-            s.latency_p99_ms = slave.latency_ms.percentile(99.0);
-            s.error_rms_rad = slave.goal_error.rms();
-            s.rejected = slave.rejected + slave.plant_rejected;
-            s.response_lag_ms = slave.response_lag.lag_ns() * 1e-6;
-            s.goal_lookahead_ms = slave.goal_lookahead_ns() as f64 * 1e-6;
-            if let Some((joint, rad)) = slave.start_blocked {
-                s.start_blocked_joint = joint as u32 + 1;
-                s.start_blocked_rad = rad;
-            }
-        })?;
+    let mut ports = IpcPorts::new(Stage::Slave, config)?.input::<Intent>(services::INTENT_RX)?;
+    if config.slave.plant == "external" {
+        ports = ports.input::<HandState>(services::PLANT_STATE)?;
     }
+    let ports = ports
+        .output::<HandCommand>(services::HAND_COMMAND)?
+        .output::<HandState>(services::HAND_STATE_TX)?
+        // Woken as soon as the link delivers an intent.
+        .woken(config.run.wait, None)?;
+    ports.handshake(config, &stop)?;
+    let slave = SlaveTask::new(config, now_ns())?;
+    let mut ports = ports.with_robot_inputs(crate::bridge::RobotInputs::from_config(config)?);
+    run_process(slave, &mut ports, &stop, end_ns)?;
     Ok(())
 }
 
@@ -407,7 +211,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     };
     let stats = t.subscriber::<StageStats>(services::STAGE_STATS)?;
     let feedback = t.subscriber::<HapticFeedback>(services::FEEDBACK)?;
-    let mut vitals = Vitals::new(&t, Stage::Record)?;
+    let mut vitals = VitalsPub::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
     rec.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
     rec.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
@@ -434,7 +238,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
             rec.finish().context("finishing the recording after an error")?;
             return Err(e);
         }
-        vitals.step_took(now_ns() - now);
+        vitals.vitals.step_took(now_ns() - now);
         vitals.maybe_send(now, &rate, |_| {})?;
     }
     rec.finish()?;

@@ -11,6 +11,7 @@
 use std::fmt::Debug;
 use std::os::fd::RawFd;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
@@ -154,14 +155,14 @@ impl Transport {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Pub<T> {
     /// Waits until at least `n` subscribers are on the service (or `timeout`
     /// passes: an error naming the stream), then connects to them.
-    pub fn handshake(&self, n: usize, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<()> {
+    pub fn handshake(&self, n: usize, timeout: Duration, stop: &AtomicBool) -> Result<()> {
         let start = Instant::now();
         loop {
             let have = self.service.dynamic_config().number_of_subscribers();
             if have >= n {
                 break;
             }
-            if stop() {
+            if stop.load(Ordering::Relaxed) {
                 bail!("stopped while waiting for subscribers on {}", self.name);
             }
             if start.elapsed() > timeout {

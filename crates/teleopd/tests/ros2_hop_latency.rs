@@ -44,7 +44,7 @@ fn child(role: &str) -> std::process::Child {
 fn publish_iceoryx2() {
     let t = Transport::new("hop-pub", "ros2hop").unwrap();
     let p = t.publisher::<Intent>(services::INTENT_TX).unwrap();
-    p.handshake(1, Duration::from_secs(20), &|| false).unwrap();
+    p.handshake(1, Duration::from_secs(20), &std::sync::atomic::AtomicBool::new(false)).unwrap();
     for seq in 0..N as u64 {
         std::thread::sleep(Duration::from_millis(1));
         p.send(Intent { header: telehand_msgs::Header { seq, stamp_ns: now_ns() }, ..Intent::default() }).unwrap();

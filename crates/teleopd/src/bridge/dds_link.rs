@@ -1,6 +1,7 @@
 //! `transport = "dds"`: the link stage of one site carries intents and hand
 //! states between operator and robot hosts over DDS (ros2-client) instead
-//! of iceoryx2. The operator site also runs the channel model
+//! of iceoryx2: the same [`LinkTask`] and runner as on one host, with DDS
+//! ports for the far side. The operator site also runs the channel model
 //! (`link.to_robot` before sending, `link.to_operator` after receiving), so
 //! emulated impairment comes on top of the real network's; `ideal` leaves
 //! only the real network.
@@ -11,15 +12,15 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
-use telehand_msgs::{HandState, Intent, services};
+use telehand_msgs::{HandState, Heartbeat, Intent, StageStats, services};
 
 use super::config::Site;
 use super::dds::{self, RosNode, in_namespace};
-use crate::clock::{RateLoop, Window, now_ns};
+use crate::clock::{Window, now_ns};
 use crate::config::{Config, Stage};
 use crate::pipeline::LinkStage;
-use crate::stages::Vitals;
-use crate::transport::Transport;
+use crate::runner::{IpcPorts, LinkTask, Msg, Outbox, Ports, run_process};
+use crate::stages::LINK_POLL_NS;
 
 /// A message on the DDS hop with the sender's monotonic send time, so the
 /// receiver measures the hop itself (meaningful where both ends share a
@@ -53,88 +54,140 @@ fn wait_matched(what: &str, count: impl Fn() -> usize, timeout: Duration, stop: 
     Ok(())
 }
 
-/// `teleopd link` with `dds.transport = "dds"`.
+/// The far site over DDS.
+enum FarSite {
+    /// At the operator: intents leave over DDS, hand states arrive.
+    Operator {
+        intents: ros2_client::Publisher<HopFrame<Intent>>,
+        states: ros2_client::Subscription<HopFrame<HandState>>,
+    },
+    /// At the robot: hand states leave over DDS, intents arrive.
+    Robot {
+        states: ros2_client::Publisher<HopFrame<HandState>>,
+        intents: ros2_client::Subscription<HopFrame<Intent>>,
+    },
+}
+
+/// The link's [`Ports`] with the far site over DDS: this host's side on
+/// iceoryx2 ([`IpcPorts`]: handshake, wake-ups of the master or slave it
+/// delivers to, its own wake-up listener), the far side's stream in and
+/// out over DDS, polled every [`LINK_POLL_NS`](crate::stages::LINK_POLL_NS).
+/// What arrives over DDS enters the [`LinkTask`] as if sent on this host
+/// (`INTENT_TX` at the robot, `HAND_STATE_TX` at the operator); what the
+/// link delivers for the far side (`INTENT_RX` at the operator,
+/// `HAND_STATE_RX` at the robot) leaves over DDS.
+struct DdsLinkPorts {
+    ipc: IpcPorts,
+    far: FarSite,
+    topics: (String, String),
+    local: Outbox,
+    /// Hop latency (ms) of what this site receives over DDS.
+    hop_ms: Window,
+    send_failures: u64,
+    _node: RosNode,
+}
+
+impl Ports for DdsLinkPorts {
+    fn wait_until(&mut self, deadline_ns: u64) {
+        self.ipc.wait_until(deadline_ns);
+    }
+
+    fn receive(&mut self, now: u64, f: &mut dyn FnMut(&'static str, &Msg, u64)) -> Result<bool> {
+        let readable = self.ipc.receive(now, f)?;
+        match &self.far {
+            FarSite::Operator { states, .. } => {
+                while let Some((h, _)) = states.take().map_err(|e| anyhow::anyhow!("{}: {e:?}", self.topics.1))? {
+                    self.hop_ms.push(now_ns().saturating_sub(h.sent_ns) as f64 * 1e-6);
+                    f(services::HAND_STATE_TX, &Msg::HandState(h.msg), now);
+                }
+            }
+            FarSite::Robot { intents, .. } => {
+                while let Some((h, _)) = intents.take().map_err(|e| anyhow::anyhow!("{}: {e:?}", self.topics.0))? {
+                    self.hop_ms.push(now_ns().saturating_sub(h.sent_ns) as f64 * 1e-6);
+                    f(services::INTENT_TX, &Msg::Intent(h.msg), now);
+                }
+            }
+        }
+        Ok(readable)
+    }
+
+    fn send(&mut self, out: &mut Outbox) -> Result<()> {
+        for &(service, msg) in out.items() {
+            let sent = match (&self.far, service, msg) {
+                (FarSite::Operator { intents, .. }, services::INTENT_RX, Msg::Intent(i)) => {
+                    Some(intents.publish(HopFrame { sent_ns: now_ns(), msg: i }).is_ok())
+                }
+                (FarSite::Robot { states, .. }, services::HAND_STATE_RX, Msg::HandState(s)) => {
+                    Some(states.publish(HopFrame { sent_ns: now_ns(), msg: s }).is_ok())
+                }
+                _ => None,
+            };
+            match sent {
+                Some(ok) => self.send_failures += (!ok) as u64,
+                None => self.local.push(service, msg),
+            }
+        }
+        out.clear();
+        self.ipc.send(&mut self.local)
+    }
+
+    fn send_vitals(&mut self, heartbeat: Heartbeat, mut stats: StageStats) -> Result<()> {
+        // The hop's latency, not the (emulated) channel's.
+        stats.latency_p50_ms = self.hop_ms.percentile(50.0);
+        stats.latency_p99_ms = self.hop_ms.percentile(99.0);
+        stats.rejected += self.send_failures;
+        self.ipc.send_vitals(heartbeat, stats)
+    }
+}
+
+/// `teleopd link` with `dds.transport = "dds"`: the [`LinkTask`] on the
+/// monotonic clock with [`DdsLinkPorts`]. At the operator site it runs the
+/// configured channel model; at the robot site both channels are `ideal`
+/// (what arrives is delivered at once: the impairment is the operator
+/// side's and the real network's).
 pub fn run_link_dds(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
-    let t = Transport::new("link", &config.run.ipc_namespace)?;
+    crate::clock::precise_timers();
     let ns = &config.dds.namespace;
     let intent_topic = in_namespace(ns, dds::INTENT_HOP.role);
     let state_topic = in_namespace(ns, dds::HAND_STATE_HOP.role);
     let mut node = RosNode::open(&config.dds, &format!("teleopd_link_{:?}", config.dds.site).to_lowercase())?;
-    let mut vitals = Vitals::new(&t, Stage::Link)?;
     let timeout = Duration::from_millis(config.run.handshake_timeout_ms);
-    let expected = |s| {
-        crate::stages::expected_subscribers(s, &config.run.stages)
-            + crate::stages::bridge_subscribes(s, config) as usize
-    };
-    let stopped = || stop.load(Ordering::Relaxed);
-    // Hop latency (ms) of what this site receives over DDS.
-    let mut hop_ms = Window::new(1000);
-    let mut rate = RateLoop::new(2000.0);
-    match config.dds.site {
+    let (ipc, far, link) = match config.dds.site {
         Site::Operator => {
-            let intents_in = t.subscriber::<Intent>(services::INTENT_TX)?;
-            let states_out = t.publisher::<HandState>(services::HAND_STATE_RX)?;
-            let intent_pub = node.publisher::<HopFrame<Intent>>(&intent_topic, &dds::INTENT_HOP)?;
-            let state_sub = node.subscription::<HopFrame<HandState>>(&state_topic, &dds::HAND_STATE_HOP)?;
-            states_out.handshake(expected(services::HAND_STATE_RX), timeout, &stopped)?;
-            wait_matched(&intent_topic, || node.subscriptions_of(&intent_pub), timeout, &stop)?;
+            let ipc = IpcPorts::new(Stage::Link, config)?
+                .input::<Intent>(services::INTENT_TX)?
+                .output::<HandState>(services::HAND_STATE_RX)?
+                .woken(config.run.wait, Some(LINK_POLL_NS))?;
+            let intents = node.publisher::<HopFrame<Intent>>(&intent_topic, &dds::INTENT_HOP)?;
+            let states = node.subscription::<HopFrame<HandState>>(&state_topic, &dds::HAND_STATE_HOP)?;
+            ipc.handshake(config, &stop)?;
+            wait_matched(&intent_topic, || node.subscriptions_of(&intents), timeout, &stop)?;
             tracing::info!("link (operator site): DDS peer matched on {intent_topic}");
-            let mut link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-            let (mut out_i, mut out_s) = (Vec::new(), Vec::new());
-            let mut send_failures = 0u64;
-            while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-                rate.wait();
-                let now = now_ns();
-                intents_in.drain(|i| link.push_intent(i, now))?;
-                while let Some((f, _)) = state_sub.take().map_err(|e| anyhow::anyhow!("{state_topic}: {e:?}"))? {
-                    hop_ms.push(now_ns().saturating_sub(f.sent_ns) as f64 * 1e-6);
-                    link.push_state(f.msg, now);
-                }
-                link.pop(now, |i| out_i.push(i), |s| out_s.push(s));
-                for i in out_i.drain(..) {
-                    if intent_pub.publish(HopFrame { sent_ns: now_ns(), msg: i }).is_err() {
-                        send_failures += 1;
-                    }
-                }
-                for s in out_s.drain(..) {
-                    states_out.send(s)?;
-                }
-                vitals.step_took(now_ns() - now);
-                vitals.maybe_send(now, &rate, |s| {
-                    s.latency_p50_ms = hop_ms.percentile(50.0);
-                    s.latency_p99_ms = hop_ms.percentile(99.0);
-                    s.rejected = link.corrupted_dropped + send_failures;
-                })?;
-            }
+            let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
+            (ipc, FarSite::Operator { intents, states }, link)
         }
         Site::Robot => {
-            let states_in = t.subscriber::<HandState>(services::HAND_STATE_TX)?;
-            let intents_out = t.publisher::<Intent>(services::INTENT_RX)?;
-            let state_pub = node.publisher::<HopFrame<HandState>>(&state_topic, &dds::HAND_STATE_HOP)?;
-            let intent_sub = node.subscription::<HopFrame<Intent>>(&intent_topic, &dds::INTENT_HOP)?;
-            intents_out.handshake(expected(services::INTENT_RX), timeout, &stopped)?;
-            wait_matched(&state_topic, || node.subscriptions_of(&state_pub), timeout, &stop)?;
+            let ipc = IpcPorts::new(Stage::Link, config)?
+                .input::<HandState>(services::HAND_STATE_TX)?
+                .output::<Intent>(services::INTENT_RX)?
+                .woken(config.run.wait, Some(LINK_POLL_NS))?;
+            let states = node.publisher::<HopFrame<HandState>>(&state_topic, &dds::HAND_STATE_HOP)?;
+            let intents = node.subscription::<HopFrame<Intent>>(&intent_topic, &dds::INTENT_HOP)?;
+            ipc.handshake(config, &stop)?;
+            wait_matched(&state_topic, || node.subscriptions_of(&states), timeout, &stop)?;
             tracing::info!("link (robot site): DDS peer matched on {state_topic}");
-            let mut received = 0u64;
-            while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| now_ns() < e) {
-                rate.wait();
-                let now = now_ns();
-                while let Some((f, _)) = intent_sub.take().map_err(|e| anyhow::anyhow!("{intent_topic}: {e:?}"))? {
-                    hop_ms.push(now_ns().saturating_sub(f.sent_ns) as f64 * 1e-6);
-                    intents_out.send(f.msg)?;
-                    received += 1;
-                }
-                states_in.drain(|s| {
-                    let _ = state_pub.publish(HopFrame { sent_ns: now_ns(), msg: s });
-                })?;
-                vitals.step_took(now_ns() - now);
-                vitals.maybe_send(now, &rate, |s| {
-                    s.latency_p50_ms = hop_ms.percentile(50.0);
-                    s.latency_p99_ms = hop_ms.percentile(99.0);
-                    s.lookahead = received.min(u32::MAX as u64) as u32;
-                })?;
-            }
+            (ipc, FarSite::Robot { states, intents }, LinkStage::new("ideal", "ideal", config.run.seed)?)
         }
-    }
+    };
+    let mut ports = DdsLinkPorts {
+        ipc,
+        far,
+        topics: (intent_topic, state_topic),
+        local: Outbox::default(),
+        hop_ms: Window::new(1000),
+        send_failures: 0,
+        _node: node,
+    };
+    run_process(LinkTask::new(link), &mut ports, &stop, end_ns)?;
     Ok(())
 }

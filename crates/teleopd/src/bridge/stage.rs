@@ -15,7 +15,7 @@ use super::dds::{self, RosClock, RosNode, in_namespace};
 use super::ros_msgs::{DiagnosticArray, Float64MultiArray, JointState, PoseStamped};
 use crate::clock::{RateLoop, now_ns};
 use crate::config::{Config, Stage};
-use crate::stages::Vitals;
+use crate::stages::VitalsPub;
 use crate::transport::Transport;
 
 /// Counts publications that failed (a reliable writer whose window stayed full).
@@ -56,7 +56,7 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
     // The master renders feedback where it runs: on this host unless it is the robot's.
     let operator_here = config.dds.transport != HopTransport::Dds || config.dds.site == Site::Operator;
     let feedback = if operator_here { Some(t.subscriber::<HapticFeedback>(services::FEEDBACK)?) } else { None };
-    let mut vitals = Vitals::new(&t, Stage::Bridge)?;
+    let mut vitals = VitalsPub::new(&t, Stage::Bridge)?;
     let joints = b.hand_joint_map()?;
 
     let ns = &config.dds.namespace;
@@ -147,12 +147,10 @@ pub fn run_bridge(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             failures.check("diagnostics", diag_pub.publish(array));
             published += 1;
         }
-        vitals.step_took(now_ns() - now);
+        vitals.vitals.step_took(now_ns() - now);
         let failed = failures.0;
-        vitals.maybe_send(now, &rate, |s| {
-            s.rejected = failed;
-            s.lookahead = published.min(u32::MAX as u64) as u32;
-        })?;
+        vitals.maybe_send(now, &rate, |s| s.rejected = failed)?;
     }
+    tracing::info!("bridge: {published} messages published");
     Ok(())
 }
