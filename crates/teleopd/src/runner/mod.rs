@@ -19,7 +19,7 @@
 //! ```
 //! use teleopd::config::Config;
 //! use teleopd::pipeline::GloveInput;
-//! use teleopd::runner::{Bus, MasterTask, Runner, SimulatedClock, Stage};
+//! use teleopd::runner::{Bus, Clock, MasterTask, Runner, SimulatedClock};
 //!
 //! // The master alone for 50 ms of simulated time: one glove sample (and
 //! // one intent) per 10 ms glove period, each stamped on the glove's grid.
@@ -32,7 +32,7 @@
 //!     runner.turn(&clock, &mut bus.port_of(runner.role())).unwrap();
 //!     clock.advance(1_000_000);
 //! }
-//! let gloves: Vec<u64> = bus.sent().iter().filter_map(|m| m.as_glove()).map(|g| g.header.stamp_ns).collect();
+//! let gloves: Vec<u64> = bus.sent().iter().filter_map(|m| m.msg.as_glove()).map(|g| g.header.stamp_ns).collect();
 //! assert_eq!(gloves, [1_000_000_000, 1_010_000_000, 1_020_000_000, 1_030_000_000, 1_040_000_000]);
 //! ```
 
