@@ -95,10 +95,12 @@ fn sim_and_run_send_the_same_intent_for_every_glove_sample_and_the_same_commands
     let (sim_intents, run_intents) =
         (read_topic::<Intent>(&sim, services::INTENT_TX).unwrap(), read_topic::<Intent>(&run, services::INTENT_TX).unwrap());
     assert!(run_intents.len() + 5 >= n, "{} intents for {n} glove samples", run_intents.len());
-    let mut compared = 0;
+    let (mut compared, mut predicted) = (0, 0);
     for ((_, s), (_, r)) in sim_intents.iter().zip(&run_intents).take(n) {
         assert_eq!(s.glove_seq, r.glove_seq);
-        assert_eq!(r.lookahead_steps, 5, "the fixed lookahead");
+        // (none until the predictor's window is full)
+        assert!([0, 5].contains(&r.lookahead_steps), "the fixed lookahead: {}", r.lookahead_steps);
+        predicted += (r.is_predicted == 1) as usize;
         assert_eq!(
             shifted(*s, 0, |m| &mut m.header),
             shifted(*r, offset, |m| &mut m.header),
@@ -107,7 +109,7 @@ fn sim_and_run_send_the_same_intent_for_every_glove_sample_and_the_same_commands
         );
         compared += 1;
     }
-    assert!(compared > 300, "{compared} intents compared");
+    assert!(compared > 300 && predicted > 250, "{compared} intents compared, {predicted} predicted");
     let moved = run_intents.iter().map(|(_, i)| i.theta.iter().map(|x| x.abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
     assert!(moved > 0.02, "the operator moved: {moved} rad");
 
