@@ -4,13 +4,11 @@
 //! heartbeats and statistics and exits cleanly when `stop` turns true
 //! (SIGINT/SIGTERM).
 
+use anyhow::{Context, Result};
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use anyhow::{Context, Result};
-use telehand_msgs::{
-    GloveSample, HandCommand, HandState, HapticFeedback, Heartbeat, Intent, StageStats, services,
-};
+use telehand_msgs::{GloveSample, HandCommand, HandState, HapticFeedback, Heartbeat, Intent, StageStats, services};
 
 use crate::clock::{RateLoop, now_ns};
 use crate::config::{Config, GloveSourceKind, Stage};

@@ -76,8 +76,10 @@ fn sim_and_run_send_the_same_intent_for_every_glove_sample_and_the_same_commands
     teleopd(&config, &["run"]);
     let run = dir.path().join("run").join("teleopd.mcap");
 
-    let (sim_glove, run_glove) =
-        (read_topic::<GloveSample>(&sim, services::GLOVE).unwrap(), read_topic::<GloveSample>(&run, services::GLOVE).unwrap());
+    let (sim_glove, run_glove) = (
+        read_topic::<GloveSample>(&sim, services::GLOVE).unwrap(),
+        read_topic::<GloveSample>(&run, services::GLOVE).unwrap(),
+    );
     assert!(run_glove.len() as f64 > 0.75 * SECONDS * 100.0, "{} glove samples in the run", run_glove.len());
     let offset = run_glove[0].1.header.stamp_ns - sim_glove[0].1.header.stamp_ns;
     let n = run_glove.len().min(sim_glove.len());
@@ -92,8 +94,10 @@ fn sim_and_run_send_the_same_intent_for_every_glove_sample_and_the_same_commands
         );
     }
 
-    let (sim_intents, run_intents) =
-        (read_topic::<Intent>(&sim, services::INTENT_TX).unwrap(), read_topic::<Intent>(&run, services::INTENT_TX).unwrap());
+    let (sim_intents, run_intents) = (
+        read_topic::<Intent>(&sim, services::INTENT_TX).unwrap(),
+        read_topic::<Intent>(&run, services::INTENT_TX).unwrap(),
+    );
     assert!(run_intents.len() + 5 >= n, "{} intents for {n} glove samples", run_intents.len());
     let (mut compared, mut predicted) = (0, 0);
     for ((_, s), (_, r)) in sim_intents.iter().zip(&run_intents).take(n) {
@@ -110,7 +114,8 @@ fn sim_and_run_send_the_same_intent_for_every_glove_sample_and_the_same_commands
         compared += 1;
     }
     assert!(compared > 300 && predicted > 250, "{compared} intents compared, {predicted} predicted");
-    let moved = run_intents.iter().map(|(_, i)| i.theta.iter().map(|x| x.abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+    let moved =
+        run_intents.iter().map(|(_, i)| i.theta.iter().map(|x| x.abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
     assert!(moved > 0.02, "the operator moved: {moved} rad");
 
     // Commands: the same ones in both, IMPEDANCE_HZ of every PLANT_HZ

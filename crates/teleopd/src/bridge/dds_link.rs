@@ -62,10 +62,7 @@ enum FarSite {
         states: ros2_client::Subscription<HopFrame<HandState>>,
     },
     /// At the robot: hand states leave over DDS, intents arrive.
-    Robot {
-        states: ros2_client::Publisher<HopFrame<HandState>>,
-        intents: ros2_client::Subscription<HopFrame<Intent>>,
-    },
+    Robot { states: ros2_client::Publisher<HopFrame<HandState>>, intents: ros2_client::Subscription<HopFrame<Intent>> },
 }
 
 /// The link's [`Ports`] with the far site over DDS: this host's side on

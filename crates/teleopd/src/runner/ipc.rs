@@ -202,10 +202,8 @@ impl IpcPorts {
     pub fn woken(mut self, mode: WaitMode, poll_ns: Option<u64>) -> Result<Self> {
         self.listener = Some(self.transport.wake_listener(self.role.name(), mode)?);
         (self.mode, self.poll_ns) = (mode, poll_ns);
-        self.vitals = Some((
-            self.transport.publisher(services::HEARTBEAT)?,
-            self.transport.publisher(services::STAGE_STATS)?,
-        ));
+        self.vitals =
+            Some((self.transport.publisher(services::HEARTBEAT)?, self.transport.publisher(services::STAGE_STATS)?));
         Ok(self)
     }
 

@@ -41,7 +41,10 @@ impl MasterTask {
         let live = matches!(input, GloveInput::Live(_));
         Ok(Self {
             master: MasterStage::new(config, input)?,
-            feedback: FeedbackRenderer::new(config.master.feedback_rate_hz, (config.master.feedback_hold_ms * 1e6) as u64),
+            feedback: FeedbackRenderer::new(
+                config.master.feedback_rate_hz,
+                (config.master.feedback_hold_ms * 1e6) as u64,
+            ),
             glove: RateLoop::starting_at(config.master.glove_rate_hz, start_ns),
             live,
             readable: false,
