@@ -101,6 +101,12 @@ impl FeedbackRenderer {
         true
     }
 
+    /// When the next feedback is due (ns); `None` before the first render
+    /// (due at once).
+    pub fn next_due(&self) -> Option<u64> {
+        self.next_ns
+    }
+
     /// The feedback to render at `now`, when one is due (every period,
     /// on the period's own grid).
     pub fn render(&mut self, now: u64) -> Option<HapticFeedback> {

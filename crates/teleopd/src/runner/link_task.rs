@@ -51,16 +51,17 @@ impl Stage for LinkTask {
         self.link.next_delivery()
     }
 
-    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<()> {
+    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<bool> {
         let (intents, states) = (&mut self.intents, &mut self.states);
         self.link.pop(now, |i| intents.push(i), |s| states.push(s));
+        let delivered = !intents.is_empty() || !states.is_empty();
         for i in intents.drain(..) {
             out.push(services::INTENT_RX, Msg::Intent(i));
         }
         for s in states.drain(..) {
             out.push(services::HAND_STATE_RX, Msg::HandState(s));
         }
-        Ok(())
+        Ok(delivered)
     }
 
     fn fill_stats(&mut self, s: &mut StageStats) {

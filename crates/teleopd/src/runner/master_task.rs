@@ -22,15 +22,15 @@ const MAX_GLOVE_PERIODS_BEHIND: u64 = 32;
 ///   descriptor is readable, every queued sample in order.
 ///
 /// Out: per sample, the intent (`INTENT_TX`) first, then the sample
-/// (`GLOVE`); the haptic feedback (`FEEDBACK`) when due, after the tick's
-/// intents, or as soon as a hand state arrives.
+/// (`GLOVE`); the haptic feedback (`FEEDBACK`) on its own grid
+/// (`master.feedback_rate_hz`), after a glove period's intents when both
+/// are due.
 pub struct MasterTask {
     master: MasterStage,
     feedback: FeedbackRenderer,
     glove: RateLoop,
     live: bool,
     readable: bool,
-    state_arrived: bool,
     finished: bool,
 }
 
@@ -48,7 +48,6 @@ impl MasterTask {
             glove: RateLoop::starting_at(config.master.glove_rate_hz, start_ns),
             live,
             readable: false,
-            state_arrived: false,
             finished: false,
         })
     }
@@ -96,7 +95,6 @@ impl Stage for MasterTask {
         if let (services::HAND_STATE_RX, Msg::HandState(s)) = (service, msg) {
             self.master.on_hand_state(s, at);
             self.feedback.on_state(s, at);
-            self.state_arrived = true;
         }
     }
 
@@ -109,12 +107,15 @@ impl Stage for MasterTask {
     }
 
     fn next_deadline(&self) -> Option<u64> {
-        if self.readable || self.state_arrived { Some(0) } else { Some(self.glove.next_ns()) }
+        if self.readable {
+            return Some(0);
+        }
+        Some(self.glove.next_ns().min(self.feedback.next_due().unwrap_or(0)))
     }
 
-    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<()> {
-        self.state_arrived = false;
+    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<bool> {
         let readable = std::mem::take(&mut self.readable);
+        let ticks = self.glove.ticks;
         if self.live {
             // A live glove may have queued several samples since the last
             // tick (its clock is not ours): each goes through the
@@ -133,7 +134,7 @@ impl Stage for MasterTask {
         if let Some(f) = self.feedback.render(now) {
             out.push(services::FEEDBACK, Msg::Feedback(f));
         }
-        Ok(())
+        Ok(self.glove.ticks > ticks || readable)
     }
 
     fn fill_stats(&mut self, s: &mut StageStats) {

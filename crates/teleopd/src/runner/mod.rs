@@ -141,7 +141,10 @@ pub trait Stage {
     fn next_deadline(&self) -> Option<u64>;
 
     /// Does what is due at `now`, putting what it sends into `out`.
-    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<()>;
+    /// Returns whether it took a step of its own loop (a glove period, a
+    /// delivery, a plant tick): those are what the step times in its
+    /// statistics count.
+    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<bool>;
 
     /// The stage's own figures in its statistics (the runner has filled
     /// the header, the stage id and the step times).
@@ -218,9 +221,11 @@ impl<S: Stage> Runner<S> {
             stage.on_readable(now);
         }
         if stage.next_deadline().is_some_and(|d| d <= now) {
-            stage.tick(now, &mut self.out)?;
+            let stepped = stage.tick(now, &mut self.out)?;
             ports.send(&mut self.out)?;
-            self.vitals.step_took(clock.now().saturating_sub(now));
+            if stepped {
+                self.vitals.step_took(clock.now().saturating_sub(now));
+            }
         }
         if let Some((heartbeat, mut stats)) = self.vitals.due(now) {
             self.stage.fill_stats(&mut stats);

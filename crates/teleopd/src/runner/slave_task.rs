@@ -89,9 +89,9 @@ impl Stage for SlaveTask {
         Some(self.plant.next_ns())
     }
 
-    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<()> {
+    fn tick(&mut self, now: u64, out: &mut Outbox) -> Result<bool> {
         if self.plant.take_tick(now).is_none() {
-            return Ok(());
+            return Ok(false);
         }
         let (command, state) = self.slave.tick(now)?;
         if self.commands.sends(command.header.seq) {
@@ -100,7 +100,7 @@ impl Stage for SlaveTask {
         if let Some(s) = state {
             out.push(services::HAND_STATE_TX, Msg::HandState(s));
         }
-        Ok(())
+        Ok(true)
     }
 
     fn fill_stats(&mut self, s: &mut StageStats) {
