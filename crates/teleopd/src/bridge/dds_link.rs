@@ -138,7 +138,7 @@ impl Ports for DdsLinkPorts {
 }
 
 /// `teleopd link` with `dds.transport = "dds"`: the [`LinkTask`] on the
-/// monotonic clock with [`DdsLinkPorts`]. At the operator site it runs the
+/// monotonic clock with the DDS link ports (above). At the operator site it runs the
 /// configured channel model; at the robot site both channels are `ideal`
 /// (what arrives is delivered at once: the impairment is the operator
 /// side's and the real network's).
