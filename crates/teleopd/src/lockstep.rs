@@ -9,11 +9,11 @@ use std::path::Path;
 use anyhow::Result;
 use telehand_msgs::{GloveSample, HandState, Intent, services};
 
-use crate::config::Config;
-use crate::pipeline::{GloveInput, LinkStage};
+use crate::config::{Config, Stage as Role};
+use crate::pipeline::{GloveInput, LinkStage, SlaveStage};
 use crate::recorder::Recorder;
 use crate::report::Summary;
-use crate::runner::{Bus, Clock, LinkTask, MasterTask, Msg, Recorded, Runner, SimulatedClock, SlaveTask, Stage};
+use crate::runner::{Bus, Clock, LinkTask, MasterTask, Msg, Recorded, Runner, SimulatedClock, SlaveTask, Stage as _};
 
 /// What happened at one instant of a simulated run, for callers that score
 /// it (`teleopd eval`); times are the simulated clock's (ns).
@@ -45,12 +45,7 @@ pub fn run_observed(
     record: Option<&Path>,
     mut observe: impl FnMut(Event<'_>),
 ) -> Result<Summary> {
-    let t0 = START_NS;
-    let clock = SimulatedClock::starting_at(t0);
-    let mut master = Runner::new(MasterTask::new(config, input, t0)?, 0);
-    let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
-    let mut link = Runner::new(LinkTask::new(link), 0);
-    let mut slave = Runner::new(SlaveTask::new(config, t0)?, 0);
+    let mut run = Lockstep::new(config, input)?;
     let mut recorder = record.map(Recorder::create).transpose()?;
     if let Some(r) = recorder.as_mut() {
         r.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
@@ -69,30 +64,90 @@ pub fn run_observed(
         }
         Ok(())
     };
-
-    // One turn of each stage per plant period: the master's intents reach
-    // the link and the link's deliveries the slave in the same period, the
-    // slave's hand states the link in the next (sent at this one's time).
-    let step_ns = (1e9 / config.slave.plant_hz).round() as u64;
-    let end = t0.saturating_add((duration_s * 1e9) as u64);
-    let mut bus = Bus::new();
-    while clock.now() < end {
-        master.turn(&clock, &mut bus.port_of(master.role()))?;
-        if master.stage().is_finished() {
-            break;
-        }
-        link.turn(&clock, &mut bus.port_of(link.role()))?;
-        slave.turn(&clock, &mut bus.port_of(slave.role()))?;
-        bus.take_sent(&mut tap)?;
-        clock.advance(step_ns);
-    }
-    bus.take_sent(&mut tap)?;
+    let end = START_NS.saturating_add((duration_s * 1e9) as u64);
+    while run.now() < end && run.step(&mut tap)? {}
     if let Some(r) = recorder {
         r.finish()?;
     }
-    let seconds = (clock.now() - t0) as f64 * 1e-9;
-    let (master, link, slave) = (master.stage_mut(), link.stage_mut(), slave.stage_mut());
-    Ok(Summary::from_stages(master.master_mut(), link.link(), slave.slave_mut(), seconds))
+    Ok(run.summary())
+}
+
+/// The master, link and slave on one [`SimulatedClock`] over one [`Bus`],
+/// one plant period at a time: what [`run`] drives, and what the Python
+/// bindings drive with MuJoCo as the external plant
+/// (`telehand.sim.pipeline.teleoperate`).
+pub struct Lockstep {
+    clock: SimulatedClock,
+    master: Runner<MasterTask>,
+    link: Runner<LinkTask>,
+    slave: Runner<SlaveTask>,
+    bus: Bus,
+    step_ns: u64,
+}
+
+impl Lockstep {
+    /// The three stages of `config` reading `input`, at [`START_NS`].
+    pub fn new(config: &Config, input: GloveInput) -> Result<Self> {
+        let t0 = START_NS;
+        let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
+        Ok(Self {
+            clock: SimulatedClock::starting_at(t0),
+            master: Runner::new(MasterTask::new(config, input, t0)?, 0),
+            link: Runner::new(LinkTask::new(link), 0),
+            slave: Runner::new(SlaveTask::new(config, t0)?, 0),
+            bus: Bus::new(),
+            step_ns: (1e9 / config.slave.plant_hz).round() as u64,
+        })
+    }
+
+    /// The simulated clock's now (ns).
+    pub fn now(&self) -> u64 {
+        self.clock.now()
+    }
+
+    /// One plant period (1 / `slave.plant_hz`): each stage's turn, master,
+    /// link, slave, so the master's intents reach the link and the link's
+    /// deliveries the slave in the same period, the slave's hand states the
+    /// link in the next (sent at this one's time); hands every message
+    /// sent to `tap`, in order, then moves the clock on. Returns false
+    /// (the clock not moved) when the master's input has run out.
+    pub fn step(&mut self, mut tap: impl FnMut(&Recorded) -> Result<()>) -> Result<bool> {
+        let bus = &mut self.bus;
+        self.master.turn(&self.clock, &mut bus.port_of(Role::Master))?;
+        if self.master.stage().is_finished() {
+            bus.take_sent(&mut tap)?;
+            return Ok(false);
+        }
+        self.link.turn(&self.clock, &mut bus.port_of(Role::Link))?;
+        self.slave.turn(&self.clock, &mut bus.port_of(Role::Slave))?;
+        bus.take_sent(&mut tap)?;
+        self.clock.advance(self.step_ns);
+        Ok(true)
+    }
+
+    /// A message from outside the three stages (an external plant's
+    /// measured state on `PLANT_STATE`) for stage `to`, arriving now: it
+    /// reaches the stage at its next turn.
+    pub fn deliver(&mut self, to: Role, service: &'static str, msg: Msg) {
+        self.bus.deliver(to, Recorded { at: self.clock.now(), service, msg });
+    }
+
+    /// The slave stage (its goal, its figures).
+    pub fn slave(&self) -> &SlaveStage {
+        self.slave.stage().slave()
+    }
+
+    /// The link stage (its channels' statistics).
+    pub fn link(&self) -> &LinkStage {
+        self.link.stage().link()
+    }
+
+    /// The run's figures so far, as `teleopd sim` reports them.
+    pub fn summary(&mut self) -> Summary {
+        let seconds = (self.clock.now() - START_NS) as f64 * 1e-9;
+        let (master, link, slave) = (self.master.stage_mut(), self.link.stage(), self.slave.stage_mut());
+        Summary::from_stages(master.master_mut(), link.link(), slave.slave_mut(), seconds)
+    }
 }
 
 /// Writes one sent message to the recording, logged at its send time.
@@ -104,5 +159,78 @@ fn write(r: &mut Recorder, m: &Recorded) -> Result<()> {
         Msg::Command(x) => r.write(m.service, m.at, stamp, x),
         Msg::HandState(x) => r.write(m.service, m.at, stamp, x),
         Msg::Feedback(x) => r.write(m.service, m.at, stamp, x),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use telehand_msgs::{HandMode, HandState};
+
+    use super::*;
+
+    /// With `slave.plant = "external"` the plant is whoever calls
+    /// [`Lockstep::deliver`]: here the hand states of a run on the Rust
+    /// plant, fed back one plant period later. Until the first arrives the
+    /// slave commands nothing (`Idle`, zero torque); from then on it
+    /// controls on them (`Track`, torques), and what it reports is what
+    /// was delivered.
+    #[test]
+    fn an_external_plant_is_whoever_delivers_plant_states() {
+        let rust = Config::default();
+        let mut external = rust.clone();
+        external.slave.plant = "external".into();
+        external.slave.state_rate_hz = external.slave.plant_hz; // a state every tick, as a plant sends
+        let mut reference = Lockstep::new(&external, GloveInput::Synthetic).unwrap();
+        // The measured states: the Rust plant's, every plant tick.
+        let mut rust = rust;
+        rust.slave.state_rate_hz = rust.slave.plant_hz;
+        let mut plant = Lockstep::new(&rust, GloveInput::Synthetic).unwrap();
+        let mut states: Vec<HandState> = Vec::new();
+        let mut commands: Vec<HandCommand> = Vec::new();
+        let mut reported: Vec<HandState> = Vec::new();
+        let mut delivered: Vec<HandState> = Vec::new();
+        for tick in 0..600 {
+            states.clear();
+            plant
+                .step(|r| {
+                    if let (services::HAND_STATE_TX, Msg::HandState(s)) = (r.service, r.msg) {
+                        states.push(s);
+                    }
+                    Ok(())
+                })
+                .unwrap();
+            reference
+                .step(|r| {
+                    match (r.service, r.msg) {
+                        (services::HAND_COMMAND, Msg::Command(c)) => commands.push(c),
+                        (services::HAND_STATE_TX, Msg::HandState(s)) => reported.push(s),
+                        _ => {}
+                    }
+                    Ok(())
+                })
+                .unwrap();
+            if tick >= 100 {
+                for s in &states {
+                    let mut s = *s;
+                    s.header.stamp_ns = reference.now();
+                    reference.deliver(Role::Slave, services::PLANT_STATE, Msg::HandState(s));
+                    delivered.push(s);
+                }
+            }
+        }
+        let before: Vec<&HandCommand> = commands.iter().filter(|c| c.header.stamp_ns <= START_NS + 100_000_000).collect();
+        assert!(!before.is_empty());
+        assert!(before.iter().all(|c| c.mode == HandMode::Idle as u32 && c.tau.iter().all(|&t| t == 0.0)));
+        let last = commands.last().unwrap();
+        assert_eq!(last.mode, HandMode::Track as u32, "{last:?}");
+        assert!(last.tau.iter().any(|&t| t != 0.0));
+        // What the slave reports is the measurement delivered for that tick.
+        let first = delivered[0].header.stamp_ns;
+        let after: Vec<&HandState> = reported.iter().filter(|r| r.header.stamp_ns >= first).collect();
+        assert!(after.len() > 400, "{} hand states reported", after.len());
+        for r in after {
+            let d = delivered.iter().find(|d| d.header.stamp_ns == r.header.stamp_ns).expect("a state for the tick");
+            assert_eq!((r.q, r.qd, r.object), (d.q, d.qd, d.object));
+        }
     }
 }

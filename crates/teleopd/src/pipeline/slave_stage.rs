@@ -163,6 +163,12 @@ impl SlaveStage {
         self.goal_lookahead_ns
     }
 
+    /// The goal in force: the object's rotation (rad, rotation vector in
+    /// the palm frame) the controller is taking it to.
+    pub fn goal_theta(&self) -> [f64; 3] {
+        self.goal_theta.into()
+    }
+
     /// Whether the hand state comes from an external plant.
     pub fn has_external_plant(&self) -> bool {
         matches!(self.plant, Plant::External { .. })

@@ -54,6 +54,13 @@ impl Bus {
         r
     }
 
+    /// Hands `r`, sent from outside the bus's stages (an external plant),
+    /// to stage `to` at its next turn, and logs it like what the stages send.
+    pub fn deliver(&mut self, to: Role, r: Recorded) {
+        self.queue(to).push_back(r);
+        self.sent.push(r);
+    }
+
     fn queue(&mut self, role: Role) -> &mut VecDeque<Recorded> {
         let i = match self.queues.iter().position(|q| q.0 == role) {
             Some(i) => i,
