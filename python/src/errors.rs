@@ -28,6 +28,12 @@ create_exception!(
 create_exception!(_telehand, PredictorError, TelehandError, "A predictor cannot be loaded or was fed a bad sample.");
 create_exception!(_telehand, ControllerError, TelehandError, "The controller, grasp or hand plant failed.");
 create_exception!(_telehand, LinkError, TelehandError, "A link-emulator profile is invalid or unknown.");
+create_exception!(
+    _telehand,
+    StageError,
+    TelehandError,
+    "teleopd's stages cannot be built from the configuration, or one of them failed a step."
+);
 
 static SHAPE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static DTYPE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
@@ -99,6 +105,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ("PredictorError", py.get_type::<PredictorError>()),
         ("ControllerError", py.get_type::<ControllerError>()),
         ("LinkError", py.get_type::<LinkError>()),
+        ("StageError", py.get_type::<StageError>()),
     ] {
         m.add(name, ty)?;
     }
@@ -144,4 +151,10 @@ pub fn controller(e: telehand_controller::ControllerError) -> PyErr {
 
 pub fn link(e: telehand_link_emulator::Error) -> PyErr {
     LinkError::new_err(e.to_string())
+}
+
+/// A `StageError` with teleopd's message (its configuration errors name the
+/// layer and the key).
+pub fn stage(msg: String) -> PyErr {
+    StageError::new_err(msg)
 }

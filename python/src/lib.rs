@@ -16,6 +16,7 @@ mod glove;
 mod intent;
 mod kinematics;
 mod link;
+mod lockstep;
 mod msgs;
 mod predictor;
 
@@ -31,6 +32,7 @@ fn _telehand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     predictor::register(m)?;
     controller::register(m)?;
     link::register(m)?;
+    lockstep::register(m)?;
     msgs::register(m)?;
     Ok(())
 }

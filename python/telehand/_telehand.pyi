@@ -34,6 +34,7 @@ __all__ = [
     "IntentError",
     "IntentEstimator",
     "LinkError",
+    "Lockstep",
     "Model",
     "ModelError",
     "ObjectModel",
@@ -42,6 +43,7 @@ __all__ = [
     "PredictorError",
     "SampleRejected",
     "ShapeError",
+    "StageError",
     "TelehandError",
     "__version__",
     "compute_generalized_gravity",
@@ -101,6 +103,9 @@ class ControllerError(TelehandError):
 
 class LinkError(TelehandError):
     """A link-emulator profile is invalid or unknown."""
+
+class StageError(TelehandError):
+    """teleopd's stages cannot be built from the configuration, or one of them failed a step."""
 
 # ---- kinematics ------------------------------------------------------------
 
@@ -411,6 +416,34 @@ class Channel:
     @property
     def profile_name(self) -> str: ...
     def stats(self) -> dict[str, float]: ...
+
+# ---- the daemon's stages -----------------------------------------------------
+
+@final
+class Lockstep:
+    """teleopd's master, link and slave on a simulated clock, one plant period a step."""
+    def __new__(cls, layers: list[tuple[str, str]]) -> Lockstep: ...
+    @property
+    def now_ns(self) -> int: ...
+    @property
+    def period_ns(self) -> int: ...
+    @property
+    def external_plant(self) -> bool: ...
+    def step(self) -> list[tuple[str, dict[str, Any]]] | None: ...
+    def measured(
+        self,
+        q: _ArrayLike,
+        qd: _ArrayLike,
+        tau: _ArrayLike,
+        position: _ArrayLike,
+        orientation: _ArrayLike,
+        object_rotation: _ArrayLike,
+        contact_normal_n: _ArrayLike,
+        intent_seq: int = 0,
+    ) -> None: ...
+    def goal(self) -> npt.NDArray[np.float64]: ...
+    def summary(self) -> dict[str, Any]: ...
+    def link_stats(self) -> dict[str, float]: ...
 
 # ---- messages --------------------------------------------------------------
 
