@@ -1,12 +1,17 @@
-"""The one-call teleoperation loop on MuJoCo: operator -> estimator ->
-predictor -> emulated 5g link -> Rust controller -> simulated hand."""
+"""The one-call teleoperation loop on MuJoCo through teleopd's own stages:
+operator -> the daemon's master (estimator, predictor) -> its emulated 5g
+link -> its slave (the Rust controller) -> the simulated hand."""
+
+import os
 
 import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
 
-from telehand.sim.pipeline import teleoperate  # noqa: E402
+import telehand as th  # noqa: E402
+from telehand.sim.objects import by_key  # noqa: E402
+from telehand.sim.pipeline import MUJOCO_CONFIG, operator_seed, pipeline_config, teleoperate  # noqa: E402
 
 
 def test_teleoperation_over_5g_holds_the_cube_and_follows():
@@ -22,6 +27,12 @@ def test_teleoperation_over_5g_holds_the_cube_and_follows():
     # MuJoCo hand's gain over 2 s is low: docs/fidelity-mujoco.md).
     assert np.abs(r.estimated[:, 2]).max() > 0.1
     assert s["tracking_rms_rad"] < 0.2
+    # The daemon's master scores the same: its tracking error is the hand
+    # states it got back over the link against its intents at their instants.
+    assert abs(s["daemon"]["tracking_rms_rad"] - s["tracking_rms_rad"]) < 0.02
+    # The object turned with the goal: about z, and the same way.
+    assert np.abs(r.achieved[:, 2]).max() > 0.05
+    assert np.sign(r.achieved[-1, 2]) == np.sign(r.estimated[-1, 2])
 
 
 def test_deterministic_and_prediction_beats_holding():
@@ -30,3 +41,65 @@ def test_deterministic_and_prediction_beats_holding():
     assert np.array_equal(a.achieved, b.achieved)
     hold = teleoperate("O4", "z", duration=2.0, predictor="hold", seed=5)
     assert a.summary["prediction_rms_rad"] < hold.summary["prediction_rms_rad"]
+
+
+def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same_operator():
+    # The reference: the crates' own bindings composed here, one call each
+    # (operator samples -> glove estimator with the shipped calibration ->
+    # one predictor per axis asked `lookahead` ahead), fed the glove stamps
+    # the daemon's master put on its samples.
+    seed, duration, lookahead = 4, 1.0, 4
+    r = teleoperate("O4", "z", duration=duration, predictor="attention-cnn", link="ideal", lookahead=lookahead,
+                    seed=seed)
+    so = by_key("O4")
+    size = so.size if so.shape == "cube" else 2 * so.size
+    op = th.Operator(profile="steady", shape=so.shape, size=size, axis="z", duration=duration, rate=100.0,
+                     seed=operator_seed(seed))
+    est = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
+    preds = [th.Predictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors")) for _ in range(3)]
+    theta, predicted, truth = [], [], []
+    for k, t in enumerate(r.t):
+        sample = op.next_sample()
+        assert sample is not None
+        stamp = 1_000_000_000 + round(t * 1e9)  # the simulated clock starts at 1 s
+        e = est.step(th.GloveSample(seq=k, stamp_ns=stamp, encoders=sample.encoders))
+        th_k = np.asarray(e.theta)
+        p_k = th_k.copy()
+        for a, p in enumerate(preds):
+            p.push(stamp, float(th_k[a]))
+            v = p.predict(lookahead)
+            if v is not None:
+                p_k[a] = v
+        theta.append(th_k)
+        predicted.append(p_k)
+        truth.append(th.mirror_rotation(np.asarray(sample.truth_rotation)))
+    assert len(r.t) == round(duration * 100)
+    np.testing.assert_allclose(r.truth, np.asarray(truth), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.estimated, np.asarray(theta), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.predicted, np.asarray(predicted), rtol=0, atol=1e-9)
+    assert np.abs(r.estimated[:, 2]).max() > 0.02  # the operator moved
+
+
+def test_the_summary_is_the_daemons_report_of_the_same_run():
+    r = teleoperate("O4", "z", duration=1.0, predictor="hold", link="5g", seed=2)
+    d, link = r.summary["daemon"], r.summary["link_stats"]
+    # one intent per glove sample, all through the daemon's link
+    assert d["intents_sent"] == link["sent"] == len(r.t) == 100
+    assert 0 < d["slave_applied"] <= link["delivered"]
+    assert 15.0 < d["link_delay_ms"][0] < 25.0
+    assert abs(d["seconds"] - 1.0) < 1e-9
+    # the daemon measured its round trip over the link and the slave's
+    # goal error on MuJoCo's measured states
+    assert d["round_trip_ms"][0] > 30.0
+    assert np.isfinite(d["goal_error_rms_rad"])
+
+
+def test_configuration_errors_name_the_layer_and_the_key():
+    text = pipeline_config("cube", 0.05, "z", 1.0, "hold", "5g", 4, "steady", 0).replace(
+        '[link]\n', '[link]\nlatency_ms = 3\n')
+    with pytest.raises(th.StageError, match="telehand.sim.pipeline.*latency_ms"):
+        th.Lockstep([(str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text()), ("telehand.sim.pipeline", text)])
+    with pytest.raises(th.StageError, match="bad.toml"):
+        th.Lockstep([("bad.toml", "[slave\n")])
+    with pytest.raises(th.ArgumentError, match="predictor"):
+        teleoperate("O4", "z", duration=0.1, predictor="oracle")

@@ -1,7 +1,7 @@
 """The operator's view on MuJoCo: the twelve objects O1-O12 about x, y and z
 through the whole pipeline (`telehand.sim.pipeline.teleoperate`: operator ->
-glove estimator with the shipped calibration -> predictor -> link -> the
-Rust controller -> MuJoCo), scored against the operator's true rotation
+teleopd's master (glove estimator with the shipped calibration, predictor)
+-> its link -> its slave (the Rust controller) -> MuJoCo), scored against the operator's true rotation
 with the fit of `teleopd eval` (docs/fidelity.md).
 
     python -m telehand.sim.fidelity --out docs/fidelity-mujoco.md
@@ -100,8 +100,9 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"Command: `python -m telehand.sim.fidelity --out {args.out}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
-        "`calibration/synthetic-steady.toml`, the daemon's controller as config/teleopd-mujoco.toml sets it (100 Hz "
-        "resolved rate, goal rate fed forward, eta 4, at most 1 rad/s) on the simulation's gains, MuJoCo as the hand. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
+        "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
+        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, goal rate fed forward, eta 4, at most 1 rad/s, "
+        "the MuJoCo gains, the grasp planned 3 mm inside), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
         "",

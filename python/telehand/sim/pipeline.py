@@ -1,12 +1,27 @@
-"""The whole teleoperation loop in one call, on MuJoCo:
+"""The whole teleoperation loop in one call, on MuJoCo, through the
+daemon's own stages:
 
-synthetic operator (glove encoders) -> intent estimator (Algorithm 2) ->
-predictor (per axis, lookahead m) -> emulated link (e.g. 5g) -> the Rust
-controller -> the simulated Allegro hand holding one of the paper's objects.
+synthetic operator (glove encoders) -> teleopd's master (intent estimator,
+predictor per axis, lookahead m) -> teleopd's link (e.g. 5g) -> teleopd's
+slave (the Rust controller) -> the simulated Allegro hand holding one of
+the paper's objects.
+
+The master, link and slave are teleopd's (``telehand.Lockstep``: the loop
+of ``teleopd sim``, the stages the processes of ``teleopd run`` run), built
+from the daemon's MuJoCo configuration (``config/teleopd-mujoco.toml``)
+with the call's operator, object, predictor, link, lookahead and seed on
+top; MuJoCo is the slave's external plant, as ``python -m
+telehand.sim.plant`` is for the daemon (the same ``TorqueHand``, holding
+the slave's object: the paper object's shape and size, 50 g of plastic), here
+stepped in the same thread: the slave's commands in (zero-order hold), the
+measured hand and object state out, once per plant period. Nothing of the
+master, the link or the slave is re-implemented here, so the figures are
+the daemon's on MuJoCo; ``summary["daemon"]`` holds the daemon's own
+report of the run.
 
 Everything runs on one simulated clock, so a call is deterministic for a
-seed. The goal the robot receives is the *estimated* (and predicted) intent,
-as in the daemon; the trace keeps the operator's true rotation beside it.
+seed. The goal the robot receives is the *estimated* (and predicted)
+intent; the trace keeps the operator's true rotation beside it.
 
 >>> from telehand.sim.pipeline import teleoperate
 >>> r = teleoperate("O4", "z", duration=2.0)      # doctest: +SKIP
@@ -15,6 +30,7 @@ as in the daemon; the trace keeps the operator's true rotation beside it.
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass, field
 
@@ -22,50 +38,75 @@ import numpy as np
 
 import telehand as th
 
-from .evaluate import INSET, SIM_CONTROLLER, SOLREF, grasp_spec
-from .loop import Simulation
+from .hand import TorqueHand
 from .objects import by_key
 
 #: The lookahead the predictor is asked for when none is given: the 5g
 #: one-way delay (20 ms) plus the controller's response lag (~20 ms), at
 #: 100 Hz, as the daemon's automatic choice arrives at. (The robot's goal
-#: comes from the whole predicted trajectory, as in the daemon; this one
-#: sample is only what the trace calls `predicted`.)
+#: comes from the whole predicted trajectory; this one sample is only what
+#: the trace calls `predicted`.)
 DEFAULT_LOOKAHEAD = 4
 
-#: The daemon's controller with the MuJoCo plant (config/teleopd-mujoco.toml):
-#: resolved rate at 100 Hz with the goal's rate fed forward, eta 4 and at
-#: most 1 rad/s (MuJoCo's soft contacts shake loose at the Rust plant's
-#: eta 8), on the simulation's gains.
-PIPELINE_CONTROLLER = {
-    **SIM_CONTROLLER,
-    "resolved_rate": {"rate_hz": 100.0, "feed_forward": True, "eta": 4.0, "max_angular_speed": 1.0},
+#: The daemon's configuration with the MuJoCo plant: its controller gains
+#: and limits and the grasp inset are the pipeline's.
+MUJOCO_CONFIG = th.REPO_ROOT / "config" / "teleopd-mujoco.toml"
+
+#: The predictors teleopd knows (`master.predictor`) and their weights.
+PREDICTORS = {
+    "attention-cnn": "attention_cnn.safetensors",
+    "lstm": "lstm.safetensors",
+    "constant-velocity": None,
+    "kalman": None,
+    "hold": None,
 }
 
-#: The robot's response lag the slave adds to each intent's own delay when it
-#: picks the sample of the predicted trajectory (the daemon's first guess,
-#: master.response_lag_ms; the daemon then measures it online).
-RESPONSE_LAG_S = 0.02
-
-#: Samples of the predicted trajectory an intent carries (msgs::INTENT_HORIZON).
-HORIZON = 20
+def operator_seed(seed: int) -> int:
+    """The synthetic operator's seed of teleopd's first task for `run.seed`
+    (its master: seed × 1 000 003 + task index, wrapping at 64 bits)."""
+    return (seed * 1_000_003) % (1 << 64)
 
 
-def goal_from(theta, omega, horizon, age_s: float, period_s: float = 0.01):
-    """The slave's goal from one intent (`SlaveStage::goal_from`): the sample
-    of the predicted trajectory `age_s` + the response lag ahead of the
-    intent's glove sample, linearly interpolated, and the trajectory's rate
-    there; past its end, the end at rest. Without a trajectory, the estimate
-    and its rate."""
-    if horizon is None or len(horizon) == 0:
-        return np.asarray(theta), np.asarray(omega)
-    k = (age_s + RESPONSE_LAG_S) / period_s
-    pts = np.vstack([theta, horizon])
-    if k >= len(horizon):
-        return pts[-1], np.zeros(3)
-    i = int(np.floor(k))
-    s = k - i
-    return pts[i] + (pts[i + 1] - pts[i]) * s, (pts[i + 1] - pts[i]) / period_s
+def _toml(v: object) -> str:
+    """A TOML value: strings and numbers (JSON's forms are TOML's), arrays, inline tables."""
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_toml(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    if isinstance(v, float):
+        return repr(v)
+    return json.dumps(v)
+
+
+def pipeline_config(
+    shape: str, size: float, axis: str, duration: float, predictor: str, link: str, lookahead: int, profile: str,
+    seed: int,
+) -> str:
+    """The call's layer over ``config/teleopd-mujoco.toml`` (TOML): one task
+    of the synthetic operator, the object, the predictor and its weights,
+    a fixed lookahead, the link profile both ways, the seed; paths absolute
+    (the bindings may run anywhere)."""
+    if predictor not in PREDICTORS:
+        raise th.ArgumentError(f"unknown predictor {predictor!r} ({', '.join(PREDICTORS)})")
+    if lookahead < 0:
+        raise th.ArgumentError(f"lookahead {lookahead}: a number of samples >= 0")
+    sections: dict[str, dict[str, object]] = {
+        "run": {"seed": seed, "duration_s": float(duration)},
+        "master": {
+            "operator": profile,
+            "tasks": [{"axis": axis, "shape": shape, "size_m": float(size), "duration_s": float(duration)}],
+            "predictor": predictor,
+            "calibration": th.CALIBRATION,
+            "lookahead": lookahead,
+        },
+        "link": {"to_robot": link, "to_operator": link},
+        "slave": {"shape": shape, "size_m": float(size), "urdf": th.ALLEGRO_URDF},
+    }
+    weights = PREDICTORS[predictor]
+    if weights is not None:
+        sections["master"]["model"] = os.path.join(th.MODELS_DIR, weights)
+    return "\n".join(f"[{name}]\n" + "".join(f"{k} = {_toml(v)}\n" for k, v in keys.items())
+                     for name, keys in sections.items())
 
 
 @dataclass
@@ -83,18 +124,6 @@ class PipelineResult:
     summary: dict = field(default_factory=dict)
 
 
-def _predictor(kind: str) -> th.Predictor:
-    if kind == "attention-cnn":
-        return th.Predictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
-    if kind == "lstm":
-        return th.Predictor.load(os.path.join(th.MODELS_DIR, "lstm.safetensors"))
-    if kind == "constant-velocity":
-        return th.Predictor.constant_velocity(6, 20)
-    if kind == "hold":
-        return th.Predictor.hold(20)
-    raise th.ArgumentError(f"unknown predictor {kind!r} (attention-cnn, lstm, constant-velocity, hold)")
-
-
 def teleoperate(
     obj: str = "O4",
     axis: str = "z",
@@ -105,73 +134,54 @@ def teleoperate(
     profile: str = "steady",
     seed: int = 0,
 ) -> PipelineResult:
-    """Runs `duration` s of teleoperation of object `obj` (O1-O12) about
-    `axis` over the `link` profile with `predictor`; returns the trace and a
-    summary (tracking error of the object against the estimated intent at
-    the same instant, with and without the robot's lag; drops)."""
+    """Runs `duration` s of teleoperation of an object of the shape and
+    size of `obj` (O1-O12; the slave's and the daemon's MuJoCo plant's
+    object is 50 g of plastic whatever the paper's material) about `axis` over the `link` profile with `predictor` (teleopd's:
+    attention-cnn, lstm, constant-velocity, kalman, hold) asked `lookahead`
+    samples ahead; returns the trace and a summary (tracking error of the
+    object against the estimated intent at the same instant; prediction
+    error; drops; the link's counters; the daemon's own report)."""
     so = by_key(obj)
-    size = so.size if so.shape == "cube" else 2 * so.size
-    operator = th.Operator(profile=profile, shape=so.shape, size=size, axis=axis, duration=duration, rate=100.0, seed=seed)
-    # The daemon's estimator: the operator's grasp as the glove measures it,
-    # with the synthetic operator's shipped calibration.
-    estimator = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
-    preds = [_predictor(predictor) for _ in range(3)]
-    channel = th.Channel(link, seed, 1)
-    sim = Simulation(so, PIPELINE_CONTROLLER, inset=INSET, solref=SOLREF, grasp_spec=grasp_spec(so))
+    size = so.size if so.shape == "cube" else 2 * so.size  # the slave's size_m: side or diameter
+    layers = [
+        (str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text()),
+        ("telehand.sim.pipeline", pipeline_config(so.shape, size, axis, duration, predictor, link, lookahead, profile,
+                                                  seed)),
+    ]
+    run = th.Lockstep(layers)
+    if not run.external_plant:
+        raise th.ArgumentError(f"{MUJOCO_CONFIG}: slave.plant must be \"external\" (MuJoCo is the plant)")
+    # The daemon's MuJoCo plant: the slave's object (the paper object's
+    # shape and size; 50 g, plastic) in the grasp the slave plans on it.
+    inset = _slave_inset()
+    hand = TorqueHand(so.shape, size, inset)
+    dt = run.period_ns * 1e-9
+    names = th.service_names()
+    glove_svc, intent_svc, command_svc = names["GLOVE"], names["INTENT_TX"], names["HAND_COMMAND"]
 
-    glove_ns, tick_ns = 10_000_000, round(sim.control_dt * 1e9)
     rows: dict[str, list] = {k: [] for k in ("t", "truth", "estimated", "predicted", "applied", "achieved")}
-    applied = np.zeros(3)
-    newest = -1
-    latest = None
-    now = 0
-    next_glove = 0
-    end = round(duration * 1e9)
-    seq = 0
-    while now < end:
-        if now >= next_glove:
-            next_glove += glove_ns
-            sample = operator.next_sample()
-            if sample is None:
-                break
-            est = estimator.step(th.GloveSample(seq=sample.seq, stamp_ns=now, encoders=sample.encoders))
-            theta = np.asarray(est.theta)
-            predicted = theta.copy()
-            for k, p in enumerate(preds):
-                p.push(now, float(theta[k]))
-                v = p.predict(min(lookahead, p.max_lookahead)) if lookahead > 0 else None
-                if v is not None:
-                    predicted[k] = v
-            horizon = None
-            if predictor != "hold":
-                rows_h = []
-                for m in range(1, HORIZON + 1):
-                    vals = [p.predict(m) if m <= p.max_lookahead else None for p in preds]
-                    if any(v is None for v in vals):
-                        break
-                    rows_h.append(vals)
-                horizon = np.asarray(rows_h, dtype=np.float64).reshape(-1, 3)
-            channel.push((seq, now, theta, np.asarray(est.omega), horizon), now)
-            seq += 1
-            rows["t"].append(now * 1e-9)
-            rows["truth"].append(th.mirror_rotation(np.asarray(sample.truth_rotation)))
-            rows["estimated"].append(theta)
-            rows["predicted"].append(predicted)
-            rows["applied"].append(applied.copy())
-            rows["achieved"].append(sim.object_rotation())
-        for (s, stamp, theta_i, omega_i, horizon_i), *_ in channel.pop_ready(now):
-            if s > newest:  # never apply an older intent than the newest applied
-                newest = s
-                latest = (stamp, theta_i, omega_i, horizon_i)
-                goal, _ = goal_from(theta_i, omega_i, horizon_i, (now - stamp) * 1e-9)
-                sim.set_goal(goal)
-        if latest is not None:
-            stamp, theta_i, omega_i, horizon_i = latest
-            goal, rate = goal_from(theta_i, omega_i, horizon_i, (now - stamp) * 1e-9)
-            applied = goal
-            sim.controller.track(sim.goal_pose(goal), rate)
-        sim.tick()
-        now += tick_ns
+    t0 = run.now_ns
+    end = t0 + round(duration * 1e9)
+    intent_seq = 0
+    run.measured(**hand.measurement())  # the hand as it starts, for the slave's first tick
+    while run.now_ns < end:
+        sent = run.step()
+        if sent is None:
+            break
+        gloves = {m["seq"]: m for svc, m in sent if svc == glove_svc}
+        for svc, m in sent:
+            if svc == intent_svc:
+                g = gloves[m["glove_seq"]]
+                rows["t"].append((g["stamp_ns"] - t0) * 1e-9)
+                rows["truth"].append(th.mirror_rotation(g["truth_rotation"]))
+                rows["estimated"].append(m["theta"])
+                rows["predicted"].append(m["theta_predicted"])
+                rows["applied"].append(run.goal())
+                rows["achieved"].append(hand.sim.object_rotation())
+            elif svc == command_svc and hand.apply(m["tau"]):
+                intent_seq = m["intent_seq"]
+        hand.step(dt)
+        run.measured(**hand.measurement(), intent_seq=intent_seq)
 
     a = {k: np.asarray(v) for k, v in rows.items()}
     r = PipelineResult(a["t"], a["truth"], a["estimated"], a["predicted"], a["applied"], a["achieved"])
@@ -187,7 +197,17 @@ def teleoperate(
             np.sqrt(np.mean(np.sum((r.predicted[:-lookahead or None] - r.estimated[lookahead:]) ** 2, axis=1))))
         if lookahead > 0
         else 0.0,
-        "dropped": sim.dropped_at is not None,
-        "link_stats": channel.stats(),
+        "dropped": hand.sim.dropped_at is not None,
+        "link_stats": run.link_stats(),
+        "daemon": run.summary(),
     }
     return r
+
+
+def _slave_inset() -> float:
+    """`slave.grasp_inset_m` of the MuJoCo configuration (the grasp the
+    slave plans is this far inside the object)."""
+    import tomllib
+
+    with open(MUJOCO_CONFIG, "rb") as f:
+        return float(tomllib.load(f).get("slave", {}).get("grasp_inset_m", 0.0))

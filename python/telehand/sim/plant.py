@@ -29,110 +29,37 @@ import time
 import tomllib
 from typing import Any
 
-import mujoco
 import numpy as np
 
 import telehand as th
 from telehand import ipc
 
-from .loop import DROP_DISTANCE, Simulation
-from .objects import SimObject
-from .scene import TIPS
+from .hand import TorqueHand, slave_object
+
+__all__ = ["Plant", "main", "run", "slave_object"]
 
 
-def slave_object(shape: str, size: float, inset: float = 0.0) -> tuple[SimObject, th.ObjectModel]:
-    """The slave's object (crates/teleopd `object_model`): a cube of side
-    `size`, or a cylinder (radius size/2, height size) or sphere (radius
-    size/2), 50 g, plastic friction. Returns the MuJoCo object (true size)
-    and the controller's model, its surface moved in by `inset` as the
-    slave plans its grasp on it (`slave.grasp_inset_m`)."""
-    mass = 0.05
-    friction = th.ObjectModel.friction_for("plastic")
-    if shape == "cylinder":
-        model = th.ObjectModel("cylinder", mass, friction, radius=size / 2 - inset, height=size - 2 * inset)
-        obj = SimObject("slave", "slave's cylinder", "cylinder", "plastic", "abs", size / 2, height=size)
-    elif shape == "sphere":
-        model = th.ObjectModel("sphere", mass, friction, radius=size / 2 - inset)
-        obj = SimObject("slave", "slave's sphere", "sphere", "plastic", "abs", size / 2)
-    else:
-        model = th.ObjectModel("cube", mass, friction, side=size - 2 * inset)
-        obj = SimObject("slave", "slave's cube", "cube", "plastic", "abs", size)
-    return obj, model
-
-
-class Plant:
-    """The MuJoCo hand driven by torques from outside."""
+class Plant(TorqueHand):
+    """The MuJoCo hand (`TorqueHand`) behind iceoryx2: commands in, states out."""
 
     def __init__(self, shape: str, size: float, inset: float = 0.0, start_q: dict[str, float] | None = None) -> None:
-        obj, model = slave_object(shape, size, inset)
-        spec = th.Grasp.tripod_spec(model)
-        self.sim = Simulation(obj, grasp_spec=spec, solref=(0.002, 1.0))
-        m = self.sim.scene.model
-        b = self.sim.scene.obj_body
-        m.body_inertia[b] *= model.mass / m.body_mass[b]  # the slave's 50 g, same shape of inertia
-        m.body_mass[b] = model.mass
-        self.tau = np.zeros(ipc.HAND_JOINTS)
+        super().__init__(shape, size, inset, start_q)
         self.seq = 0
-        if start_q:
-            # The hand somewhere else than in the grasp (a real hand as it
-            # was left): these URDF joints at these angles, the rest at q_ref.
-            names = [m.joint(int(m.dof_jntid[d])).name for d in self.sim.scene.dof_idx]
-            for name, value in start_q.items():
-                if name not in names:
-                    raise ValueError(f"--start-q: no joint {name!r} (the hand's: {', '.join(names)})")
-                self.sim.data.qpos[self.sim.scene.qpos_idx[names.index(name)]] = value
-            mujoco.mj_forward(m, self.sim.data)
 
-    def apply(self, command: ipc.HandCommand) -> bool:
-        tau = np.frombuffer(command.tau, dtype=np.float64)
-        if not np.all(np.isfinite(tau)):
-            return False
-        self.tau = tau.copy()
-        return True
-
-    def step(self, dt: float) -> None:
-        s = self.sim
-        s.data.ctrl[s.scene.act_idx] = self.tau
-        for _ in range(max(1, round(dt / s.scene.model.opt.timestep))):
-            mujoco.mj_step(s.scene.model, s.data)
-        s.t += dt
+    def apply_command(self, command: ipc.HandCommand) -> bool:
+        return self.apply(np.frombuffer(command.tau, dtype=np.float64))
 
     def state(self, now_ns: int, intent_seq: int) -> ipc.HandState:
-        s = self.sim
+        m = self.measurement()
         out = ipc.HandState()
         out.header.seq = self.seq
         out.header.stamp_ns = now_ns
         out.intent_seq = intent_seq
-        out.q[:] = s.q().tolist()
-        out.qd[:] = s.qd().tolist()
-        out.tau[:] = s.data.actuator_force[s.scene.act_idx].tolist()
-        pose = s.object_pose()
-        out.object.position[:] = pose[:3, 3].tolist()
-        wxyz = np.zeros(4)
-        mujoco.mju_mat2Quat(wxyz, np.ascontiguousarray(pose[:3, :3]).ravel())
-        out.object.orientation[:] = [wxyz[1], wxyz[2], wxyz[3], wxyz[0]]
-        out.object_rotation[:] = s.object_rotation().tolist()
-        out.contact_normal_n[:] = self.contact_normal_forces()
+        for k in ("q", "qd", "tau", "object_rotation", "contact_normal_n"):
+            getattr(out, k)[:] = m[k].tolist()
+        out.object.position[:] = m["position"].tolist()
+        out.object.orientation[:] = m["orientation"].tolist()
         self.seq += 1
-        return out
-
-    def contact_normal_forces(self) -> list[float]:
-        """The normal force (N) of the object on each fingertip (the distal
-        links the tip sites sit on), index, middle, ring, thumb: MuJoCo's
-        contact forces between those bodies and the object, summed."""
-        s = self.sim
-        m, d, obj = s.scene.model, s.data, s.scene.obj_geom
-        bodies = [int(m.site_bodyid[s.scene.tip_sites[t]]) for t in TIPS]
-        out = [0.0] * len(bodies)
-        f6 = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            if obj not in (c.geom1, c.geom2):
-                continue
-            body = int(m.geom_bodyid[c.geom2 if c.geom1 == obj else c.geom1])
-            if body in bodies:
-                mujoco.mj_contactForce(m, d, i, f6)  # contact frame: f6[0] along the normal
-                out[bodies.index(body)] += max(0.0, float(f6[0]))
         return out
 
 
@@ -177,14 +104,14 @@ def run(config: dict[str, Any], stop: list[bool], start_q: dict[str, float] | No
         next_tick = next_tick + period if now - next_tick < 5 * period else now + period
         ticks += 1
         for c in ipc.drain(commands):
-            if plant.apply(c):
+            if plant.apply_command(c):
                 intent_seq = c.intent_seq
             else:
                 rejected += 1
+        dropped = plant.sim.dropped_at
         plant.step(dt)
         states.send_copy(plant.state(now, intent_seq))
-        if plant.sim.dropped_at is None and plant.sim.offset() > DROP_DISTANCE:
-            plant.sim.dropped_at = plant.sim.t
+        if dropped is None and plant.sim.dropped_at is not None:
             print(f"telehand.sim.plant: the object left the grasp at t = {plant.sim.t:.2f} s", file=sys.stderr)
         took = time.monotonic_ns() - now
         step_sum += took
