@@ -163,7 +163,7 @@ def teleoperate(
     t0 = run.now_ns
     end = t0 + round(duration * 1e9)
     intent_seq = 0
-    run.measured(**hand.measurement())  # the hand as it starts, for the slave's first tick
+    _measured(run, hand, 0)  # the hand as it starts, for the slave's first tick
     while run.now_ns < end:
         sent = run.step()
         if sent is None:
@@ -181,7 +181,7 @@ def teleoperate(
             elif svc == command_svc and hand.apply(m["tau"]):
                 intent_seq = m["intent_seq"]
         hand.step(dt)
-        run.measured(**hand.measurement(), intent_seq=intent_seq)
+        _measured(run, hand, intent_seq)
 
     a = {k: np.asarray(v) for k, v in rows.items()}
     r = PipelineResult(a["t"], a["truth"], a["estimated"], a["predicted"], a["applied"], a["achieved"])
@@ -202,6 +202,13 @@ def teleoperate(
         "daemon": run.summary(),
     }
     return r
+
+
+def _measured(run: th.Lockstep, hand: TorqueHand, intent_seq: int) -> None:
+    """MuJoCo's state now, to the slave (its `PLANT_STATE`)."""
+    m = hand.measurement()
+    run.measured(m["q"], m["qd"], m["tau"], m["position"], m["orientation"], m["object_rotation"],
+                 m["contact_normal_n"], intent_seq)
 
 
 def _slave_inset() -> float:
