@@ -106,6 +106,16 @@ def main(argv: list[str] | None = None) -> None:
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
         "",
+        (
+            "The object is the daemon's: the paper object's shape and size, 50 g of plastic (the MuJoCo plant's, "
+            "`telehand.sim.hand`), in the grasp the slave plans, the controller's default tripod for every shape."
+            ' The cubes hold and follow; every cylinder and sphere leaves that grasp within the run. The MuJoCo '
+            'evaluation of docs/sim-objects.md holds round objects in a tripod of their own '
+            "(`evaluate.grasp_spec`) with each object's own mass; the daemon's slave does not plan that grasp "
+            'yet, and the earlier version of this table (a Python re-implementation of the master and the link '
+            'with that grasp) held 18 of 36 with 10 dropped.'
+        ),
+        "",
         f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
         f"**{sum(r['dropped'] for r in rows)}**; gain median {np.median([r['gain'] for r in rows]):.2f}; "
         f"lag median {np.median([r['lag_ms'] for r in rows]):.0f} ms.",
