@@ -8,9 +8,7 @@
 use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use telehand_msgs::{
-    GloveSample, HandCommand, HandState, HapticFeedback, Header, Intent, PoseMsg, services,
-};
+use telehand_msgs::{GloveSample, HandCommand, HandState, HapticFeedback, Header, Intent, PoseMsg, services};
 use teleopd::config::{Config, GloveSourceKind, Stage};
 use teleopd::lockstep::Lockstep as Inner;
 use teleopd::pipeline::GloveInput;
@@ -70,7 +68,8 @@ impl Lockstep {
                 "{origin}: master.glove_source must be \"synthetic\" on the simulated clock"
             )));
         }
-        let inner = Inner::new(&config, GloveInput::Synthetic).map_err(|e| errors::stage(format!("{origin}: {e:#}")))?;
+        let inner =
+            Inner::new(&config, GloveInput::Synthetic).map_err(|e| errors::stage(format!("{origin}: {e:#}")))?;
         Ok(Self {
             external: inner.slave().has_external_plant(),
             inner,

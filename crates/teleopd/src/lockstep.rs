@@ -164,7 +164,7 @@ fn write(r: &mut Recorder, m: &Recorded) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use telehand_msgs::{HandMode, HandState};
+    use telehand_msgs::{HandCommand, HandMode, HandState};
 
     use super::*;
 
@@ -218,7 +218,8 @@ mod tests {
                 }
             }
         }
-        let before: Vec<&HandCommand> = commands.iter().filter(|c| c.header.stamp_ns <= START_NS + 100_000_000).collect();
+        let before: Vec<&HandCommand> =
+            commands.iter().filter(|c| c.header.stamp_ns <= START_NS + 100_000_000).collect();
         assert!(!before.is_empty());
         assert!(before.iter().all(|c| c.mode == HandMode::Idle as u32 && c.tau.iter().all(|&t| t == 0.0)));
         let last = commands.last().unwrap();
@@ -230,7 +231,10 @@ mod tests {
         assert!(after.len() > 400, "{} hand states reported", after.len());
         for r in after {
             let d = delivered.iter().find(|d| d.header.stamp_ns == r.header.stamp_ns).expect("a state for the tick");
-            assert_eq!((r.q, r.qd, r.object), (d.q, d.qd, d.object));
+            assert_eq!((r.q, r.qd, r.object.position), (d.q, d.qd, d.object.position));
+            // (the orientation goes through a rotation matrix and back)
+            let dq: f64 = r.object.orientation.iter().zip(d.object.orientation).map(|(a, b)| (a - b).abs()).sum();
+            assert!(dq < 1e-12, "orientation {:?} against {:?}", r.object.orientation, d.object.orientation);
         }
     }
 }
