@@ -1,7 +1,8 @@
 //! Every message that crosses a process boundary in telehand.
 //!
 //! Each is fixed-size, `#[repr(C)]` without padding (checked at compile time
-//! by `bytemuck::Pod`), [`ZeroCopySend`] for iceoryx2, and opens with a
+//! by `bytemuck::Pod`), `ZeroCopySend` for iceoryx2 with the feature
+//! `iceoryx2` (plain data without it), and opens with a
 //! [`Header`]: a sequence number and the monotonic time (ns) of the sample
 //! it derives from. All byte encoding (MCAP records, the link emulator's
 //! bit flips, the UDP glove bridge's payload) goes through [`Wire`].
@@ -23,6 +24,9 @@ mod messages;
 pub mod services;
 mod wire;
 
+/// iceoryx2's zero-copy marker, derived on every message with the feature
+/// `iceoryx2` (the types are plain data without it).
+#[cfg(feature = "iceoryx2")]
 pub use iceoryx2::prelude::ZeroCopySend;
 pub use messages::*;
 pub use wire::{Wire, WireError};

@@ -1,17 +1,16 @@
 //! The message types.
 
 use bytemuck::{Pod, Zeroable};
+#[cfg(feature = "iceoryx2")]
 use iceoryx2::prelude::ZeroCopySend;
 
 use crate::wire::Wire;
 use crate::{FEEDBACK_FINGERS, GLOVE_ENCODERS, HAND_JOINTS};
 
 /// Opens every message.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/Header")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/Header"))]
 pub struct Header {
     /// Sequence number, counting up from 0 per publisher.
     pub seq: u64,
@@ -21,9 +20,9 @@ pub struct Header {
 
 /// A rigid pose: position (m) and orientation as a unit quaternion
 /// `(x, y, z, w)`, as in ROS `geometry_msgs/Pose`.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/PoseMsg")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/PoseMsg"))]
 pub struct PoseMsg {
     /// Position (m).
     pub position: [f64; 3],
@@ -68,9 +67,9 @@ pub enum SampleError {
 
 /// One reading of the glove's 11 encoders (rad), in the glove URDF's joint
 /// order (see `urdf/dexmo_glove_left.urdf`).
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/GloveSample")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/GloveSample"))]
 pub struct GloveSample {
     /// Sequence and sample time.
     pub header: Header,
@@ -100,9 +99,9 @@ impl GloveSample {
 
 /// The operator's intent: the goal pose of the held object, as estimated
 /// from the glove and as predicted ahead.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/Intent")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/Intent"))]
 pub struct Intent {
     /// Sequence and the time of the glove sample it derives from.
     pub header: Header,
@@ -158,9 +157,9 @@ impl Intent {
 }
 
 /// What the controller asks of the hand.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/HandCommand")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/HandCommand"))]
 pub struct HandCommand {
     /// Sequence and the time of the intent it serves.
     pub header: Header,
@@ -203,9 +202,9 @@ impl HandMode {
 }
 
 /// The hand's measured state and the held object's pose.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/HandState")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/HandState"))]
 pub struct HandState {
     /// Sequence and measurement time.
     pub header: Header,
@@ -303,9 +302,9 @@ impl StageId {
 }
 
 /// A stage's sign of life.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/Heartbeat")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/Heartbeat"))]
 pub struct Heartbeat {
     /// Sequence and send time.
     pub header: Header,
@@ -324,9 +323,9 @@ fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> 
 
 /// A stage's loop statistics since it started, and its live figures over
 /// a recent window (about the last thousand samples; NaN while empty).
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/StageStats")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/StageStats"))]
 pub struct StageStats {
     /// Sequence and send time.
     pub header: Header,
@@ -404,9 +403,9 @@ pub struct StageStats {
 /// Haptic feedback as the master renders it for the operator's glove
 /// (`telehand/master/feedback`): the values of the newest hand state, or
 /// zeros once that is older than the hold time.
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("telehand/HapticFeedback")]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("telehand/HapticFeedback"))]
 pub struct HapticFeedback {
     /// Sequence number; the render time on the master's clock.
     pub header: Header,
@@ -442,6 +441,7 @@ wire!(Header, PoseMsg, GloveSample, Intent, HandCommand, HandState, Heartbeat, S
 mod tests {
     use super::*;
 
+    #[cfg(feature = "iceoryx2")]
     #[test]
     fn iceoryx2_type_names_are_the_wire_names() {
         fn check<T: Wire + ZeroCopySend>() {
