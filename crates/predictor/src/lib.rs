@@ -62,7 +62,7 @@ pub use error::{PredictorError, Result};
 pub use hold::Hold;
 pub use kalman::Kalman;
 pub use kalman_config::KalmanConfig;
-pub use load::load_predictor;
+pub use load::{load_predictor, load_predictor_bytes};
 pub use lstm::Lstm;
 pub use model_meta::ModelMeta;
 pub use predictor::Predictor;

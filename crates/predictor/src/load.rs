@@ -18,11 +18,16 @@ use crate::{AttentionCnn, Lstm, ModelMeta, Predictor, PredictorError, Result};
 /// ```
 pub fn load_predictor(path: impl AsRef<Path>) -> Result<Box<dyn Predictor + Send>> {
     let path = path.as_ref();
-    let bytes = read_file(path)?;
-    let meta = ModelMeta::from_bytes(path, &bytes)?;
+    load_predictor_bytes(path, &read_file(path)?)
+}
+
+/// [`load_predictor`] of a model file's contents already in memory (a copy
+/// built into a binary, say); `path` names it in errors.
+pub fn load_predictor_bytes(path: &Path, bytes: &[u8]) -> Result<Box<dyn Predictor + Send>> {
+    let meta = ModelMeta::from_bytes(path, bytes)?;
     match meta.architecture.as_str() {
-        AttentionCnn::ARCHITECTURE => Ok(Box::new(AttentionCnn::from_bytes(path, &bytes)?)),
-        Lstm::ARCHITECTURE => Ok(Box::new(Lstm::from_bytes(path, &bytes)?)),
+        AttentionCnn::ARCHITECTURE => Ok(Box::new(AttentionCnn::from_bytes(path, bytes)?)),
+        Lstm::ARCHITECTURE => Ok(Box::new(Lstm::from_bytes(path, bytes)?)),
         other => Err(PredictorError::Architecture {
             path: path.into(),
             found: other.to_string(),

@@ -8,8 +8,8 @@ use anyhow::{Context, Result, bail};
 use nalgebra::Vector3;
 use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, TaskSpec};
 use telehand_intent::{
-    Binding, CALIBRATION_FORMAT, CALIBRATION_VERSION, Calibration, CalibrationFit, EstimatorConfig, Integration,
-    IntentEstimator, Routine, fit_matrix,
+    Binding, CALIBRATION_FORMAT, CALIBRATION_VERSION, Calibration, CalibrationFit, EstimatorConfig, IntentEstimator,
+    Routine, fit_matrix,
 };
 
 use crate::config::Config;
@@ -17,7 +17,7 @@ use crate::config::Config;
 /// The uncalibrated estimator the configuration describes.
 fn estimator(config: &Config) -> Result<IntentEstimator> {
     let c = EstimatorConfig {
-        integration: if config.master.integration == "so3" { Integration::So3 } else { Integration::Paper },
+        integration: config.master.integration,
         contacts: config.contact_model(),
         ..EstimatorConfig::default()
     };

@@ -1,26 +1,44 @@
-//! The daemon's configuration: one TOML file with an embedded default.
+//! The daemon's configuration: one TOML file over an embedded default,
+//! parsed once into typed sections (enums, numbers, checked paths) and
+//! validated once; each stage is built from its own section.
+//!
+//! Every error names the file and the key: `mine.toml: slave.plant_hz: must
+//! be > 0, got -1`, `mine.toml: slave.plant: unknown variant `hydraulic`,
+//! expected `rust` or `external``. Unknown keys and unknown names are
+//! errors, never defaults.
+//!
+//! Files a key names (`master.model`, `master.calibration`, `slave.urdf`)
+//! are read from disk when they exist, else from the copies built into the
+//! binary ([`Resource`]), so an installed `teleopd` needs no source tree.
 
-use std::path::{Path, PathBuf};
-
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
+
+mod master;
+mod resource;
+mod run;
+mod slave;
+
+pub use master::{GloveSourceKind, Lookahead, MasterConfig, PredictorKind, TaskConfig};
+pub use resource::{EMBEDDED, FOXGLOVE_LAYOUT_NAME, HAND_URDF_NAME, Resource};
+pub use run::{PlantProcessConfig, RunConfig, Stage};
+pub use slave::{ClockKind, PlantKind, SlaveConfig};
 
 /// The embedded default (config/teleopd.toml).
 pub const DEFAULT_TOML: &str = include_str!("../../../config/teleopd.toml");
 
-/// The robot hand's description: the controller's model and the names
+/// The built-in hand URDF's movable joints in q order (read once), which
 /// `bridge.hand_joints` maps.
-pub const HAND_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/allegro_hand_right.urdf");
-
-/// The hand URDF's movable joints in q order (read once).
 pub fn hand_urdf_joint_names() -> Result<&'static [String]> {
     static NAMES: std::sync::OnceLock<std::result::Result<Vec<String>, String>> = std::sync::OnceLock::new();
     let names = NAMES.get_or_init(|| {
-        telehand_kinematics::Model::from_urdf_file(HAND_URDF)
+        let urdf = Resource::embedded(HAND_URDF_NAME).expect("the hand URDF is built in");
+        let text = urdf.text().map_err(|e| format!("{e:#}"))?;
+        telehand_kinematics::Model::from_urdf_str(text)
             .map(|m| m.joint_names().map(String::from).collect())
-            .map_err(|e| format!("{HAND_URDF}: {e}"))
+            .map_err(|e| format!("{}: {e}", urdf.origin()))
     });
-    names.as_deref().map_err(|e| anyhow::anyhow!("{e}"))
+    names.as_deref().map_err(|e| anyhow!("{e}"))
 }
 
 /// Everything `teleopd` reads.
@@ -47,306 +65,79 @@ pub struct Config {
     pub plant: PlantProcessConfig,
 }
 
-/// `[plant]`: how the supervisor starts the external plant (the stage
-/// `plant`), used with `slave.plant = "external"`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PlantProcessConfig {
-    /// The command line; the supervisor appends `--config <file>`.
-    pub command: Vec<String>,
-}
-
-impl Default for PlantProcessConfig {
-    fn default() -> Self {
-        Self { command: ["python3", "-m", "telehand.sim.plant"].map(String::from).to_vec() }
-    }
-}
-
-/// `[run]`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RunConfig {
-    /// Run length (s); 0 = until a signal.
-    pub duration_s: f64,
-    /// Seed of the operator and the link.
-    pub seed: u64,
-    /// Stages to start.
-    pub stages: Vec<Stage>,
-    /// Output folder.
-    pub out_dir: String,
-    /// Heartbeat timeout (ms).
-    pub heartbeat_timeout_ms: u64,
-    /// Start-up handshake timeout (ms).
-    pub handshake_timeout_ms: u64,
-    /// Shared-memory namespace of this daemon's services.
-    pub ipc_namespace: String,
-    /// How the event-driven stages (link, slave) wait for samples.
-    #[serde(default)]
-    pub wait: crate::transport::WaitMode,
-}
-
-/// A stage process.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum Stage {
-    /// Glove, estimator, predictor.
-    Master,
-    /// Channel model.
-    Link,
-    /// Controller and plant.
-    Slave,
-    /// MCAP recorder.
-    Record,
-    /// ROS 2 bridge.
-    Bridge,
-    /// External plant (`[plant] command`, the MuJoCo hand by default).
-    Plant,
-}
-
-impl Stage {
-    /// The subcommand name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Stage::Master => "master",
-            Stage::Link => "link",
-            Stage::Slave => "slave",
-            Stage::Record => "record",
-            Stage::Bridge => "bridge",
-            Stage::Plant => "plant",
-        }
-    }
-
-    /// The wire id.
-    pub fn id(self) -> telehand_msgs::StageId {
-        match self {
-            Stage::Master => telehand_msgs::StageId::Master,
-            Stage::Link => telehand_msgs::StageId::Link,
-            Stage::Slave => telehand_msgs::StageId::Slave,
-            Stage::Record => telehand_msgs::StageId::Record,
-            Stage::Bridge => telehand_msgs::StageId::Bridge,
-            Stage::Plant => telehand_msgs::StageId::Plant,
-        }
-    }
-}
-
-/// One rotation task of the synthetic operator.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TaskConfig {
-    /// "x", "y" or "z".
-    pub axis: String,
-    /// "cube", "cylinder" or "sphere".
-    pub shape: String,
-    /// Object size (m).
-    pub size_m: f64,
-    /// Task length (s).
-    pub duration_s: f64,
-}
-
-/// `[master]`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct MasterConfig {
-    /// Glove rate (Hz).
-    pub glove_rate_hz: f64,
-    /// Operator profile name.
-    pub operator: String,
-    /// Tasks in order.
-    pub tasks: Vec<TaskConfig>,
-    /// "paper" or "so3".
-    pub integration: String,
-    /// Intent estimator: "glove" (the operator's grasp measured by the
-    /// glove) or "paper" (the hand's reference grasp).
-    pub estimator: String,
-    /// Operator calibration file ("" = none).
-    pub calibration: String,
-    /// Predictor kind.
-    pub predictor: String,
-    /// Model weights.
-    pub model: String,
-    /// "auto" or a number of samples.
-    pub lookahead: toml::Value,
-    /// Robot response lag for the automatic lookahead (ms).
-    pub response_lag_ms: f64,
-    /// The goal's angular velocity sent with each intent (`Intent::omega`,
-    /// which the slave feeds forward without a predicted trajectory) is the
-    /// least-squares slope of θ over this window (ms): the per-sample ω is
-    /// the encoders' noise differentiated.
-    #[serde(default = "default_rate_window_ms")]
-    pub rate_window_ms: f64,
-    /// Cap on the lookahead (samples).
-    pub max_lookahead: usize,
-    /// Where glove samples come from.
-    #[serde(default)]
-    pub glove_source: GloveSourceKind,
-    /// `glove_source = "udp"`: the address the master binds for the glove's
-    /// datagrams (docs/glove-udp.md), "HOST:PORT".
-    #[serde(default = "default_udp_bind")]
-    pub udp_bind: String,
-    /// `glove_source = "udp"`: a datagram whose transit took this much
-    /// longer than the fastest seen is stale and dropped (ms).
-    #[serde(default = "default_glove_max_age_ms")]
-    pub glove_max_age_ms: f64,
-    /// Haptic feedback rendering rate (Hz): UDP datagrams, the ROS 2 topic,
-    /// the recording.
-    #[serde(default = "default_feedback_rate_hz")]
-    pub feedback_rate_hz: f64,
-    /// Feedback from a hand state older than this on arrival is zeroed (ms).
-    #[serde(default = "default_feedback_hold_ms")]
-    pub feedback_hold_ms: f64,
-    /// Where the feedback datagrams go (docs/haptics.md), "HOST:PORT"; empty: none.
-    #[serde(default)]
-    pub feedback_udp: String,
-}
-
-/// `master.glove_source`.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum GloveSourceKind {
-    /// The synthetic operator running `master.tasks`.
-    #[default]
-    Synthetic,
-    /// A glove with a ROS 2 driver: `sensor_msgs/JointState` on `bridge.glove_topic`.
-    Ros,
-    /// A glove SDK sending UDP datagrams to `master.udp_bind`.
-    Udp,
-}
-
-fn default_udp_bind() -> String {
-    "127.0.0.1:27015".into()
-}
-
-fn default_glove_max_age_ms() -> f64 {
-    50.0
-}
-
-fn default_feedback_rate_hz() -> f64 {
-    50.0
-}
-
-fn default_feedback_hold_ms() -> f64 {
-    100.0
-}
-
-fn default_feedback_deadband_n() -> f64 {
-    0.1
-}
-
-fn default_feedback_full_scale_n() -> f64 {
-    3.0
-}
-
 /// `[link]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LinkConfig {
-    /// Profile operator → robot.
+    /// Profile operator → robot: a built-in name or a profile file.
     pub to_robot: String,
     /// Profile robot → operator.
     pub to_operator: String,
 }
 
-/// `[slave]`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct SlaveConfig {
-    /// Resolved-rate loop (Hz).
-    pub resolved_rate_hz: f64,
-    /// Impedance loop (Hz).
-    pub impedance_hz: f64,
-    /// Plant integration (Hz).
-    pub plant_hz: f64,
-    /// Hand-state publication (Hz).
-    pub state_rate_hz: f64,
-    /// Goal freshness timeout (ms).
-    pub goal_timeout_ms: f64,
-    /// Held object shape.
-    pub shape: String,
-    /// Held object size (m).
-    pub size_m: f64,
-    /// The robot hand's URDF (see [`resolve_path`] for a relative path).
-    #[serde(default = "default_hand_urdf")]
-    pub urdf: String,
-    /// "rust": the slave integrates its own hand plant; "external": a plant
-    /// process (stage `plant`, or a hardware driver) applies the commands
-    /// and publishes the measured state on `telehand/plant/state`.
-    #[serde(default = "default_plant")]
-    pub plant: String,
-    /// External plant: a measured state older than this is stale; the
-    /// slave then commands zero torque and counts it (ms).
-    #[serde(default = "default_plant_timeout_ms")]
-    pub plant_timeout_ms: f64,
-    /// The grasp is planned on the object shrunk by this much (m): the
-    /// fingertips then sit this far inside the real surface and the
-    /// impedance squeezes the object (a preload; 0 for the Rust plant,
-    /// whose contacts stick).
-    #[serde(default)]
-    pub grasp_inset_m: f64,
-    /// "shared": the master's and slave's clocks agree (one host, or PTP),
-    /// so each intent's delay is read from its stamp; "independent": from
-    /// the master's own estimate.
-    #[serde(default = "default_clock")]
-    pub clock: String,
-    /// Safe start on an external plant (a real hand): the slave commands
-    /// nothing while any measured joint is further than this from where the
-    /// controller would start (rad); it reports the joint and waits.
-    #[serde(default = "default_start_max_error_rad")]
-    pub start_max_error_rad: f64,
-    /// Safe start: once accepted, the impedance reference ramps from the
-    /// measured pose to the controller's over this long (s).
-    #[serde(default = "default_start_ramp_s")]
-    pub start_ramp_s: f64,
-    /// Haptic feedback: fingertip normal forces under this (N) give none.
-    #[serde(default = "default_feedback_deadband_n")]
-    pub feedback_deadband_n: f64,
-    /// Haptic feedback: at this normal force (N) and above, full feedback.
-    #[serde(default = "default_feedback_full_scale_n")]
-    pub feedback_full_scale_n: f64,
-    /// Controller settings (`[slave.controller]`, the sections of
-    /// `telehand_controller::ControllerConfig`, each key optional); the
-    /// rates and the goal timeout above take precedence.
-    #[serde(default)]
-    pub controller: telehand_controller::ControllerConfig,
-}
-
-fn default_clock() -> String {
-    "shared".into()
-}
-
-fn default_hand_urdf() -> String {
-    "urdf/allegro_hand_right.urdf".into()
-}
-
-/// A relative path (of a model, a URDF) is taken from the working
-/// directory, or else from the source tree's root, so tests and installed
-/// binaries find `models/` and `urdf/`; an absolute path as it is.
-pub fn resolve_path(path: &str) -> std::path::PathBuf {
-    let p = std::path::PathBuf::from(path);
-    if p.is_absolute() || p.exists() {
-        return p;
+impl LinkConfig {
+    /// Both profiles loaded as the link stage loads them (a file is read
+    /// and checked, with the delay trace it names).
+    pub fn validate(&self) -> Result<()> {
+        for (key, name) in [("link.to_robot", &self.to_robot), ("link.to_operator", &self.to_operator)] {
+            telehand_link_emulator::Profile::by_name_or_path(name).map_err(|e| anyhow!("{key}: {e}"))?;
+        }
+        Ok(())
     }
-    let in_tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&p);
-    if in_tree.exists() { in_tree } else { p }
 }
 
-fn default_plant() -> String {
-    "rust".into()
-}
+/// Range checks whose errors read `KEY: must be …, got VALUE`.
+pub(crate) mod check {
+    use anyhow::{Result, bail};
 
-fn default_plant_timeout_ms() -> f64 {
-    50.0
-}
+    /// A finite number > 0 (rates, periods, sizes).
+    pub fn positive(key: &str, v: f64) -> Result<()> {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{key}: must be > 0, got {v}");
+        }
+        Ok(())
+    }
 
-fn default_rate_window_ms() -> f64 {
-    60.0
-}
+    /// A finite number >= 0 (lags, margins, gains).
+    pub fn non_negative(key: &str, v: f64) -> Result<()> {
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("{key}: must be >= 0, got {v}");
+        }
+        Ok(())
+    }
 
-fn default_start_max_error_rad() -> f64 {
-    0.8
-}
+    /// A probability or share in [0, 1].
+    pub fn probability(key: &str, v: f64) -> Result<()> {
+        if !(0.0..=1.0).contains(&v) {
+            bail!("{key}: must be in [0, 1], got {v}");
+        }
+        Ok(())
+    }
 
-fn default_start_ramp_s() -> f64 {
-    1.0
+    /// A fraction of a limit in (0, 1].
+    pub fn fraction(key: &str, v: f64) -> Result<()> {
+        if !(v > 0.0 && v <= 1.0) {
+            bail!("{key}: must be in (0, 1], got {v}");
+        }
+        Ok(())
+    }
+
+    /// A count or duration in whole units > 0.
+    pub fn positive_count(key: &str, n: u64) -> Result<()> {
+        if n == 0 {
+            bail!("{key}: must be > 0, got 0");
+        }
+        Ok(())
+    }
+
+    /// "HOST:PORT" that resolves.
+    pub fn socket_address(key: &str, a: &str) -> Result<()> {
+        use std::net::ToSocketAddrs as _;
+        if !a.to_socket_addrs().map(|mut it| it.next().is_some()).unwrap_or(false) {
+            bail!("{key}: must be \"HOST:PORT\", got {a:?}");
+        }
+        Ok(())
+    }
 }
 
 /// Merges `overlay` into `base`: tables key by key, anything else replaced.
@@ -361,13 +152,23 @@ fn merge(base: &mut toml::Table, overlay: toml::Table) {
     }
 }
 
-/// How the lookahead is chosen.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Lookahead {
-    /// From the measured delay.
-    Auto,
-    /// Fixed number of samples.
-    Fixed(usize),
+/// A TOML document as a table; a syntax error names `origin` and the line.
+fn parse_table(text: &str, origin: &str) -> Result<toml::Table> {
+    toml::from_str(text).map_err(|e| anyhow!("{origin}: {e}"))
+}
+
+/// The typed configuration of a (merged) table. toml names the key of a
+/// type error, an unknown variant or an unknown field (`in `slave.plant``);
+/// the message is rewritten to `origin: slave.plant: …`.
+fn typed(table: toml::Table, origin: &str) -> Result<Config> {
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+        let text = e.to_string();
+        let key = text.lines().rev().find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')));
+        match key {
+            Some(key) => anyhow!("{origin}: {key}: {}", e.message().trim_end()),
+            None => anyhow!("{origin}: {}", text.trim_end()),
+        }
+    })
 }
 
 impl Default for Config {
@@ -377,9 +178,10 @@ impl Default for Config {
 }
 
 impl Config {
-    /// Parses and validates a configuration; `origin` names it in errors.
+    /// Parses and validates a whole configuration (every section; nothing
+    /// merged); `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let config: Config = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        let config = typed(parse_table(text, origin)?, origin)?;
         config.validate().with_context(|| origin.to_string())?;
         Ok(config)
     }
@@ -389,7 +191,7 @@ impl Config {
     /// The file overrides the embedded default: it need only hold the keys
     /// it changes (tables merge key by key; a value, array included,
     /// replaces the default's). Unknown keys are still errors.
-    pub fn from_file(path: &Path) -> Result<Self> {
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
         Self::from_overlay_str(&text, &path.display().to_string())
     }
@@ -397,44 +199,45 @@ impl Config {
     /// A configuration from TOML that overrides the embedded default (see
     /// [`Config::from_file`]); `origin` names it in errors.
     pub fn from_overlay_str(text: &str, origin: &str) -> Result<Self> {
-        let overlay: toml::Table = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
-        let mut merged: toml::Table = toml::from_str(DEFAULT_TOML).expect("the embedded default is valid TOML");
+        let overlay = parse_table(text, origin)?;
+        let mut merged = parse_table(DEFAULT_TOML, "<embedded default>")?;
         merge(&mut merged, overlay);
-        let config: Config = toml::Value::Table(merged).try_into().map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        let config = typed(merged, origin)?;
         config.validate().with_context(|| origin.to_string())?;
         Ok(config)
     }
 
     /// The estimator's contact model (`master.estimator`).
     pub fn contact_model(&self) -> telehand_intent::ContactModel {
-        match self.master.estimator.as_str() {
-            "paper" => telehand_intent::ContactModel::Paper,
-            _ => telehand_intent::ContactModel::Glove,
-        }
+        self.master.estimator
     }
 
-    /// The operator calibration `master.calibration` names (the file, as
-    /// found, and its contents), checked against the glove model and
-    /// `master.estimator`; `None` when the key is empty.
-    pub fn calibration(&self) -> Result<Option<(PathBuf, telehand_intent::Calibration)>> {
+    /// The operator calibration `master.calibration` names (where it was
+    /// read, see [`Resource::origin`], and its contents), checked against
+    /// the glove model and `master.estimator`; `None` when the key is empty.
+    pub fn calibration(&self) -> Result<Option<(String, telehand_intent::Calibration)>> {
         if self.master.calibration.is_empty() {
             return Ok(None);
         }
-        let path = resolve_path(&self.master.calibration);
-        let c = telehand_intent::Calibration::from_file(&path)?;
+        let file = Resource::open(&self.master.calibration)?;
+        let c = telehand_intent::Calibration::from_toml_str(file.text()?, file.origin())?;
         let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)?;
-        c.check_matches(&glove.name, self.contact_model(), &path.display().to_string())?;
-        Ok(Some((path, c)))
+        c.check_matches(&glove.name, self.contact_model(), file.origin())?;
+        Ok(Some((file.origin().to_string(), c)))
     }
 
     /// What the recording says of the estimator and the calibration the
     /// master applies (MCAP metadata `telehand.calibration`).
     pub fn calibration_metadata(&self) -> Result<std::collections::BTreeMap<String, String>> {
         let mut m = std::collections::BTreeMap::new();
-        m.insert("estimator".to_string(), self.master.estimator.clone());
+        let estimator = match self.master.estimator {
+            telehand_intent::ContactModel::Glove => "glove",
+            telehand_intent::ContactModel::Paper => "paper",
+        };
+        m.insert("estimator".to_string(), estimator.to_string());
         m.insert("file".to_string(), self.master.calibration.clone());
         if let Some((path, c)) = self.calibration()? {
-            m.insert("path".into(), path.display().to_string());
+            m.insert("path".into(), path);
             m.insert("operator".into(), c.operator.clone());
             m.insert("glove".into(), c.glove.clone());
             m.insert("version".into(), c.version.to_string());
@@ -446,141 +249,43 @@ impl Config {
         Ok(m)
     }
 
-    /// The lookahead setting.
+    /// The lookahead setting (`master.lookahead`, parsed when the
+    /// configuration was).
     pub fn lookahead(&self) -> Result<Lookahead> {
-        match &self.master.lookahead {
-            toml::Value::String(s) if s == "auto" => Ok(Lookahead::Auto),
-            toml::Value::Integer(n) if *n >= 0 => Ok(Lookahead::Fixed(*n as usize)),
-            other => bail!("master.lookahead must be \"auto\" or a non-negative integer, not {other}"),
-        }
+        Ok(self.master.lookahead)
     }
 
-    /// Checks ranges and names.
+    /// Checks every section's ranges and names, and what crosses sections;
+    /// each error names its key (the loaders add the file).
     pub fn validate(&self) -> Result<()> {
-        let positive = |name: &str, v: f64| -> Result<()> {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("{name} must be a positive number, not {v}");
-            }
-            Ok(())
-        };
-        if !(self.run.duration_s.is_finite() && self.run.duration_s >= 0.0) {
-            bail!("run.duration_s must be >= 0, not {}", self.run.duration_s);
-        }
-        if !self.run.ipc_namespace.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-            || self.run.ipc_namespace.len() > 32
-        {
-            bail!("run.ipc_namespace must be at most 32 letters, digits or '_', not {:?}", self.run.ipc_namespace);
-        }
-        if self.run.stages.is_empty() {
-            bail!("run.stages is empty");
-        }
-        positive("master.glove_rate_hz", self.master.glove_rate_hz)?;
-        positive("master.glove_max_age_ms", self.master.glove_max_age_ms)?;
-        positive("master.feedback_rate_hz", self.master.feedback_rate_hz)?;
-        positive("master.feedback_hold_ms", self.master.feedback_hold_ms)?;
-        if !self.master.feedback_udp.is_empty() {
-            use std::net::ToSocketAddrs as _;
-            let ok = self.master.feedback_udp.to_socket_addrs().map(|mut a| a.next().is_some()).unwrap_or(false);
-            if !ok {
-                bail!("master.feedback_udp must be \"HOST:PORT\" or empty, not {:?}", self.master.feedback_udp);
-            }
-        }
-        let (dead, full) = (self.slave.feedback_deadband_n, self.slave.feedback_full_scale_n);
-        if !(dead.is_finite() && dead >= 0.0 && full.is_finite() && full > dead) {
-            bail!("slave.feedback_deadband_n ({dead}) must be >= 0 and below slave.feedback_full_scale_n ({full})");
-        }
-        if self.master.glove_source == GloveSourceKind::Udp {
-            use std::net::ToSocketAddrs as _;
-            let ok = self.master.udp_bind.to_socket_addrs().map(|mut a| a.next().is_some()).unwrap_or(false);
-            if !ok {
-                bail!("master.udp_bind must be \"HOST:PORT\", not {:?}", self.master.udp_bind);
-            }
-        }
-        if !(self.master.response_lag_ms.is_finite() && self.master.response_lag_ms >= 0.0) {
-            bail!("master.response_lag_ms must be a number >= 0, not {}", self.master.response_lag_ms);
-        }
-        positive("master.rate_window_ms", self.master.rate_window_ms)?;
-        positive("slave.resolved_rate_hz", self.slave.resolved_rate_hz)?;
-        positive("slave.impedance_hz", self.slave.impedance_hz)?;
-        positive("slave.plant_hz", self.slave.plant_hz)?;
-        positive("slave.state_rate_hz", self.slave.state_rate_hz)?;
-        positive("slave.goal_timeout_ms", self.slave.goal_timeout_ms)?;
-        positive("slave.size_m", self.slave.size_m)?;
-        if self.slave.plant_hz < self.slave.impedance_hz {
-            bail!(
-                "slave.plant_hz ({}) must be at least slave.impedance_hz ({})",
-                self.slave.plant_hz,
-                self.slave.impedance_hz
-            );
-        }
-        if self.master.tasks.is_empty() {
-            bail!("master.tasks is empty");
-        }
-        for (i, t) in self.master.tasks.iter().enumerate() {
-            if !["x", "y", "z"].contains(&t.axis.as_str()) {
-                bail!("master.tasks[{i}].axis must be x, y or z, not {:?}", t.axis);
-            }
-            check_shape(&format!("master.tasks[{i}].shape"), &t.shape)?;
-            positive(&format!("master.tasks[{i}].size_m"), t.size_m)?;
-            positive(&format!("master.tasks[{i}].duration_s"), t.duration_s)?;
-        }
-        check_shape("slave.shape", &self.slave.shape)?;
-        if !["rust", "external"].contains(&self.slave.plant.as_str()) {
-            bail!("slave.plant must be \"rust\" or \"external\", not {:?}", self.slave.plant);
-        }
-        positive("slave.plant_timeout_ms", self.slave.plant_timeout_ms)?;
-        if !["shared", "independent"].contains(&self.slave.clock.as_str()) {
-            bail!("slave.clock must be \"shared\" or \"independent\", not {:?}", self.slave.clock);
-        }
-        positive("slave.start_max_error_rad", self.slave.start_max_error_rad)?;
-        positive("slave.start_ramp_s", self.slave.start_ramp_s)?;
-        if !(self.slave.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.slave.grasp_inset_m)) {
-            bail!("slave.grasp_inset_m must be in [0, 0.01) m, not {}", self.slave.grasp_inset_m);
-        }
-        self.slave.controller.validate().map_err(|e| anyhow::anyhow!("slave.controller: {e}"))?;
-        if self.run.stages.contains(&Stage::Plant) && self.slave.plant != "external" {
-            bail!("run.stages has \"plant\" but slave.plant is {:?}: set slave.plant = \"external\"", self.slave.plant);
-        }
-        if self.plant.command.is_empty() {
-            bail!("plant.command is empty");
-        }
-        if !["glove", "paper"].contains(&self.master.estimator.as_str()) {
-            bail!("master.estimator must be \"glove\" or \"paper\", not {:?}", self.master.estimator);
-        }
+        self.run.validate()?;
+        self.master.validate()?;
         if !self.master.calibration.is_empty() {
             self.calibration().context("master.calibration")?;
         }
-        if !["paper", "so3"].contains(&self.master.integration.as_str()) {
-            bail!("master.integration must be \"paper\" or \"so3\", not {:?}", self.master.integration);
+        self.link.validate()?;
+        self.slave.validate()?;
+        if self.run.stages.contains(&Stage::Plant) && self.slave.plant != PlantKind::External {
+            bail!(
+                "run.stages: has \"plant\" but slave.plant is {:?}: set slave.plant = \"external\"",
+                self.slave.plant.as_str()
+            );
         }
-        const PREDICTORS: [&str; 5] = ["attention-cnn", "lstm", "constant-velocity", "kalman", "hold"];
-        if !PREDICTORS.contains(&self.master.predictor.as_str()) {
-            bail!("master.predictor must be one of {PREDICTORS:?}, not {:?}", self.master.predictor);
-        }
-        if telehand_glove::OperatorProfile::by_name(&self.master.operator).is_none() {
-            let names: Vec<String> = telehand_glove::OperatorProfile::named().into_iter().map(|p| p.name).collect();
-            bail!("master.operator {:?} is not a known profile ({})", self.master.operator, names.join(", "));
-        }
-        for (key, name) in [("link.to_robot", &self.link.to_robot), ("link.to_operator", &self.link.to_operator)] {
-            telehand_link_emulator::Profile::by_name_or_path(name).map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
-        }
-        self.lookahead()?;
+        self.plant.validate()?;
         self.bridge.validate()?;
         self.dds.validate()?;
         Ok(())
     }
 }
 
-fn check_shape(key: &str, shape: &str) -> Result<()> {
-    if !["cube", "cylinder", "sphere"].contains(&shape) {
-        bail!("{key} must be cube, cylinder or sphere, not {shape:?}");
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The error of `overlay` over the default, as printed.
+    fn overlay_error(overlay: &str) -> String {
+        format!("{:#}", Config::from_overlay_str(overlay, "config/x.toml").unwrap_err())
+    }
 
     #[test]
     fn default_is_valid_and_round_trips() {
@@ -588,27 +293,167 @@ mod tests {
         let text = toml::to_string(&c).unwrap();
         assert_eq!(Config::from_toml_str(&text, "x").unwrap(), c);
         assert_eq!(c.lookahead().unwrap(), Lookahead::Auto);
+        assert_eq!(
+            (c.master.predictor, c.slave.plant, c.slave.clock),
+            (PredictorKind::AttentionCnn, PlantKind::Rust, ClockKind::Shared)
+        );
+        assert_eq!(c.master.tasks[1].axis, telehand_glove::Axis::X);
+        assert_eq!(c.master.tasks[1].shape, telehand_glove::Shape::Cylinder);
+        // A fixed lookahead writes back as a number.
+        let mut f = c.clone();
+        f.master.lookahead = Lookahead::Fixed(7);
+        let text = toml::to_string(&f).unwrap();
+        assert!(text.contains("lookahead = 7"), "{text}");
+        assert_eq!(Config::from_toml_str(&text, "x").unwrap(), f);
     }
 
+    /// Out-of-range numbers: each error names the file, the key, the bound
+    /// and the value.
     #[test]
-    fn unknown_keys_and_bad_values_are_errors() {
+    fn out_of_range_values_name_the_file_and_the_key() {
+        for (overlay, expected) in [
+            ("[slave]\nplant_hz = -1.0", "config/x.toml: slave.plant_hz: must be > 0, got -1"),
+            ("[slave]\nplant_hz = 0.0", "config/x.toml: slave.plant_hz: must be > 0, got 0"),
+            ("[slave]\nimpedance_hz = nan", "config/x.toml: slave.impedance_hz: must be > 0, got NaN"),
+            (
+                "[slave]\nimpedance_hz = 2000.0",
+                "config/x.toml: slave.impedance_hz: must be at most slave.plant_hz (1000), got 2000",
+            ),
+            (
+                "[slave]\nresolved_rate_hz = 500.0",
+                "config/x.toml: slave.resolved_rate_hz: must be at most slave.impedance_hz (333), got 500",
+            ),
+            ("[slave]\nstate_rate_hz = inf", "config/x.toml: slave.state_rate_hz: must be > 0, got inf"),
+            ("[slave]\nsize_m = 0.0", "config/x.toml: slave.size_m: must be > 0, got 0"),
+            ("[slave]\ngoal_timeout_ms = -5.0", "config/x.toml: slave.goal_timeout_ms: must be > 0, got -5"),
+            ("[slave]\nplant_timeout_ms = 0.0", "config/x.toml: slave.plant_timeout_ms: must be > 0, got 0"),
+            (
+                "[slave]\ngrasp_inset_m = -0.001",
+                "config/x.toml: slave.grasp_inset_m: must be in [0, 0.01) m, got -0.001",
+            ),
+            ("[slave]\nfeedback_deadband_n = -0.1", "config/x.toml: slave.feedback_deadband_n: must be >= 0, got -0.1"),
+            (
+                "[slave]\nfeedback_full_scale_n = 0.05",
+                "config/x.toml: slave.feedback_full_scale_n: must be above slave.feedback_deadband_n (0.1), got 0.05",
+            ),
+            ("[slave]\nstart_ramp_s = 0.0", "config/x.toml: slave.start_ramp_s: must be > 0, got 0"),
+            (
+                "[slave.controller.resolved_rate]\neta = -4.0",
+                "config/x.toml: slave.controller.resolved_rate.eta: must be > 0, got -4",
+            ),
+            (
+                "[slave.controller.resolved_rate]\nvelocity_fraction = 1.5",
+                "config/x.toml: slave.controller.resolved_rate.velocity_fraction: must be in (0, 1], got 1.5",
+            ),
+            (
+                "[slave.controller.impedance]\nstiffness = [1.0, -1.0, 1.0, 1.0]",
+                "config/x.toml: slave.controller.impedance.stiffness[1]: must be >= 0, got -1",
+            ),
+            (
+                "[slave.controller.watchdog]\nsafe_grip = 1.2",
+                "config/x.toml: slave.controller.watchdog.safe_grip: must be in [0, 1], got 1.2",
+            ),
+            (
+                "[slave.controller.grasp_force]\nmax_iterations = 0",
+                "config/x.toml: slave.controller.grasp_force.max_iterations: must be > 0, got 0",
+            ),
+            ("[master]\nglove_rate_hz = -1.0", "config/x.toml: master.glove_rate_hz: must be > 0, got -1"),
+            ("[master]\nresponse_lag_ms = -1.0", "config/x.toml: master.response_lag_ms: must be >= 0, got -1"),
+            ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
+            ("[master]\nmax_lookahead = 0", "config/x.toml: master.max_lookahead: must be > 0, got 0"),
+            (
+                "[master]\nlookahead = 25",
+                "config/x.toml: master.lookahead: must be at most master.max_lookahead (20), got 25",
+            ),
+            ("[master]\nfeedback_hold_ms = 0.0", "config/x.toml: master.feedback_hold_ms: must be > 0, got 0"),
+            ("[master]\ntasks = []", "config/x.toml: master.tasks: must hold at least one task, got []"),
+            (
+                "[master]\ntasks = [{ axis = \"z\", shape = \"cube\", size_m = 0.05, duration_s = 8.0 }, { axis = \"x\", shape = \"cube\", size_m = -0.05, duration_s = 8.0 }]",
+                "config/x.toml: master.tasks[1].size_m: must be > 0, got -0.05",
+            ),
+            ("[run]\nduration_s = -2.0", "config/x.toml: run.duration_s: must be >= 0, got -2"),
+            ("[run]\nheartbeat_timeout_ms = 0", "config/x.toml: run.heartbeat_timeout_ms: must be > 0, got 0"),
+            ("[run]\nstages = []", "config/x.toml: run.stages: must name at least one stage, got []"),
+            ("[bridge]\ncommand_rate_hz = -3.0", "config/x.toml: bridge.command_rate_hz: must be > 0, got -3"),
+        ] {
+            let e = overlay_error(overlay);
+            assert!(e.starts_with(expected), "{overlay}:\n{e}\nexpected {expected}");
+        }
+    }
+
+    /// Unknown keys, unknown names and wrong types are errors naming the
+    /// file and the key, never a default.
+    #[test]
+    fn unknown_keys_enums_and_types_name_the_file_and_the_key() {
+        for (overlay, expected) in [
+            (
+                "[slave]\nshape = \"torus\"",
+                "config/x.toml: slave.shape: unknown variant `torus`, expected one of `cube`, `cylinder`, `sphere`",
+            ),
+            (
+                "[slave]\nplant = \"hydraulic\"",
+                "config/x.toml: slave.plant: unknown variant `hydraulic`, expected `rust` or `external`",
+            ),
+            ("[slave]\nclock = \"ptp\"", "config/x.toml: slave.clock: unknown variant `ptp`"),
+            ("[master]\npredictor = \"oracle\"", "config/x.toml: master.predictor: unknown variant `oracle`"),
+            ("[master]\nintegration = \"euler\"", "config/x.toml: master.integration: unknown variant `euler`"),
+            ("[master]\nestimator = \"camera\"", "config/x.toml: master.estimator: unknown variant `camera`"),
+            ("[master]\nglove_source = \"usb\"", "config/x.toml: master.glove_source: unknown variant `usb`"),
+            (
+                "[master]\nlookahead = \"later\"",
+                "config/x.toml: master.lookahead: invalid value: string \"later\", expected \"auto\" or a number of samples >= 0",
+            ),
+            (
+                "[master]\nlookahead = -1",
+                "config/x.toml: master.lookahead: invalid value: integer `-1`, expected \"auto\" or a number of samples >= 0",
+            ),
+            ("[master]\noperator = \"nobody\"", "config/x.toml: master.operator: unknown operator profile \"nobody\""),
+            (
+                "[master]\ntasks = [{ axis = \"w\", shape = \"cube\", size_m = 0.05, duration_s = 8.0 }]",
+                "config/x.toml: master.tasks.axis: unknown variant `w`",
+            ),
+            (
+                "[master]\nglove_rate_hz = \"fast\"",
+                "config/x.toml: master.glove_rate_hz: invalid type: string \"fast\", expected f64",
+            ),
+            ("[run]\nstages = [\"master\", \"camera\"]", "config/x.toml: run.stages: unknown variant `camera`"),
+            ("[run]\nwait = \"busy\"", "config/x.toml: run.wait: unknown variant `busy`"),
+            (
+                "[run]\nheartbeat_timeout_ms = -1",
+                "config/x.toml: run.heartbeat_timeout_ms: invalid value: integer `-1`, expected u64",
+            ),
+            ("[link]\nfoo = 1", "config/x.toml: link: unknown field `foo`, expected `to_robot` or `to_operator`"),
+            (
+                "[slave.controller.impedance]\nstifness = [1.0]",
+                "config/x.toml: slave.controller.impedance: unknown field `stifness`",
+            ),
+            ("[teleop]\nx = 1", "config/x.toml: unknown field `teleop`"),
+            ("[link]\nto_robot = \"6g\"", "config/x.toml: link.to_robot: "),
+            ("[dds]\nnetworks = [\"eth0\"]", "config/x.toml: dds.networks[0]: "),
+        ] {
+            let e = overlay_error(overlay);
+            assert!(e.starts_with(expected), "{overlay}:\n{e}\nexpected {expected}");
+        }
+        // A TOML syntax error names the file and the line.
+        let e = overlay_error("[run\n");
+        assert!(e.starts_with("config/x.toml: TOML parse error at line 1"), "{e}");
+        // The same checks hold for a whole file (no default merged in).
         let bad = DEFAULT_TOML.replace("[link]", "[link]\nfoo = 1");
-        let e = Config::from_toml_str(&bad, "cfg.toml").unwrap_err();
-        assert!(format!("{e:#}").contains("unknown field `foo`"), "{e:#}");
-        assert!(format!("{e:#}").contains("cfg.toml"));
-        let bad = DEFAULT_TOML.replace("to_robot = \"5g\"", "to_robot = \"6g\"");
-        let e = Config::from_toml_str(&bad, "cfg.toml").unwrap_err();
-        assert!(format!("{e:#}").contains("link.to_robot"), "{e:#}");
-        let bad = DEFAULT_TOML.replace("glove_rate_hz = 100.0", "glove_rate_hz = -1.0");
-        assert!(Config::from_toml_str(&bad, "c").is_err());
-        let bad = DEFAULT_TOML.replace("predictor = \"attention-cnn\"", "predictor = \"oracle\"");
-        assert!(format!("{:#}", Config::from_toml_str(&bad, "c").unwrap_err()).contains("master.predictor"));
-        let bad = DEFAULT_TOML.replace("wait = \"event\"", "wait = \"busy\"");
         let e = format!("{:#}", Config::from_toml_str(&bad, "cfg.toml").unwrap_err());
-        assert!(e.contains("unknown variant `busy`") && e.contains("cfg.toml"), "{e}");
+        assert!(e.starts_with("cfg.toml: link: unknown field `foo`"), "{e}");
         let spin = DEFAULT_TOML.replace("wait = \"event\"", "wait = \"spin\"");
         assert_eq!(Config::from_toml_str(&spin, "c").unwrap().run.wait, crate::transport::WaitMode::Spin);
         assert_eq!(Config::default().run.wait, crate::transport::WaitMode::Event);
+    }
+
+    #[test]
+    fn every_predictor_name_parses_back() {
+        for k in PredictorKind::ALL {
+            assert_eq!(k.as_str().parse::<PredictorKind>().unwrap(), k);
+            let c = Config::from_overlay_str(&format!("[master]\npredictor = {:?}\n", k.as_str()), "p.toml").unwrap();
+            assert_eq!(c.master.predictor, k);
+        }
+        assert!(format!("{:#}", "oracle".parse::<PredictorKind>().unwrap_err()).contains("attention-cnn"));
     }
 
     #[test]
@@ -634,7 +479,7 @@ mod tests {
             .expect("the shipped MuJoCo configuration");
         let c = Config::from_overlay_str(&text, "teleopd-mujoco.toml").unwrap();
         let d = Config::default();
-        assert_eq!(c.slave.plant, "external");
+        assert_eq!(c.slave.plant, PlantKind::External);
         assert!(c.run.stages.contains(&Stage::Plant));
         assert_eq!(c.slave.grasp_inset_m, 0.003);
         assert_eq!(c.slave.controller.grasp_force.min_normal_force, 1.5);
@@ -646,7 +491,7 @@ mod tests {
             (drr.feed_forward, drr.lambda_max, drr.position_margin)
         );
         assert_eq!(c.slave.controller.watchdog, d.slave.controller.watchdog);
-        assert_eq!((c.slave.shape.as_str(), c.run.seed, &c.master), (d.slave.shape.as_str(), d.run.seed, &d.master));
+        assert_eq!((c.slave.shape, c.run.seed, &c.master), (d.slave.shape, d.run.seed, &d.master));
         // and the effective configuration the supervisor writes reads back whole
         let written = toml::to_string(&c).unwrap();
         assert_eq!(Config::from_toml_str(&written, "config.toml").unwrap(), c);
@@ -656,10 +501,11 @@ mod tests {
     fn glove_source_and_joint_table_are_checked_at_start_up() {
         let c = Config::from_overlay_str("[master]\nglove_source = \"udp\"\nudp_bind = \"127.0.0.1:4000\"\n", "g.toml");
         assert_eq!(c.unwrap().master.glove_source, GloveSourceKind::Udp);
-        let e = format!("{:#}", Config::from_overlay_str("[master]\nglove_source = \"usb\"\n", "g.toml").unwrap_err());
-        assert!(e.contains("unknown variant `usb`") && e.contains("g.toml"), "{e}");
         let e = Config::from_overlay_str("[master]\nglove_source = \"udp\"\nudp_bind = \"nowhere\"\n", "g.toml");
-        assert!(format!("{:#}", e.unwrap_err()).contains("master.udp_bind"));
+        assert!(
+            format!("{:#}", e.unwrap_err())
+                .starts_with("g.toml: master.udp_bind: must be \"HOST:PORT\", got \"nowhere\"")
+        );
         // The thumb's first joint listed twice, joint_13 not at all.
         let mut rows = crate::bridge::HandJointRow::wonik_v4();
         rows[1].urdf = "joint_12".into();
@@ -673,23 +519,15 @@ mod tests {
             e.contains("hand.toml") && e.contains("bridge.hand_joints") && e.contains("\"joint_12\" is mapped twice"),
             "{e}"
         );
-        let e = DEFAULT_TOML.replace("start_max_error_rad = 0.8", "start_max_error_rad = -1.0");
-        assert!(format!("{:#}", Config::from_toml_str(&e, "c").unwrap_err()).contains("slave.start_max_error_rad"));
     }
 
     #[test]
-    fn overlay_errors_name_the_file_and_the_key() {
-        let e = Config::from_overlay_str(
-            "[slave]
-plant = \"hydraulic\"\n",
-            "mine.toml",
-        )
-        .unwrap_err();
-        assert!(format!("{e:#}").contains("mine.toml") && format!("{e:#}").contains("slave.plant"), "{e:#}");
-        let e = Config::from_overlay_str("[slave.controller.impedance]\nstifness = [1.0]\n", "mine.toml").unwrap_err();
-        assert!(format!("{e:#}").contains("stifness"), "{e:#}");
-        let e = Config::from_overlay_str("[run]\nstages = [\"master\", \"plant\"]\n", "mine.toml").unwrap_err();
-        assert!(format!("{e:#}").contains("slave.plant"), "{e:#}");
-        assert!(Config::from_overlay_str("[run\n", "mine.toml").is_err());
+    fn cross_section_errors_name_both_keys() {
+        let e = overlay_error("[run]\nstages = [\"master\", \"plant\"]\n");
+        assert!(e.starts_with("config/x.toml: run.stages: has \"plant\" but slave.plant is \"rust\""), "{e}");
+        let e = overlay_error("[master]\ncalibration = \"calibration/none.toml\"\n");
+        assert!(e.starts_with("config/x.toml: master.calibration: calibration/none.toml: no such file"), "{e}");
+        let e = overlay_error("[master]\npredictor = \"lstm\"\nmodel = \"\"\n");
+        assert!(e.starts_with("config/x.toml: master.model: predictor lstm reads its weights from here"), "{e}");
     }
 }

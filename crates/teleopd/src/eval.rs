@@ -257,19 +257,19 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 /// The configuration of one run: `base` with the run's task, object, link
 /// and predictor (and, for [`Variant::Paper`], the paper's estimator
 /// without calibration).
-pub fn run_config(base: &Config, spec: &RunSpec) -> Config {
+pub fn run_config(base: &Config, spec: &RunSpec) -> Result<Config> {
     let mut c = base.clone();
     c.master.tasks = vec![crate::config::TaskConfig {
-        axis: spec.axis.name().to_string(),
-        shape: spec.object.shape.to_string(),
+        axis: spec.axis,
+        shape: spec.object.spec().shape,
         size_m: spec.object.size_m,
         duration_s: spec.duration_s,
     }];
-    c.slave.shape = spec.object.shape.to_string();
+    c.slave.shape = spec.object.spec().shape;
     c.slave.size_m = spec.object.size_m;
     c.link.to_robot = spec.link.clone();
     c.link.to_operator = spec.link.clone();
-    c.master.predictor = spec.predictor.clone();
+    c.master.predictor = spec.predictor.parse()?;
     match spec.predictor.as_str() {
         "attention-cnn" => c.master.model = "models/attention_cnn.safetensors".into(),
         "lstm" => c.master.model = "models/lstm.safetensors".into(),
@@ -277,15 +277,15 @@ pub fn run_config(base: &Config, spec: &RunSpec) -> Config {
     }
     c.run.seed = spec.seed;
     if spec.variant == Variant::Paper {
-        c.master.estimator = "paper".into();
+        c.master.estimator = telehand_intent::ContactModel::Paper;
         c.master.calibration = String::new();
     }
-    c
+    Ok(c)
 }
 
 /// Runs one task through the pipeline and scores it.
 pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
-    let config = run_config(base, spec);
+    let config = run_config(base, spec)?;
     let t0: u64 = 1_000_000_000;
     let task = TaskSpec::new(spec.axis).with_duration(spec.duration_s).with_rate(config.master.glove_rate_hz);
     let task = TaskSpec { start_ns: t0, ..task };
@@ -651,7 +651,7 @@ pub fn main(
     only: &Only,
 ) -> Result<()> {
     let all_ops = operators();
-    let default_predictor = config.master.predictor.clone();
+    let default_predictor = config.master.predictor.to_string();
     let (ops, objects, links, predictors): (Vec<OperatorProfile>, Vec<EvalObject>, Vec<&str>, Vec<&str>) = if quick {
         let ops = all_ops
             .iter()

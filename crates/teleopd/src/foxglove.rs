@@ -24,8 +24,6 @@
 //! (JSON encoding: times as `{sec, nsec}`, vectors and quaternions as
 //! objects), covering exactly the fields these messages carry.
 
-use std::path::{Path, PathBuf};
-
 use anyhow::{Context, Result, bail};
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -35,7 +33,8 @@ use telehand_kinematics::spatial::{Se3, exp_so3};
 use telehand_kinematics::{Data, FrameId, FrameKind, Model, frames_forward_kinematics};
 use telehand_msgs::{HandState, Intent};
 
-use crate::config::Config;
+use crate::config::{Config, Resource};
+use telehand_glove::Shape;
 
 /// Topic of the hand's, the object's and the goals' frames.
 pub const TF_TOPIC: &str = "telehand/tf";
@@ -239,7 +238,7 @@ pub struct HandScene {
     edges: Vec<LinkEdge>,
     reference: Se3,
     shape: ObjectShape,
-    urdf_path: PathBuf,
+    urdf_name: String,
     urdf: String,
     transforms: FrameTransforms,
     recent: Vec<Intent>,
@@ -249,24 +248,24 @@ pub struct HandScene {
 impl HandScene {
     /// The scene of the slave's hand and object.
     pub fn from_config(config: &Config) -> Result<Self> {
-        let urdf = crate::config::resolve_path(&config.slave.urdf);
-        Self::new(&urdf, &config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m)
-            .with_context(|| format!("slave.urdf = {}", config.slave.urdf))
+        let urdf = Resource::open(&config.slave.urdf).context("slave.urdf")?;
+        Self::new(&urdf, config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m).context("slave.urdf")
     }
 
     /// The scene of the hand in `urdf` holding the slave's object of
     /// `shape` and `size` (`crate::pipeline::object_model`), its reference
     /// grasp planned as the slave plans it (surface moved in by `inset`).
-    pub fn new(urdf: &Path, shape: &str, size: f64, inset: f64) -> Result<Self> {
-        let text = std::fs::read_to_string(urdf).with_context(|| format!("{}: cannot read", urdf.display()))?;
-        let model = Model::from_urdf_str(&text).with_context(|| format!("{}: not a usable URDF", urdf.display()))?;
-        let robot = urdf_rs::read_from_string(&text).with_context(|| format!("{}: not a URDF", urdf.display()))?;
+    pub fn new(file: &Resource, shape: Shape, size: f64, inset: f64) -> Result<Self> {
+        let text = file.text()?.to_string();
+        let urdf = file.origin();
+        let model = Model::from_urdf_str(&text).with_context(|| format!("{urdf}: not a usable URDF"))?;
+        let robot = urdf_rs::read_from_string(&text).with_context(|| format!("{urdf}: not a URDF"))?;
         let link_frame = |name: &str| -> Result<FrameId> {
             model
                 .frames
                 .iter()
                 .position(|f| f.kind == FrameKind::Body && f.name == name)
-                .with_context(|| format!("{}: link {name} is not in the kinematic tree", urdf.display()))
+                .with_context(|| format!("{urdf}: link {name} is not in the kinematic tree"))
         };
         let mut edges = Vec::with_capacity(robot.joints.len() + 3);
         let mut transforms = FrameTransforms::default();
@@ -284,18 +283,18 @@ impl HandScene {
         let children: std::collections::BTreeSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
         let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !children.contains(l)).collect();
         let [root] = roots[..] else {
-            bail!("{}: expected one root link, found {roots:?}", urdf.display());
+            bail!("{urdf}: expected one root link, found {roots:?}");
         };
         for frame in [OBJECT_FRAME, GOAL_ESTIMATED_FRAME, GOAL_PREDICTED_FRAME] {
             transforms.transforms.push(entry(root, frame));
         }
         let object = crate::pipeline::object_model(shape, size, inset);
-        let grasp = Grasp::tripod(&model, object).with_context(|| format!("{}: the slave's grasp", urdf.display()))?;
+        let grasp = Grasp::tripod(&model, object).with_context(|| format!("{urdf}: the slave's grasp"))?;
         let data = Data::new(&model);
         Ok(Self {
             reference: grasp.reference_pose,
             shape: crate::pipeline::object_model(shape, size, 0.0).shape,
-            urdf_path: urdf.to_path_buf(),
+            urdf_name: file.file_name(),
             urdf: text,
             model,
             data,
@@ -313,7 +312,7 @@ impl HandScene {
 
     /// The URDF's file name (the attachment's name).
     pub fn urdf_name(&self) -> String {
-        self.urdf_path.file_name().map_or_else(|| "robot.urdf".into(), |n| n.to_string_lossy().into_owned())
+        self.urdf_name.clone()
     }
 
     /// Remembers an intent as it arrived at the slave, for the goal frames
@@ -531,8 +530,12 @@ mod tests {
     use super::*;
     use telehand_msgs::Header;
 
+    fn hand_urdf() -> Resource {
+        Resource::embedded(crate::config::HAND_URDF_NAME).unwrap()
+    }
+
     fn scene() -> HandScene {
-        HandScene::new(Path::new(crate::config::HAND_URDF), "cube", 0.055, 0.0).unwrap()
+        HandScene::new(&hand_urdf(), Shape::Cube, 0.055, 0.0).unwrap()
     }
 
     /// Composing the recorded link transforms from the root down to a
@@ -545,7 +548,7 @@ mod tests {
             *q = 0.1 + 0.05 * k as f64;
         }
         state.object.orientation = [0.0, 0.0, 0.0, 1.0];
-        let model = Model::from_urdf_file(crate::config::HAND_URDF).unwrap();
+        let model = Model::from_urdf_str(hand_urdf().text().unwrap()).unwrap();
         let mut data = Data::new(&model);
         frames_forward_kinematics(&model, &mut data, &state.q).unwrap();
         let tf = s.transforms(&state).unwrap().clone();

@@ -88,7 +88,7 @@ mod tests {
         c.slave.urdf = "/nonexistent/hand.urdf".into();
         let e = format!("{:#}", check(&c, dir.path()).unwrap_err());
         assert!(e.contains("slave.urdf") && e.contains("/nonexistent/hand.urdf"), "{e}");
-        assert_eq!(e.matches("No such file or directory").count(), 1, "{e}");
+        assert_eq!(e.matches("no such file").count(), 1, "{e}");
     }
 
     #[test]

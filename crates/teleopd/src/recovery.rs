@@ -346,8 +346,9 @@ mod tests {
         let (live, damaged, repaired) =
             (dir.path().join("live.mcap"), dir.path().join("killed.mcap"), dir.path().join("repaired.mcap"));
         let mut r = Recorder::create(&live).unwrap();
-        let urdf = std::path::Path::new(crate::config::HAND_URDF);
-        r.attach_hand_scene(crate::foxglove::HandScene::new(urdf, "cube", 0.055, 0.0).unwrap()).unwrap();
+        let urdf = crate::config::Resource::embedded(crate::config::HAND_URDF_NAME).unwrap();
+        let scene = crate::foxglove::HandScene::new(&urdf, telehand_glove::Shape::Cube, 0.055, 0.0).unwrap();
+        r.attach_hand_scene(scene).unwrap();
         for i in 0..2000u64 {
             let mut s = HandState { header: Header { seq: i, stamp_ns: i * 1_000_000 }, ..Default::default() };
             s.object.orientation = [0.0, 0.0, 0.0, 1.0];
@@ -361,7 +362,7 @@ mod tests {
         assert_eq!(summary.attachment_indexes.len(), 1);
         let attachment = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
         assert_eq!(attachment.name, "allegro_hand_right.urdf");
-        assert_eq!(&attachment.data[..], std::fs::read(urdf).unwrap().as_slice());
+        assert_eq!(&attachment.data[..], urdf.bytes());
         let count = |topic: &str| {
             mcap::MessageStream::new(&bytes).unwrap().filter(|m| m.as_ref().unwrap().channel.topic == topic).count()
         };

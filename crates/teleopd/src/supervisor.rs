@@ -273,7 +273,15 @@ pub fn run(config: &Config, stop: Arc<AtomicBool>) -> Result<(Outcome, PathBuf)>
 
 /// The closing lines of a run: where its files are and how to open them.
 fn where_things_are(parts: &[PathBuf], report: &Path, config: &Path) -> String {
-    let layout = crate::config::resolve_path("config/foxglove-layout.json");
+    // The layout beside the recording (an installed teleopd has no
+    // config/ folder to point at).
+    let layout = config.with_file_name("foxglove-layout.json");
+    let written = crate::config::Resource::open(crate::config::FOXGLOVE_LAYOUT_NAME).and_then(|l| {
+        std::fs::write(&layout, l.bytes()).with_context(|| format!("{}: cannot write", layout.display()))
+    });
+    if let Err(e) = written {
+        tracing::warn!("foxglove layout: {e:#}");
+    }
     let mut s = String::from("\nFiles:\n");
     for p in parts {
         let _ = writeln!(s, "  recording  {}", p.display());

@@ -133,7 +133,7 @@ fn check_topic(key: &str, name: &str) -> Result<()> {
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/')
         && name.split('/').skip(1).all(|t| t.chars().next().is_some_and(|c| !c.is_ascii_digit()));
     if !ok {
-        bail!("{key} must be an absolute ROS 2 topic name such as \"/a/b_c\", not {name:?}");
+        bail!("{key}: must be an absolute ROS 2 topic name such as \"/a/b_c\", got {name:?}");
     }
     Ok(())
 }
@@ -144,11 +144,11 @@ impl DdsConfig {
         check_topic("dds.namespace", &self.namespace)?;
         for (i, a) in self.networks.iter().enumerate() {
             if a.parse::<std::net::IpAddr>().is_err() {
-                bail!("dds.networks[{i}] must be an IP address, not {a:?}");
+                bail!("dds.networks[{i}]: must be an IP address, got {a:?}");
             }
         }
         if self.domain_id > 232 {
-            bail!("dds.domain_id must be 0..=232, not {}", self.domain_id);
+            bail!("dds.domain_id: must be in 0..=232, got {}", self.domain_id);
         }
         Ok(())
     }
@@ -175,9 +175,7 @@ impl BridgeConfig {
             ("bridge.command_rate_hz", self.command_rate_hz),
             ("bridge.diagnostics_rate_hz", self.diagnostics_rate_hz),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("{key} must be a positive number, not {v}");
-            }
+            crate::config::check::positive(key, v)?;
         }
         for (key, t) in [
             ("bridge.commands_topic", &self.commands_topic),
@@ -191,7 +189,7 @@ impl BridgeConfig {
         self.hand_joint_map()?;
         if self.glove_joint_names.len() != telehand_msgs::GLOVE_ENCODERS {
             bail!(
-                "bridge.glove_joint_names must name {} encoders, not {}",
+                "bridge.glove_joint_names: must name {} encoders, got {}",
                 telehand_msgs::GLOVE_ENCODERS,
                 self.glove_joint_names.len()
             );

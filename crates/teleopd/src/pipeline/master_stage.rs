@@ -5,14 +5,14 @@ use std::collections::VecDeque;
 
 use anyhow::{Context, Result, bail};
 use nalgebra::{Matrix3, Vector3};
-use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, Shape, TaskSpec};
-use telehand_intent::{EstimatorConfig, Integration, IntentEstimator, quaternion_xyzw, rodrigues};
+use telehand_glove::{GloveSource, ObjectSpec, Operator, OperatorProfile, TaskSpec};
+use telehand_intent::{EstimatorConfig, IntentEstimator, quaternion_xyzw, rodrigues};
 use telehand_kinematics::spatial::{exp_so3, log_so3};
 use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
 use telehand_predictor::{ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor};
 
 use crate::clock::Window;
-use crate::config::{Config, Lookahead, TaskConfig};
+use crate::config::{Config, Lookahead, PredictorKind, Resource, TaskConfig};
 
 /// Where glove samples come from.
 pub enum GloveInput {
@@ -62,61 +62,37 @@ pub struct MasterStage {
     pub round_trip_ms: Window,
 }
 
-fn axis_of(name: &str) -> Result<Axis> {
-    Ok(match name {
-        "x" => Axis::X,
-        "y" => Axis::Y,
-        "z" => Axis::Z,
-        other => bail!("unknown axis {other:?}"),
-    })
-}
-
-fn shape_of(name: &str) -> Result<Shape> {
-    Ok(match name {
-        "cube" => Shape::Cube,
-        "cylinder" => Shape::Cylinder,
-        "sphere" => Shape::Sphere,
-        other => bail!("unknown shape {other:?}"),
-    })
-}
-
 /// The configured predictor for one axis.
 pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
     let max = config.master.max_lookahead;
-    Ok(match config.master.predictor.as_str() {
-        "hold" => Box::new(Hold::new(max)),
+    Ok(match config.master.predictor {
+        PredictorKind::Hold => Box::new(Hold::new(max)),
         // Window and noise settings tuned on the validation split (docs/predictor.md).
-        "constant-velocity" => Box::new(ConstantVelocity::new(6, max)?),
-        "kalman" => Box::new(Kalman::new(KalmanConfig {
+        PredictorKind::ConstantVelocity => Box::new(ConstantVelocity::new(6, max)?),
+        PredictorKind::Kalman => Box::new(Kalman::new(KalmanConfig {
             process_noise: 1e-6,
             measurement_noise: 1e-3,
             max_lookahead: max,
             ..KalmanConfig::default()
         })?),
-        kind @ ("attention-cnn" | "lstm") => {
-            let path = resolve_model_path(&config.master.model);
+        kind @ (PredictorKind::AttentionCnn | PredictorKind::Lstm) => {
+            let file = Resource::open(&config.master.model).context("master.model")?;
             // The predictor's errors name the file.
-            let p = telehand_predictor::load_predictor(&path).context("master.model")?;
-            if p.name() != kind {
-                bail!("master.model {} holds a {} model, but master.predictor is {kind}", path.display(), p.name());
+            let p = telehand_predictor::load_predictor_bytes(std::path::Path::new(file.origin()), file.bytes())
+                .context("master.model")?;
+            if p.name() != kind.as_str() {
+                bail!("master.model: {} holds a {} model, but master.predictor is {kind}", file.origin(), p.name());
             }
             p
         }
-        other => bail!("unknown predictor {other:?}"),
     })
-}
-
-/// A relative model path is taken from the working directory, or else from
-/// the source tree's root (so tests and installed binaries find `models/`).
-pub fn resolve_model_path(model: &str) -> std::path::PathBuf {
-    crate::config::resolve_path(model)
 }
 
 impl MasterStage {
     /// The stage for a configuration and a glove input.
     pub fn new(config: &Config, input: GloveInput) -> Result<Self> {
         let estimator_config = EstimatorConfig {
-            integration: if config.master.integration == "so3" { Integration::So3 } else { Integration::Paper },
+            integration: config.master.integration,
             contacts: config.contact_model(),
             ..EstimatorConfig::default()
         };
@@ -140,7 +116,7 @@ impl MasterStage {
             current_lookahead: 0,
             rtt_ns_ewma: None,
             response_lag_ns: None,
-            sends_horizon: config.master.predictor != "hold",
+            sends_horizon: config.master.predictor != PredictorKind::Hold,
             glove_seq: 0,
             intent_seq: 0,
             history: VecDeque::with_capacity(512),
@@ -157,13 +133,13 @@ impl MasterStage {
         let t: &TaskConfig = &tasks[self.task_index % tasks.len()];
         let profile = OperatorProfile::by_name(&self.config.master.operator)
             .with_context(|| format!("operator {}", self.config.master.operator))?;
-        let mut spec = TaskSpec::new(axis_of(&t.axis)?)
+        let mut spec = TaskSpec::new(t.axis)
             .with_duration(t.duration_s)
             .with_rate(self.config.master.glove_rate_hz)
             .with_task_id(self.task_index as u32);
         spec.start_ns = now;
         let seed = self.config.run.seed.wrapping_mul(1_000_003).wrapping_add(self.task_index as u64);
-        self.operator = Some(Operator::new(profile, ObjectSpec::new(shape_of(&t.shape)?, t.size_m), spec, seed)?);
+        self.operator = Some(Operator::new(profile, ObjectSpec::new(t.shape, t.size_m), spec, seed)?);
         self.task_index += 1;
         // A new grasp: the operator's intent starts again from zero.
         self.estimator.reset();
@@ -404,7 +380,7 @@ mod tests {
     #[test]
     fn every_prediction_is_scored_when_the_lookahead_changes() {
         let mut config = Config::default();
-        config.master.predictor = "constant-velocity".into();
+        config.master.predictor = PredictorKind::ConstantVelocity;
         let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
         let mut targets = Vec::new();
         let mut last_seq = 0;

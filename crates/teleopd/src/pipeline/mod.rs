@@ -12,6 +12,6 @@ mod slave_stage;
 pub use framed::Framed;
 pub use haptics::{FeedbackRenderer, GLOVE_FINGER_SOURCE, HapticMapping};
 pub use link_stage::LinkStage;
-pub use master_stage::{GloveInput, MasterStage, make_predictor, resolve_model_path};
+pub use master_stage::{GloveInput, MasterStage, make_predictor};
 pub use response_lag::ResponseLag;
 pub use slave_stage::{SlaveStage, object_model};

@@ -13,7 +13,7 @@ use telehand_kinematics::spatial::{Se3, exp_so3, log_so3};
 use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Intent, PoseMsg};
 
 use crate::clock::Window;
-use crate::config::Config;
+use crate::config::{ClockKind, Config, PlantKind, Resource};
 use crate::pipeline::ResponseLag;
 
 /// Where the hand's measured state comes from.
@@ -94,11 +94,12 @@ fn too_far(measured: &[f64], start: &[f64], bound: f64) -> Option<(usize, f64)> 
 /// and height `size`, or a sphere of radius `size/2`, 50 g, plastic
 /// friction; its surface moved in by `inset` (m) for planning the grasp
 /// (`slave.grasp_inset_m`). `python/telehand/sim/plant.py` mirrors this.
-pub fn object_model(shape: &str, size: f64, inset: f64) -> ObjectModel {
+pub fn object_model(shape: telehand_glove::Shape, size: f64, inset: f64) -> ObjectModel {
+    use telehand_glove::Shape;
     let shape = match shape {
-        "cylinder" => ObjectShape::Cylinder { radius: size / 2.0 - inset, height: size - 2.0 * inset },
-        "sphere" => ObjectShape::Sphere { radius: size / 2.0 - inset },
-        _ => ObjectShape::Cube { side: size - 2.0 * inset },
+        Shape::Cylinder => ObjectShape::Cylinder { radius: size / 2.0 - inset, height: size - 2.0 * inset },
+        Shape::Sphere => ObjectShape::Sphere { radius: size / 2.0 - inset },
+        Shape::Cube => ObjectShape::Cube { side: size - 2.0 * inset },
     };
     ObjectModel::new(shape, 0.05, ObjectModel::friction_for("plastic"))
 }
@@ -106,18 +107,20 @@ pub fn object_model(shape: &str, size: f64, inset: f64) -> ObjectModel {
 impl SlaveStage {
     /// The stage for a configuration.
     pub fn new(config: &Config) -> Result<Self> {
-        let urdf = crate::config::resolve_path(&config.slave.urdf);
-        let model = Model::from_urdf_file(&urdf).context("slave.urdf")?;
-        let object = object_model(&config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
+        let urdf = Resource::open(&config.slave.urdf).context("slave.urdf")?;
+        let model = Model::from_urdf_str(urdf.text()?).with_context(|| format!("slave.urdf: {}", urdf.origin()))?;
+        let object = object_model(config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
         let grasp = Grasp::tripod(&model, object).context("grasp")?;
         let mut cc: ControllerConfig = config.slave.controller.clone();
         cc.resolved_rate.rate_hz = config.slave.resolved_rate_hz;
         cc.impedance.rate_hz = config.slave.impedance_hz;
         cc.watchdog.timeout = config.slave.goal_timeout_ms * 1e-3;
         let reference = grasp.reference_pose;
-        let plant = match config.slave.plant.as_str() {
-            "external" => Plant::External { latest: None, timeout_ns: (config.slave.plant_timeout_ms * 1e6) as u64 },
-            _ => Plant::Rust(Box::new(
+        let plant = match config.slave.plant {
+            PlantKind::External => {
+                Plant::External { latest: None, timeout_ns: (config.slave.plant_timeout_ms * 1e6) as u64 }
+            }
+            PlantKind::Rust => Plant::Rust(Box::new(
                 HandPlant::with_grasp(model.clone(), &grasp, PlantConfig::default()).context("hand plant")?,
             )),
         };
@@ -132,7 +135,7 @@ impl SlaveStage {
             start_ns: None,
             last_intent_applied_ns: 0,
             latest: None,
-            shared_clock: config.slave.clock == "shared",
+            shared_clock: config.slave.clock == ClockKind::Shared,
             goal_theta: Vector3::zeros(),
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.master.response_lag_ms * 1e6),
@@ -144,7 +147,7 @@ impl SlaveStage {
             goal_error: Window::new(1000),
             plant_stale: 0,
             plant_rejected: 0,
-            started: config.slave.plant != "external",
+            started: config.slave.plant != PlantKind::External,
             start_max_error: config.slave.start_max_error_rad,
             start_ramp_s: config.slave.start_ramp_s,
             start_blocked: None,
@@ -439,7 +442,7 @@ mod tests {
 
     fn external() -> SlaveStage {
         let mut c = Config::default();
-        c.slave.plant = "external".into();
+        c.slave.plant = PlantKind::External;
         SlaveStage::new(&c).unwrap()
     }
 
