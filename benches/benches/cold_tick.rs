@@ -17,7 +17,7 @@ const N: usize = 500;
 fn main() {
     teleopd::clock::precise_timers();
     let mut config = Config::default();
-    config.master.lookahead = toml::Value::Integer(8);
+    config.master.lookahead = teleopd::config::Lookahead::Fixed(8);
     let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
     let mut t = 1_000_000_000u64;
     for _ in 0..100 {

@@ -54,8 +54,8 @@ fn run(c: &mut Criterion, predictor: &str) {
     // lookahead fixed at the 5g figure: "auto" would predict nothing until
     // hand states come back, and none do in this bench.
     let mut config = Config::default();
-    config.master.lookahead = toml::Value::Integer(8);
-    config.master.predictor = predictor.into();
+    config.master.lookahead = teleopd::config::Lookahead::Fixed(8);
+    config.master.predictor = predictor.parse().unwrap();
     let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
     let mut slave = SlaveStage::new(&config).unwrap();
     let mut now: u64 = 1_000_000_000;
@@ -104,12 +104,12 @@ fn run(c: &mut Criterion, predictor: &str) {
     let replay = Replay { samples, next: 0, laps: 0, period_ns: period };
     let mut master = MasterStage::new(&config, GloveInput::Live(Box::new(replay))).unwrap();
     let mut ext = config.clone();
-    ext.slave.plant = "external".into();
+    ext.slave.plant = teleopd::config::PlantKind::External;
     let mut slave = SlaveStage::new(&ext).unwrap();
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../urdf/allegro_hand_right.urdf");
     let model = telehand_kinematics::Model::from_urdf_file(urdf).unwrap();
     let grasp =
-        telehand_controller::Grasp::tripod(&model, object_model(&ext.slave.shape, ext.slave.size_m, 0.0)).unwrap();
+        telehand_controller::Grasp::tripod(&model, object_model(ext.slave.shape, ext.slave.size_m, 0.0)).unwrap();
     let mut measured = HandState::default();
     measured.q.copy_from_slice(&grasp.q_ref);
     let r = nalgebra::UnitQuaternion::from_matrix(&grasp.reference_pose.rotation);

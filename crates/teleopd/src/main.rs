@@ -39,7 +39,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
     if let Some(out) = &cli.out {
         config.run.out_dir = out.display().to_string();
     }
-    config.validate().context("configuration")?;
+    config.validate().context("the configuration with --duration and --out applied")?;
     let command = cli.command.unwrap_or(Command::Run);
     let stop = stages::stop_flag()?;
     let standalone_end = || stages::end_after(if cli.duration.is_some() { config.run.duration_s } else { 0.0 });

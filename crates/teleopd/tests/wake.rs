@@ -1,8 +1,8 @@
 //! The event-driven wake-up the link and slave loops use: a `Waker` in one
 //! node ends another's `WakeListener::wait_until` long before its deadline,
 //! and without one the wait lasts until the deadline, in both wait modes
-//! (blocked and spinning). (Functional checks
-//! with wide margins; the latency itself is measured in `benches/ipc_hop`.)
+//! (blocked and spinning). Functional checks only (woken or not, never
+//! how fast): the latency is measured in `benches/ipc_hop`.
 
 use std::time::{Duration, Instant};
 
@@ -50,7 +50,8 @@ fn wait_in(mode: WaitMode) {
     let took = start.elapsed();
     waker_thread.join().unwrap();
     assert!(woken, "{mode:?}: not woken within 10 s");
-    assert!(took >= Duration::from_millis(40) && took < Duration::from_secs(5), "{mode:?}: {took:?}");
+    // Not before the waker woke it (50 ms after the wait began).
+    assert!(took >= Duration::from_millis(40), "{mode:?}: {took:?}");
     drop(t);
 }
 
