@@ -25,6 +25,9 @@ export CARGO_INCREMENTAL=${CARGO_INCREMENTAL:-0}
 echo "== Rust: cargo test (workspace default members)"
 cargo test --workspace --no-fail-fast
 
+echo "== Rust: an installed teleopd runs without the source tree"
+scripts/test_install.sh
+
 if [ "${SKIP_PYTHON:-0}" = 1 ]; then
   exit 0
 fi
