@@ -3,9 +3,12 @@
 //! Tolerances: the analytic predictors (constant velocity, Kalman) must be
 //! exact (1e-9 rad; Kalman after it has converged, 300 samples) on constant
 //! and ramp signals. The learned models are approximations: on a constant
-//! signal they must stay within 0.01 rad of it, on a ramp of 0.002
-//! rad/sample (0.2 rad/s at 100 Hz, a typical move) within 0.01 + 0.002 m
-//! rad of the true θ(t+m); hold is exempt from the ramp test.
+//! signal they must stay within 0.01 rad of it; on a ramp of 0.002
+//! rad/sample (0.2 rad/s at 100 Hz, a typical move) their error at m must
+//! be under half of hold's (0.002 m rad, what repeating the last sample
+//! costs), so a model that learned nothing but to repeat its input fails
+//! (`the_learned_ramp_tolerance_rejects_hold`). Hold is exempt from the
+//! ramp test.
 
 use std::path::PathBuf;
 
@@ -60,7 +63,7 @@ fn suite(mut p: Box<dyn Predictor>, tol: Tol) {
 
     // a ramp
     if let Some(rt) = tol.ramp {
-        for (start, slope) in [(-1.0, 0.002), (0.5, -0.002)] {
+        for (start, slope) in [(-1.0, RAMP_SLOPE), (0.5, -RAMP_SLOPE)] {
             p.reset();
             let f = |i: usize| start + slope * i as f64;
             feed(&mut *p, tol.warmup, f);
@@ -129,6 +132,27 @@ fn suite(mut p: Box<dyn Predictor>, tol: Tol) {
 
 const EXACT: f64 = 1e-9;
 
+/// The ramps' slope (rad per sample).
+const RAMP_SLOPE: f64 = 0.002;
+
+/// A learned model's ramp tolerance at m: half of hold's error there.
+fn learned_ramp_tolerance(m: usize) -> f64 {
+    0.5 * RAMP_SLOPE * m as f64
+}
+
+/// The learned models' ramp tolerance is one a model that repeats its last
+/// sample cannot meet, at any lookahead.
+#[test]
+fn the_learned_ramp_tolerance_rejects_hold() {
+    let mut hold = Hold::default();
+    let f = |i: usize| -1.0 + RAMP_SLOPE * i as f64;
+    feed(&mut hold, 30, f);
+    for m in lookaheads(&hold) {
+        let err = (hold.predict(m).unwrap() - f(29 + m)).abs();
+        assert!(err > learned_ramp_tolerance(m), "m={m}: hold's error {err} is within the learned tolerance");
+    }
+}
+
 #[test]
 fn hold() {
     suite(Box::new(Hold::default()), Tol { constant: 0.0, ramp: None, warmup: 30 });
@@ -151,13 +175,13 @@ fn kalman() {
 #[test]
 fn attention_cnn() {
     let p = AttentionCnn::from_file(models().join("attention_cnn.safetensors")).unwrap();
-    suite(Box::new(p), Tol { constant: 0.01, ramp: Some(|m| 0.01 + 0.002 * m as f64), warmup: 30 });
+    suite(Box::new(p), Tol { constant: 0.01, ramp: Some(learned_ramp_tolerance), warmup: 30 });
 }
 
 #[test]
 fn lstm() {
     let p = Lstm::from_file(models().join("lstm.safetensors")).unwrap();
-    suite(Box::new(p), Tol { constant: 0.01, ramp: Some(|m| 0.01 + 0.002 * m as f64), warmup: 30 });
+    suite(Box::new(p), Tol { constant: 0.01, ramp: Some(learned_ramp_tolerance), warmup: 30 });
 }
 
 #[test]
