@@ -32,9 +32,14 @@ fn impedance_defaults_are_stable_at_333_hz_and_1_khz() {
     }
 }
 
-/// Random goals, random disturbance torques, long run: q never leaves the
-/// URDF limits, q_des never leaves them, the torque never exceeds the
-/// effort limits and nothing is NaN.
+/// Random goals, many beyond reach, random disturbance torques, long run:
+/// what the controller commands stays inside the URDF's limits (the
+/// resolved rate's q_des and the impedance reference within the position
+/// limits, q̇_des within the velocity limits, the torque within the effort
+/// limits, nothing NaN). The plant clamps q itself, so its q proves nothing;
+/// the commands are what a real hand would be sent. The goals drive joints
+/// onto their limits (counted), so a controller that stopped clamping would
+/// be caught.
 #[test]
 fn joint_limits_never_violated_over_a_long_randomised_run() {
     let model = common::model();
@@ -45,6 +50,8 @@ fn joint_limits_never_violated_over_a_long_randomised_run() {
     let lo = model.lower_limits();
     let up = model.upper_limits();
     let effort: Vec<f64> = model.joints[1..].iter().map(|j| j.limits.effort).collect();
+    let velocity: Vec<f64> = model.joints[1..].iter().map(|j| j.limits.velocity).collect();
+    let mut at_a_limit = 0usize;
     let start = grasp.reference_pose;
     let mut goal = start;
     for n in 0..20_000 {
@@ -71,13 +78,21 @@ fn joint_limits_never_violated_over_a_long_randomised_run() {
             *x += rng.random_range(-0.5..0.5) * effort[i]; // disturbance; the plant clamps
         }
         plant.step(&tau, 1e-3).unwrap();
+        let rr = ctrl.resolved_rate_output();
         for i in 0..model.nv {
-            let (q, qd) = (plant.q()[i], ctrl.resolved_rate_output().q_des[i]);
-            assert!(q >= lo[i] && q <= up[i], "t {t}: joint {i} at {q} outside [{}, {}]", lo[i], up[i]);
-            assert!(qd >= lo[i] && qd <= up[i]);
+            let (q_rr, q_ref, v_des) = (rr.q_des[i], ctrl.q_des()[i], rr.qd_des[i]);
+            let inside = |x: f64| x.is_finite() && x >= lo[i] && x <= up[i];
+            assert!(inside(q_rr), "t {t}: resolved-rate q_des[{i}] = {q_rr} outside [{}, {}]", lo[i], up[i]);
+            assert!(inside(q_ref), "t {t}: impedance reference q_des[{i}] = {q_ref} outside [{}, {}]", lo[i], up[i]);
+            assert!(v_des.is_finite() && v_des.abs() <= velocity[i] + 1e-12, "t {t}: q̇_des[{i}] = {v_des}");
             assert!(plant.v()[i].is_finite());
+            let margin = ctrl.config().resolved_rate.position_margin;
+            if q_rr - lo[i] <= margin + 1e-3 || up[i] - q_rr <= margin + 1e-3 {
+                at_a_limit += 1;
+            }
         }
     }
+    assert!(at_a_limit > 1000, "the goals drove commanded joints onto their limits only {at_a_limit} times");
 }
 
 #[test]
