@@ -1,24 +1,79 @@
 //! The estimator: rotations, integration, timing, bad input.
+//!
+//! The paper estimator's twists, and the glove rates that drive the tests,
+//! come from an independent reference: `tests/fixtures/paper_estimator.json`,
+//! written by `scripts/gen_intent_fixtures.py` with Pinocchio's fingertip
+//! Jacobians and numpy's least squares from the URDFs and the binding TOML
+//! (re-checked by python/tests/test_intent_fixtures.py).
 
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use nalgebra::{Rotation3, Vector3};
 use proptest::prelude::*;
+use serde_json::Value;
 use telehand_intent::*;
-use telehand_kinematics::linalg::pseudo_inverse;
 use telehand_msgs::{GloveSample, Header};
 
 fn sample(seq: u64, stamp_ns: u64, q: [f64; 11]) -> GloveSample {
     GloveSample { header: Header { seq, stamp_ns }, encoders: q, ..Default::default() }
 }
 
-/// Glove rates (min norm) that make the estimator see object rotation rate
-/// `w` (rad/s).
-fn rates_for(est: &IntentEstimator, w: Vector3<f64>) -> [f64; 11] {
-    let m = est.object_jacobian_pinv() * est.hand_twist_jacobian(); // 6 x 11
-    let ang: DMatrix<f64> = m.rows(3, 3).into_owned();
-    let q = pseudo_inverse(&ang, 1e-9) * DVector::from_column_slice(w.as_slice());
-    let mut out = [0.0; 11];
-    out.copy_from_slice(q.as_slice());
-    out
+fn fixture() -> Value {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/paper_estimator.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn floats<const N: usize>(v: &Value) -> [f64; N] {
+    let a: Vec<f64> = v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    a.try_into().unwrap()
+}
+
+/// Glove rates (min norm, from the Pinocchio reference) that give object
+/// rotation rate `w` (rad/s), for the rates the fixture holds.
+fn rates_for(w: Vector3<f64>) -> [f64; 11] {
+    let f = fixture();
+    let entry = f["target_rates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| (Vector3::from(floats::<3>(&e["omega"])) - w).norm() < 1e-15)
+        .unwrap_or_else(|| panic!("no glove rates for {w:?} in the fixture: add it to TARGET_RATES"));
+    floats(&entry["glove_rates"])
+}
+
+/// The paper estimator's contacts, centre and object twists equal the
+/// Pinocchio reference's for random glove rates.
+#[test]
+fn paper_estimator_matches_the_pinocchio_reference() {
+    let f = fixture();
+    assert_eq!(floats::<16>(&f["hand_reference"]), ALLEGRO_REFERENCE, "the fixture's reference grasp");
+    let config = EstimatorConfig { contacts: ContactModel::Paper, rotation_only: false, ..Default::default() };
+    let mut est = IntentEstimator::dexmo_allegro(config.clone()).unwrap();
+    let contacts = f["contacts"].as_array().unwrap();
+    assert_eq!(est.contacts().len(), contacts.len());
+    for (c, (mine, theirs)) in est.contacts().iter().zip(contacts).enumerate() {
+        let theirs = Vector3::from(floats::<3>(theirs));
+        assert!((mine - theirs).norm() < 1e-12, "contact {c} ({}): {mine:?} vs Pinocchio {theirs:?}", f["tips"][c]);
+    }
+    assert!((est.object_centre() - Vector3::from(floats::<3>(&f["centre"]))).norm() < 1e-12);
+    let cases = f["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 20);
+    for (n, case) in cases.iter().enumerate() {
+        let rates: [f64; 11] = floats(&case["glove_rates"]);
+        let twist: [f64; 6] = floats(&case["twist"]);
+        est.reset();
+        let dt = 0.01;
+        let q0 = GLOVE_NEUTRAL;
+        let mut q1 = q0;
+        for i in 0..11 {
+            q1[i] += rates[i] * dt;
+        }
+        est.step(&sample(0, 0, q0)).unwrap();
+        let e = est.step(&sample(1, 10_000_000, q1)).unwrap();
+        let (v, w) = (Vector3::new(twist[0], twist[1], twist[2]), Vector3::new(twist[3], twist[4], twist[5]));
+        // The encoder difference over dt recovers the rates to rounding.
+        let scale = 1e-9 * (1.0 + w.norm() + v.norm());
+        assert!((e.omega - w).norm() < scale, "case {n}: ω {:?} vs Pinocchio {w:?}", e.omega);
+        assert!((e.velocity - v).norm() < scale, "case {n}: v {:?} vs Pinocchio {v:?}", e.velocity);
+    }
 }
 
 proptest! {
@@ -44,7 +99,7 @@ fn rodrigues_is_exact_near_zero() {
 }
 
 fn run(est: &mut IntentEstimator, w: Vector3<f64>, seconds: f64, jitter: bool, drop_every: usize) -> Vector3<f64> {
-    let rates = rates_for(est, w);
+    let rates = rates_for(w);
     let q0 = GLOVE_NEUTRAL;
     let mut t = 0.0f64;
     let mut k = 0u64;
@@ -74,7 +129,7 @@ fn a_pure_rotation_of_known_rate_is_integrated() {
             let mut est =
                 IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() }).unwrap();
             // Rates are exactly representable: the estimated ω is w.
-            let rates = rates_for(&est, w);
+            let rates = rates_for(w);
             assert!(rates.iter().all(|r| r.abs() < 2.0), "{rates:?}");
             let mut q = GLOVE_NEUTRAL;
             est.step(&sample(0, 0, q)).unwrap();
