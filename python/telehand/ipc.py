@@ -141,15 +141,29 @@ _SPECS = {
 }
 
 
+def layout_of(t: type[ctypes.Structure]) -> list[tuple[str, int, int]]:
+    """A mirror's `(field, offset, size)` in memory order, as
+    `_telehand.message_layouts()` gives the Rust type's."""
+    return [(name, getattr(t, name).offset, getattr(t, name).size) for name, _ in t._fields_]
+
+
 def check_layout() -> None:
-    """Raises TypeError if a mirror's size or type name differs from the Rust type's."""
+    """Raises TypeError if a mirror's size, type name or any field's name,
+    offset or size differs from the Rust type's."""
     sizes, names = _telehand.message_sizes(), _telehand.message_type_names()
+    layouts = _telehand.message_layouts()
     for t in (HandCommand, HandState, Heartbeat, StageStats, HapticFeedback):
         if ctypes.sizeof(t) != sizes[t.__name__] or t.type_name() != names[t.__name__]:
             raise TypeError(
                 f"{t.__name__}: Python {ctypes.sizeof(t)} bytes {t.type_name()!r}, "
                 f"Rust {sizes[t.__name__]} bytes {names[t.__name__]!r}"
             )
+        rust = [tuple(f) for f in layouts[t.__name__]]
+        if layout_of(t) != rust:
+            raise TypeError(f"{t.__name__}: Python fields {layout_of(t)}, Rust {rust}")
+    for t in (Header, PoseMsg):
+        if layout_of(t) != [tuple(f) for f in layouts[t.__name__]]:
+            raise TypeError(f"{t.__name__}: Python fields {layout_of(t)}, Rust {layouts[t.__name__]}")
 
 
 def open_node(namespace: str, name: str) -> Any:

@@ -339,9 +339,13 @@ def test_msgs():
 
 
 def test_gil_released_during_batch_calls(hand):
-    """A Python thread keeps running while a long batch runs in Rust."""
+    """A Python thread keeps running while a long batch runs in Rust.
+
+    With the GIL held the ticker could not run at all during the batch. No
+    speed is asserted: the batch is made long enough (doubled until it
+    spans many of the ticker's sleeps) for the ticker to have had its turns.
+    """
     model, _ = hand
-    qs = np.tile(model.neutral(), (300_000, 1))
     ticks = []
     stop = threading.Event()
 
@@ -352,17 +356,20 @@ def test_gil_released_during_batch_calls(hand):
 
     t = threading.Thread(target=ticker)
     t.start()
-    time.sleep(0.01)
-    n0 = len(ticks)
-    t0 = time.perf_counter()
-    th.frame_placements_batch(model, model.frame_id("index_tip"), qs)
-    dt = time.perf_counter() - t0
-    n1 = len(ticks)
-    stop.set()
-    t.join()
-    # With the GIL held, the ticker could not run at all during the batch.
-    assert dt > 0.02, dt
-    assert n1 - n0 >= 3, (n1 - n0, dt)
+    try:
+        n = 50_000
+        while True:
+            qs = np.tile(model.neutral(), (n, 1))
+            n0, t0 = len(ticks), time.perf_counter()
+            th.frame_placements_batch(model, model.frame_id("index_tip"), qs)
+            dt, n1 = time.perf_counter() - t0, len(ticks)
+            if dt > 0.05 or n >= 6_400_000:
+                break
+            n *= 2
+    finally:
+        stop.set()
+        t.join()
+    assert n1 - n0 >= 3, (n1 - n0, dt, n)
 
 
 def test_grasp_build_from_the_tripod_spec_equals_tripod(hand):
@@ -405,7 +412,21 @@ def test_ipc_mirrors_match_the_rust_wire_types():
 
     from telehand import ipc
 
-    ipc.check_layout()  # raises on any size or type-name mismatch
+    ipc.check_layout()  # raises on any size, type-name or field-offset mismatch
+    layouts = th.message_layouts()
+    for t in (ipc.Header, ipc.PoseMsg, ipc.HandCommand, ipc.HandState, ipc.Heartbeat, ipc.StageStats, ipc.HapticFeedback):
+        assert ipc.layout_of(t) == [tuple(f) for f in layouts[t.__name__]], t.__name__
+    # Offsets the daemon's peers rely on, from the struct definitions (a
+    # header of two u64, then the fields in order, no padding).
+    state = dict((n, o) for n, o, _ in layouts["HandState"])
+    assert (state["header"], state["intent_seq"], state["q"], state["qd"]) == (0, 16, 24, 24 + 16 * 8)
+    assert state["object"] == 24 + 3 * 16 * 8
+    # A mirror with two fields swapped has the same size and names, and is caught.
+    class Swapped(ctypes.Structure):
+        _fields_ = [("header", ipc.Header), ("pid", ctypes.c_uint32), ("stage", ctypes.c_uint32)]
+
+    assert ctypes.sizeof(Swapped) == th.message_sizes()["Heartbeat"]
+    assert ipc.layout_of(Swapped) != [tuple(f) for f in layouts["Heartbeat"]]
     assert th.message_type_names()["HandState"] == ipc.HandState.type_name() == "telehand/HandState"
     assert ctypes.sizeof(ipc.HandCommand) == th.message_sizes()["HandCommand"]
     assert th.service_names()["PLANT_STATE"] == "telehand/plant/state"
