@@ -192,7 +192,7 @@ fn kill_9_of_each_stage_in_turn_is_survived() {
         let victim = wait_for_stage(stage, &config, None);
         std::thread::sleep(Duration::from_millis(1500));
         unsafe { libc::kill(victim, libc::SIGKILL) };
-        // Restarted (how fast is crates/teleopd/benches/restart.rs's figure).
+        // Restarted (how fast: `cargo bench -p teleopd --bench restart`, BENCHMARKS.md).
         let new = wait_for_stage(stage, &config, Some(victim));
         assert_ne!(new, victim);
     }
