@@ -521,6 +521,33 @@ mod tests {
         );
     }
 
+    /// Bad files on disk: the error names the file's path and the key.
+    #[test]
+    fn a_bad_file_names_its_path_and_the_key() {
+        let dir = tempfile::tempdir().unwrap();
+        for (text, key) in [
+            ("[slave]\nplant_hz = -1.0\n", "slave.plant_hz: must be > 0, got -1"),
+            ("[master]\nresponse_lag_ms = -1.0\n", "master.response_lag_ms: must be >= 0, got -1"),
+            ("[slave]\nshape = \"torus\"\n", "slave.shape: unknown variant `torus`"),
+            ("[run]\nstages = []\n", "run.stages: must name at least one stage"),
+            // (the URDF and the weights are loaded by `preflight::check`, whose errors name them too)
+            (
+                "[master]\ncalibration = \"calibration/none.toml\"\n",
+                "master.calibration: calibration/none.toml: no such file",
+            ),
+            ("[link]\nto_robot = 5\n", "link.to_robot: invalid type: integer `5`, expected a string"),
+        ] {
+            let path = dir.path().join("bad.toml");
+            std::fs::write(&path, text).unwrap();
+            let e = format!("{:#}", Config::from_file(&path).unwrap_err());
+            let expected = format!("{}: {key}", path.display());
+            assert!(e.starts_with(&expected), "{text}:\n{e}\nexpected {expected}");
+        }
+        let missing = dir.path().join("missing.toml");
+        let e = format!("{:#}", Config::from_file(&missing).unwrap_err());
+        assert!(e.starts_with(&format!("{}: cannot read", missing.display())), "{e}");
+    }
+
     #[test]
     fn cross_section_errors_name_both_keys() {
         let e = overlay_error("[run]\nstages = [\"master\", \"plant\"]\n");
