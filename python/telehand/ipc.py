@@ -144,7 +144,8 @@ _SPECS = {
 def layout_of(t: type[ctypes.Structure]) -> list[tuple[str, int, int]]:
     """A mirror's `(field, offset, size)` in memory order, as
     `_telehand.message_layouts()` gives the Rust type's."""
-    return [(name, getattr(t, name).offset, getattr(t, name).size) for name, _ in t._fields_]
+    names = [f[0] for f in t._fields_]
+    return [(name, getattr(t, name).offset, getattr(t, name).size) for name in names]
 
 
 def check_layout() -> None:
@@ -161,9 +162,9 @@ def check_layout() -> None:
         rust = [tuple(f) for f in layouts[t.__name__]]
         if layout_of(t) != rust:
             raise TypeError(f"{t.__name__}: Python fields {layout_of(t)}, Rust {rust}")
-    for t in (Header, PoseMsg):
-        if layout_of(t) != [tuple(f) for f in layouts[t.__name__]]:
-            raise TypeError(f"{t.__name__}: Python fields {layout_of(t)}, Rust {layouts[t.__name__]}")
+    for part in (Header, PoseMsg):
+        if layout_of(part) != [tuple(f) for f in layouts[part.__name__]]:
+            raise TypeError(f"{part.__name__}: Python fields {layout_of(part)}, Rust {layouts[part.__name__]}")
 
 
 def open_node(namespace: str, name: str) -> Any:
