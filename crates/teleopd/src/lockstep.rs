@@ -178,7 +178,7 @@ mod tests {
     fn an_external_plant_is_whoever_delivers_plant_states() {
         let rust = Config::default();
         let mut external = rust.clone();
-        external.slave.plant = "external".into();
+        external.slave.plant = crate::config::PlantKind::External;
         external.slave.state_rate_hz = external.slave.plant_hz; // a state every tick, as a plant sends
         let mut reference = Lockstep::new(&external, GloveInput::Synthetic).unwrap();
         // The measured states: the Rust plant's, every plant tick.

@@ -161,7 +161,7 @@ pub fn run_link(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> 
 pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -> Result<()> {
     crate::clock::precise_timers();
     let mut ports = IpcPorts::new(Stage::Slave, config)?.input::<Intent>(services::INTENT_RX)?;
-    if config.slave.plant == "external" {
+    if config.slave.plant == crate::config::PlantKind::External {
         ports = ports.input::<HandState>(services::PLANT_STATE)?;
     }
     let ports = ports

@@ -29,7 +29,7 @@ fn config(dir: &Path) -> std::path::PathBuf {
     c.run.out_dir = dir.join("run").display().to_string();
     c.link.to_robot = "ideal".into();
     c.link.to_operator = "ideal".into();
-    c.master.lookahead = toml::Value::Integer(5);
+    c.master.lookahead = teleopd::config::Lookahead::Fixed(5);
     c.slave.plant_hz = PLANT_HZ;
     c.slave.impedance_hz = IMPEDANCE_HZ;
     let path = dir.join("teleopd.toml");
