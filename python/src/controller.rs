@@ -143,6 +143,13 @@ impl Grasp {
     fn tripod_spec<'py>(py: Python<'py>, object: &ObjectModel) -> PyResult<Bound<'py, PyAny>> {
         config_to(py, &c::GraspSpec::tripod(object.inner))
     }
+    /// The round-object tripod's spec (`GraspSpec::round_tripod`: the
+    /// object 10 mm nearer the palm, index and middle touching from +x),
+    /// as `tripod_spec` gives it.
+    #[staticmethod]
+    fn round_tripod_spec<'py>(py: Python<'py>, object: &ObjectModel) -> PyResult<Bound<'py, PyAny>> {
+        config_to(py, &c::GraspSpec::round_tripod(object.inner))
+    }
     /// A grasp from a spec dict (keys as `tripod_spec` gives, all required).
     /// Raises ArgumentError on a malformed spec, ControllerError if a
     /// finger cannot reach its contact.

@@ -64,6 +64,34 @@ impl GraspSpec {
     }
 }
 
+impl GraspSpec {
+    /// The tripod for round objects (spheres, cylinders): the object 10 mm
+    /// nearer the palm (−x), the index and middle contacts turned toward
+    /// +x (direction x component 0.3) and the thumb's straight up (0).
+    /// The default tripod touches from slightly −x (every inward normal
+    /// has a +x part): a cube's flat faces do not mind, but on soft,
+    /// slipping contacts (MuJoCo's, a real hand's) it squeezes a ball or a
+    /// cylinder out of the hand (docs/sim-objects.md: 23 of 24 round-object
+    /// runs dropped with it, 1 with this one).
+    pub fn round_tripod(object: ObjectModel) -> Self {
+        let mut spec = Self::tripod(object);
+        spec.centre[0] -= 0.01;
+        for (finger, direction) in &mut spec.contacts {
+            direction[0] = if *finger == Finger::Thumb { 0.0 } else { 0.3 };
+        }
+        spec
+    }
+
+    /// [`GraspSpec::round_tripod`] for spheres and cylinders, the default
+    /// [`GraspSpec::tripod`] for cubes.
+    pub fn tripod_for_shape(object: ObjectModel) -> Self {
+        match object.shape {
+            ObjectShape::Cube { .. } => Self::tripod(object),
+            _ => Self::round_tripod(object),
+        }
+    }
+}
+
 /// A grasp: the object, its pose and the fingertip contacts at a reference
 /// hand configuration `q_ref` in which every fingertip sphere touches the
 /// object's surface.

@@ -22,7 +22,7 @@ mod slave;
 pub use master::{GloveSourceKind, Lookahead, MasterConfig, PredictorKind, TaskConfig};
 pub use resource::{EMBEDDED, FOXGLOVE_LAYOUT_NAME, HAND_URDF_NAME, Resource};
 pub use run::{PlantProcessConfig, RunConfig, Stage};
-pub use slave::{ClockKind, PlantKind, SlaveConfig};
+pub use slave::{ClockKind, GraspKind, PlantKind, SlaveConfig};
 
 /// The embedded default (config/teleopd.toml).
 pub const DEFAULT_TOML: &str = include_str!("../../../config/teleopd.toml");
@@ -429,6 +429,7 @@ mod tests {
             ),
             ("[teleop]\nx = 1", "config/x.toml: unknown field `teleop`"),
             ("[link]\nto_robot = \"6g\"", "config/x.toml: link.to_robot: "),
+            ("[slave]\ngrasp = \"pinch\"", "config/x.toml: slave.grasp: unknown variant `pinch`"),
             ("[dds]\nnetworks = [\"eth0\"]", "config/x.toml: dds.networks[0]: "),
         ] {
             let e = overlay_error(overlay);

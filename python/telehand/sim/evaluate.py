@@ -46,29 +46,14 @@ TOLERANCE = 0.05
 HOLD_MIN = 0.3
 HOLD_EPS = 0.01
 
-#: The tripod for round objects (spheres, cylinders): contacts turned 0.3 rad
-#: (index, middle) toward +x and the object 10 mm nearer the palm (-x).
-#: The controller's default tripod touches from slightly -x (every
-#: inward normal has a +x part), which a cube's flat faces do not mind but
-#: which squeezes a ball or cylinder out of MuJoCo's soft, slipping
-#: contacts (23 of 24 round-object runs dropped with it; 1 with this one,
-#: chosen by the grid in docs/sim-objects.md).
-ROUND_INDEX_X = 0.3
-ROUND_THUMB_X = 0.0
-ROUND_CENTRE_SHIFT = (-0.01, 0.0, 0.0)
-
-
 def grasp_spec(obj: SimObject, inset: float = INSET) -> dict:
     """The simulation's grasp of `obj` (a ``Grasp.build`` spec): the
-    controller's default tripod, with the round-object variant above for
-    spheres and cylinders."""
-    spec = th.Grasp.tripod_spec(obj.object_model(inset))
-    if obj.shape != "cube":
-        spec["centre"] = [c + d for c, d in zip(spec["centre"], ROUND_CENTRE_SHIFT)]
-        for contact in spec["contacts"]:
-            finger, direction = contact
-            direction[0] = ROUND_THUMB_X if finger == "thumb" else ROUND_INDEX_X
-    return spec
+    controller's default tripod for cubes, its round-object tripod
+    (``Grasp.round_tripod_spec``: touching from +x, the object 10 mm nearer
+    the palm) for spheres and cylinders, as the daemon's
+    ``slave.grasp = "by-shape"`` plans them."""
+    model = obj.object_model(inset)
+    return th.Grasp.tripod_spec(model) if obj.shape == "cube" else th.Grasp.round_tripod_spec(model)
 
 
 def operator_goal(obj: SimObject, axis: str, duration: float, seed: int = 0, profile: str = "steady"):

@@ -3,7 +3,7 @@ what ``python -m telehand.sim.plant`` runs behind iceoryx2 for the daemon,
 and what ``telehand.sim.pipeline.teleoperate`` steps beside teleopd's own
 stages in one process (``telehand.Lockstep``). It holds the slave's object
 (``[slave] shape``, ``size_m``; 50 g plastic) in the grasp the slave plans
-(the controller's tripod), applies the latest torques
+(``[slave] grasp``: the controller's tripod, or by shape), applies the latest torques
 (zero-order hold) and reports what the slave measures.
 """
 
@@ -43,11 +43,22 @@ class TorqueHand:
     object of `shape` and `size` (50 g, plastic) in the grasp the slave
     plans on it (`inset` m inside the surface). `start_q`: these URDF
     joints start at these angles instead of the grasp's (a real hand as it
-    was left)."""
+    was left). `grasp`: the slave's `slave.grasp`, "tripod" (every shape)
+    or "by-shape" (the round-object tripod for spheres and cylinders)."""
 
-    def __init__(self, shape: str, size: float, inset: float = 0.0, start_q: dict[str, float] | None = None) -> None:
+    def __init__(
+        self,
+        shape: str,
+        size: float,
+        inset: float = 0.0,
+        start_q: dict[str, float] | None = None,
+        grasp: str = "tripod",
+    ) -> None:
+        if grasp not in ("tripod", "by-shape"):
+            raise ValueError(f"slave.grasp: must be \"tripod\" or \"by-shape\", got {grasp!r}")
         obj, model = slave_object(shape, size, inset)
-        spec = th.Grasp.tripod_spec(model)
+        round_object = grasp == "by-shape" and shape != "cube"
+        spec = th.Grasp.round_tripod_spec(model) if round_object else th.Grasp.tripod_spec(model)
         self.sim = Simulation(obj, grasp_spec=spec, solref=(0.002, 1.0))
         m = self.sim.scene.model
         b = self.sim.scene.obj_body

@@ -153,8 +153,8 @@ def teleoperate(
         raise th.ArgumentError(f"{MUJOCO_CONFIG}: slave.plant must be \"external\" (MuJoCo is the plant)")
     # The daemon's MuJoCo plant: the slave's object (the paper object's
     # shape and size; 50 g, plastic) in the grasp the slave plans on it.
-    inset = _slave_inset()
-    hand = TorqueHand(so.shape, size, inset)
+    inset, grasp = _slave_grasp()
+    hand = TorqueHand(so.shape, size, inset, grasp=grasp)
     dt = run.period_ns * 1e-9
     names = th.service_names()
     glove_svc, intent_svc, command_svc = names["GLOVE"], names["INTENT_TX"], names["HAND_COMMAND"]
@@ -211,10 +211,11 @@ def _measured(run: th.Lockstep, hand: TorqueHand, intent_seq: int) -> None:
                  m["contact_normal_n"], intent_seq)
 
 
-def _slave_inset() -> float:
-    """`slave.grasp_inset_m` of the MuJoCo configuration (the grasp the
-    slave plans is this far inside the object)."""
+def _slave_grasp() -> tuple[float, str]:
+    """`slave.grasp_inset_m` and `slave.grasp` of the MuJoCo configuration
+    (the grasp the slave plans, this far inside the object)."""
     import tomllib
 
     with open(MUJOCO_CONFIG, "rb") as f:
-        return float(tomllib.load(f).get("slave", {}).get("grasp_inset_m", 0.0))
+        slave = tomllib.load(f).get("slave", {})
+    return float(slave.get("grasp_inset_m", 0.0)), str(slave.get("grasp", "tripod"))

@@ -42,8 +42,15 @@ __all__ = ["Plant", "main", "run", "slave_object"]
 class Plant(TorqueHand):
     """The MuJoCo hand (`TorqueHand`) behind iceoryx2: commands in, states out."""
 
-    def __init__(self, shape: str, size: float, inset: float = 0.0, start_q: dict[str, float] | None = None) -> None:
-        super().__init__(shape, size, inset, start_q)
+    def __init__(
+        self,
+        shape: str,
+        size: float,
+        inset: float = 0.0,
+        start_q: dict[str, float] | None = None,
+        grasp: str = "tripod",
+    ) -> None:
+        super().__init__(shape, size, inset, start_q, grasp)
         self.seq = 0
 
     def apply_command(self, command: ipc.HandCommand) -> bool:
@@ -79,7 +86,8 @@ def run(config: dict[str, Any], stop: list[bool], start_q: dict[str, float] | No
     beats = beat_svc.publisher_builder().create()
     stats_svc = ipc.service(node, names["STAGE_STATS"], ipc.StageStats)
     stats = stats_svc.publisher_builder().create()
-    plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)), start_q)
+    plant = Plant(slave["shape"], float(slave["size_m"]), float(slave.get("grasp_inset_m", 0.0)), start_q,
+                  str(slave.get("grasp", "tripod")))
     # the slave, and the recorder when it runs, read the plant's state
     expected = 1 + ("record" in run_cfg["stages"])
     ipc.handshake(state_svc, states, expected, run_cfg["handshake_timeout_ms"] * 1e-3, names["PLANT_STATE"])

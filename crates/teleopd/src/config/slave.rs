@@ -49,6 +49,28 @@ impl ClockKind {
     }
 }
 
+/// `slave.grasp`: the grasp the slave plans on its object.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum GraspKind {
+    /// The controller's default tripod for every shape.
+    Tripod,
+    /// The round-object tripod for spheres and cylinders, the default for
+    /// cubes (`telehand_controller::GraspSpec::tripod_for_shape`): for
+    /// soft, slipping contacts (MuJoCo's, a real hand's).
+    ByShape,
+}
+
+impl GraspKind {
+    /// The configuration's name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GraspKind::Tripod => "tripod",
+            GraspKind::ByShape => "by-shape",
+        }
+    }
+}
+
 /// `[slave]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -86,6 +108,10 @@ pub struct SlaveConfig {
     /// whose contacts stick).
     #[serde(default)]
     pub grasp_inset_m: f64,
+    /// "tripod": the controller's default tripod for every shape;
+    /// "by-shape": the round-object tripod for spheres and cylinders.
+    #[serde(default = "default_grasp")]
+    pub grasp: GraspKind,
     /// "shared": the master's and slave's clocks agree (one host, or PTP),
     /// so each intent's delay is read from its stamp; "independent": from
     /// the master's own estimate.
@@ -111,6 +137,10 @@ pub struct SlaveConfig {
     /// rates and the goal timeout above take precedence.
     #[serde(default)]
     pub controller: ControllerConfig,
+}
+
+fn default_grasp() -> GraspKind {
+    GraspKind::Tripod
 }
 
 fn default_clock() -> ClockKind {

@@ -6,14 +6,14 @@
 use anyhow::{Context, Result};
 use nalgebra::Vector3;
 use telehand_controller::{
-    ControllerConfig, Grasp, HandController, HandPlant, ObjectModel, ObjectShape, PlantConfig, WatchdogState,
+    ControllerConfig, Grasp, GraspSpec, HandController, HandPlant, ObjectModel, ObjectShape, PlantConfig, WatchdogState,
 };
 use telehand_kinematics::Model;
 use telehand_kinematics::spatial::{Se3, exp_so3, log_so3};
 use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Intent, PoseMsg};
 
 use crate::clock::Window;
-use crate::config::{ClockKind, Config, PlantKind, Resource};
+use crate::config::{ClockKind, Config, GraspKind, PlantKind, Resource};
 use crate::pipeline::ResponseLag;
 
 /// Where the hand's measured state comes from.
@@ -110,7 +110,11 @@ impl SlaveStage {
         let urdf = Resource::open(&config.slave.urdf).context("slave.urdf")?;
         let model = Model::from_urdf_str(urdf.text()?).with_context(|| format!("slave.urdf: {}", urdf.origin()))?;
         let object = object_model(config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
-        let grasp = Grasp::tripod(&model, object).context("grasp")?;
+        let spec = match config.slave.grasp {
+            GraspKind::Tripod => GraspSpec::tripod(object),
+            GraspKind::ByShape => GraspSpec::tripod_for_shape(object),
+        };
+        let grasp = Grasp::build(&model, &spec).context("grasp")?;
         let mut cc: ControllerConfig = config.slave.controller.clone();
         cc.resolved_rate.rate_hz = config.slave.resolved_rate_hz;
         cc.impedance.rate_hz = config.slave.impedance_hz;
