@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Trains the shipped predictors (never run by CI): both protocols, both
-# architectures, three seeds, on the glove datasets of two motion families
+# architectures, three seeds, 3-channel models (θx, θy, θz in, 3 × 40 out), on the glove datasets of two motion families
 # (the third, via-points, is held out for the evaluation).
 #
 #   scripts/train-predictors.sh            # the budgeted run the shipped models come from
 #   FULL=1 scripts/train-predictors.sh     # every protocol run to its own end (200 epochs / early stopping)
 #
-# Budgets (wall-clock seconds per run, 0 = none): TUNED_S (800), PAPER_S (360).
+# Budgets (wall-clock seconds per run, 0 = none): TUNED_S (840), PAPER_S (420).
 # Writes models/runs/<protocol>/<arch>-s<seed>.safetensors (+ _training.json,
 # _loss.png) and logs to models/runs/<protocol>/<arch>-s<seed>.log; two
 # queues (attention-CNN, LSTM) run side by side, one thread each.
@@ -15,15 +15,15 @@ cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
 SEEDS=${SEEDS:-"0 1 2"}
 if [[ -n "${FULL:-}" ]]; then TUNED_S=0; PAPER_S=0; fi
-TUNED_S=${TUNED_S:-800}
-PAPER_S=${PAPER_S:-360}
+TUNED_S=${TUNED_S:-840}
+PAPER_S=${PAPER_S:-420}
 for m in move-and-wait sines via-points; do
     f=data/dataset-$m.safetensors
     [[ $m == move-and-wait ]] && f=data/dataset.safetensors
     [[ -f $f ]] || cargo run -q -p telehand-intent --release --example export_dataset -- --motion "$m" --out "$f"
 done
 DATA="--dataset data/dataset.safetensors data/dataset-sines.safetensors"
-COMMON="$DATA --threads 1 --no-progress --max-val-windows 20000"
+COMMON="$DATA --axes channels --m 40 --threads 1 --no-progress --max-val-windows 20000"
 TUNED="--epochs 200 --patience 5 --batch 256 --lr 1e-3 --max-seconds $TUNED_S"
 PAPER="--epochs 200 --patience 10 --batch 16 --lr 1e-4 --max-seconds $PAPER_S"
 queue() {
@@ -37,7 +37,7 @@ queue() {
         for s in $SEEDS; do
             out=models/runs/$proto/$arch-s$s
             # shellcheck disable=SC2086
-            PYTHONPATH=python nice -n 5 $PY -m telehand_train.train --arch "$arch" $extra $COMMON $args \
+            PYTHONPATH=python nice -n 15 $PY -m telehand_train.train --arch "$arch" $extra $COMMON $args \
                 --seed "$s" --out "$out.safetensors" >"$out.log" 2>&1
         done
     done

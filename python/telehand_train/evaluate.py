@@ -8,7 +8,7 @@ test split of the training motion families and on the held-out family,
 for the shipped models and every seed of every protocol under
 ``models/runs``, which writes ``docs/predictor-results.md`` and the
 trajectories CSV, then draws ``docs/predictor-trajectories.png`` (predicted
-vs true θ of one test sequence for lookaheads m = 1, 5, 10, 20).
+vs true θ of one test sequence for lookaheads m = 1, 10, 20, 40).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def plot(csv_path: Path, png: Path) -> None:
     # baselines first, learned models on top
     styles = {"constant-velocity": ("C2", ":"), "kalman-ca": ("C3", "-."), "lstm": ("C1", "--"), "attention-cnn": ("C0", "-")}
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
-    for ax, m in zip(axes, [1, 5, 10, 20]):
+    for ax, m in zip(axes, [1, 10, 20, 40]):
         ax.plot(t, truth, color="0.6", lw=2.2, label="θ (estimated; the target)")
         for name, (c, ls) in styles.items():
             key = f"{name}@{m}"

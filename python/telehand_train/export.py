@@ -100,36 +100,42 @@ def predict(model: torch.nn.Module, windows: np.ndarray, scale: float, cv_window
     return denormalise(y, baseline(windows, y.shape[1], cv_window), scale)
 
 
-def golden_windows(n: int, r: int, seed: int = 7) -> np.ndarray:
-    """Deterministic, varied raw windows (n, r, 1): offsets, ramps, curves, steps, noise."""
+def golden_windows(n: int, r: int, seed: int = 7, channels: int = 1) -> np.ndarray:
+    """Deterministic, varied raw windows (n, r, C): offsets, ramps, curves, steps, noise, each channel its own."""
     rng = np.random.default_rng(seed)
     t = np.arange(r, dtype=np.float64)
-    out = np.empty((n, r, 1))
+    out = np.empty((n, r, channels))
     for i in range(n):
-        off = rng.uniform(-3.0, 3.0)
-        slope = rng.uniform(-0.02, 0.02)
-        curv = rng.uniform(-5e-4, 5e-4)
-        w = off + slope * t + curv * t**2 + rng.normal(0, rng.choice([0.0, 1e-3, 1e-2]), r)
-        if i % 5 == 4:
-            w[r // 2 :] += rng.uniform(-0.1, 0.1)
-        out[i, :, 0] = w
+        for c in range(channels):
+            off = rng.uniform(-3.0, 3.0)
+            slope = rng.uniform(-0.02, 0.02)
+            curv = rng.uniform(-5e-4, 5e-4)
+            w = off + slope * t + curv * t**2 + rng.normal(0, rng.choice([0.0, 1e-3, 1e-2]), r)
+            if (i + c) % 5 == 4:
+                w[r // 2 :] += rng.uniform(-0.1, 0.1)
+            out[i, :, c] = w
     return out
 
 
 def write_golden(model_path: str | Path, out_path: str | Path, n: int = 16) -> dict:
-    """Writes golden input windows and the PyTorch predictions for ``model_path``."""
+    """Writes golden input windows and the PyTorch predictions for ``model_path``.
+
+    One channel: ``windows`` (n, r) and ``predictions`` (n, m); C channels:
+    (n, r, C) and (n, m, C) (``channels`` says which)."""
     model, meta = load_model(model_path)
-    r, scale = int(meta["r"]), float(meta["scale"])
-    w = golden_windows(n, r)
+    r, scale, c = int(meta["r"]), float(meta["scale"]), int(meta["channels"])
+    w = golden_windows(n, r, channels=c)
     p = predict(model, w, scale, cv_window_of(meta))
     doc = {
         "model": Path(model_path).name,
         "architecture": meta["architecture"],
-        "note": "windows[i] = θ(t-r+1..=t); predictions[i][k-1] = θ̂(t+k), PyTorch float32 forward pass "
-        "with the normalisation of telehand_train.normalise. Regenerate: python -m telehand_train.export --golden",
+        "channels": c,
+        "note": "windows[i] = θ(t-r+1..=t) (per channel where channels > 1); predictions[i][k-1] = θ̂(t+k), "
+        "PyTorch float32 forward pass with the normalisation of telehand_train.normalise. "
+        "Regenerate: python -m telehand_train.export --golden",
         "torch_version": torch.__version__,
-        "windows": w[..., 0].tolist(),
-        "predictions": p[..., 0].tolist(),
+        "windows": (w[..., 0] if c == 1 else w).tolist(),
+        "predictions": (p[..., 0] if c == 1 else p).tolist(),
     }
     Path(out_path).write_text(json.dumps(doc, indent=1) + "\n")
     return doc

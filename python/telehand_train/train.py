@@ -325,7 +325,7 @@ def main(argv=None) -> None:
     print(f"gated (k, channel) to the base: {gated}; validation {val:.5g} (base {hist['val_initial']:.5g})")
     out = Path(a.out)
     training = {
-        "optimiser": "Adam", "loss": a.loss, "loss_weights": [float(x) for x in weights[:, 0]], "batch": a.batch, "lr": res["lr"],
+        "optimiser": "Adam", "loss": a.loss, "loss_weights": np.asarray(weights, dtype=float).tolist(), "batch": a.batch, "lr": res["lr"],
         "max_epochs": a.epochs, "patience": a.patience, "epochs_run": res["epochs_run"],
         "max_seconds": a.max_seconds, "stopped": res["stopped"], "epochs": res["epochs"], "epoch_seconds": hist["epoch_seconds"],
         "init": a.init, "cv_window": cv_window, "gated_lookaheads": gated,

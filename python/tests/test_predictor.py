@@ -28,29 +28,40 @@ MODELS = ROOT / "models"
 torch.set_num_threads(1)
 
 
+#: The shipped three-axis models (3 channels, m = 40) and the per-axis ones they replaced (1 channel, m = 20).
+SHIPPED = [(MODELS, 3, 40), (MODELS / "per-axis", 1, 20)]
+
+
 @pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
-def test_golden_vectors_match_committed_weights(arch):
+@pytest.mark.parametrize("where,channels,m", SHIPPED)
+def test_golden_vectors_match_committed_weights(arch, where, channels, m):
     """Regenerates the golden outputs from the committed weights; they must equal the committed file."""
-    doc = json.loads((MODELS / f"golden_{arch}.json").read_text())
-    model, meta = export.load_model(MODELS / f"{arch}.safetensors")
-    w = np.array(doc["windows"])[..., None]
-    assert np.array_equal(w, export.golden_windows(len(w), int(meta["r"]))), "golden windows changed"
-    p = export.predict(model, w, float(meta["scale"]), export.cv_window_of(meta))[..., 0]
-    np.testing.assert_allclose(p, np.array(doc["predictions"]), rtol=0, atol=1e-6)
+    doc = json.loads((where / f"golden_{arch}.json").read_text())
+    model, meta = export.load_model(where / f"{arch}.safetensors")
+    assert doc.get("channels", 1) == int(meta["channels"]) == channels
+    w = np.array(doc["windows"])
+    if channels == 1:
+        w = w[..., None]
+    assert np.array_equal(w, export.golden_windows(len(w), int(meta["r"]), channels=channels)), "golden windows changed"
+    p = export.predict(model, w, float(meta["scale"]), export.cv_window_of(meta))
+    assert p.shape[1:] == (m, channels)
+    np.testing.assert_allclose(p if channels > 1 else p[..., 0], np.array(doc["predictions"]), rtol=0, atol=1e-6)
 
 
 @pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
-def test_shipped_metadata(arch):
+@pytest.mark.parametrize("where,channels,m", SHIPPED)
+def test_shipped_metadata(arch, where, channels, m):
     from safetensors import safe_open
 
-    with safe_open(str(MODELS / f"{arch}.safetensors"), framework="pt") as f:
+    with safe_open(str(where / f"{arch}.safetensors"), framework="pt") as f:
         meta = f.metadata()
         dtypes = {f.get_slice(k).get_dtype() for k in f.keys()}
     assert meta["format"] == "telehand-predictor" and meta["version"] == "1"
     assert meta["architecture"] == arch and meta["normalisation"] in ("relative_last", "relative_last_cv")
     if meta["normalisation"] == "relative_last_cv":
         assert 1 <= int(meta["cv_window"]) < int(meta["r"])
-    assert int(meta["r"]) == 20 and int(meta["m"]) == 20 and float(meta["scale"]) > 0
+    assert int(meta["r"]) == 20 and int(meta["m"]) == m and int(meta["channels"]) == channels
+    assert float(meta["scale"]) > 0
     assert meta["data_hash"].startswith("sha256:")
     assert dtypes == {"F32"}
 
@@ -89,8 +100,9 @@ def test_export_roundtrip(tmp_path, cls, cfg):
 
 
 @pytest.mark.parametrize("arch", ["attention_cnn", "lstm"])
-def test_shipped_models_carry_their_checksum_and_damage_is_refused(tmp_path, arch):
-    src = MODELS / f"{arch}.safetensors"
+@pytest.mark.parametrize("where", [MODELS, MODELS / "per-axis"])
+def test_shipped_models_carry_their_checksum_and_damage_is_refused(tmp_path, arch, where):
+    src = where / f"{arch}.safetensors"
     checksum.verify(src)
     data = bytearray(src.read_bytes())
     rng = np.random.default_rng(19)
@@ -139,7 +151,10 @@ def test_three_channel_option():
 
 
 @pytest.mark.parametrize("cls,cfg", [(AttentionCnn, AttentionCnnConfig(d_model=8, ff=8, hidden=8, blocks=1)),
-                                     (Lstm, LstmConfig(hidden=8))])
+                                     (Lstm, LstmConfig(hidden=8)),
+                                     (AttentionCnn, AttentionCnnConfig(channels=3, m=40, d_model=8, ff=8, hidden=8,
+                                                                       blocks=1)),
+                                     (Lstm, LstmConfig(channels=3, m=40, hidden=8))])
 def test_zero_output_residual_model_is_constant_velocity(tmp_path, cls, cfg):
     """A residual model with its output layer at zero (where training starts) predicts
     θ(t) + k (θ(t) − θ(t−K)) / K exactly, through export and load."""
@@ -152,8 +167,8 @@ def test_zero_output_residual_model_is_constant_velocity(tmp_path, cls, cfg):
     meta = export.save_model(m, path, 0.05, {"file": "x"}, {"epochs": 0}, "sha256:0", cv_window=5)
     assert meta["normalisation"] == "relative_last_cv" and meta["cv_window"] == "5"
     m2, meta2 = export.load_model(path)
-    w = export.golden_windows(8, 20)
-    k = np.arange(1, 21)[None, :, None]
+    w = export.golden_windows(8, 20, channels=cfg.channels)
+    k = np.arange(1, cfg.m + 1)[None, :, None]
     want = w[:, -1:, :] + k * (w[:, -1:, :] - w[:, -6:-5, :]) / 5
     np.testing.assert_allclose(export.predict(m2, w, 0.05, export.cv_window_of(meta2)), want, rtol=0, atol=1e-12)
 

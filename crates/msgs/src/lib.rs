@@ -32,7 +32,7 @@ pub const GLOVE_ENCODERS: usize = 11;
 /// Joints of the Allegro hand.
 pub const HAND_JOINTS: usize = 16;
 /// Samples of the predicted trajectory an [`Intent`] carries.
-pub const INTENT_HORIZON: usize = 20;
+pub const INTENT_HORIZON: usize = 40;
 /// Fingers of the operator's glove that get haptic feedback, in this order:
 /// thumb, index, middle, ring, little ([`FEEDBACK_FINGER_NAMES`]).
 pub const FEEDBACK_FINGERS: usize = 5;

@@ -129,6 +129,7 @@ pub struct Intent {
     /// The predicted trajectory: `horizon[k - 1]` = θ̂(t + k · period) for
     /// k = 1 ..= `horizon_len` (rad); the rest is zero. The slave picks the
     /// sample that matches this message's own delay.
+    #[serde(with = "serde_big_array::BigArray")]
     pub horizon: [[f64; 3]; crate::INTENT_HORIZON],
     /// The horizon's time step (ns): the glove's sample period.
     pub horizon_period_ns: u64,

@@ -10,8 +10,10 @@
 //!         --out docs/predictor-results.md --csv docs/predictor-trajectories.csv
 //!
 //! `python -m telehand_train.evaluate` runs this and draws the plot.
-//! Signal: `theta_est` of each sequence's rotation axis (what the daemon
-//! feeds the predictor); the target is the same signal m samples later.
+//! Every predictor is fed `theta_est` of all three axes, as the daemon
+//! feeds it (a three-channel model: one pass for the three; a baseline or a
+//! one-channel model: one per axis), and scored on each sequence's rotation
+//! axis; the target is the same signal m samples later.
 //! For each m the errors are taken at every t with r-1 <= t <= T-1-m, the
 //! same t for every predictor. The baselines (constant-velocity window k,
 //! Kalman noises) are tuned on the validation split of the training
@@ -22,16 +24,24 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use safetensors::{Dtype, SafeTensors};
-use telehand_predictor::{AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor, load_predictor};
+use telehand_predictor::{
+    AttentionCnn, ConstantVelocity, Hold, IntentPredictor, Kalman, KalmanConfig, Predictor, load_intent_predictor,
+};
 
-const MS: [usize; 12] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15, 20];
+const MS: [usize; 14] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15, 20, 30, 40];
+/// The largest lookahead (the trained horizon).
+const MAX_M: usize = 40;
+/// The lookaheads of the trajectory plot.
+const SHOW_MS: [usize; 4] = [1, 10, 20, 40];
 const NM: usize = MS.len();
 const R: usize = 20;
 const DT_NS: u64 = 10_000_000;
 const CV_KS: [usize; 7] = [2, 3, 4, 6, 8, 12, 16];
 
 struct Series {
-    theta: Vec<f64>,
+    /// θ of the three axes.
+    theta: Vec<[f64; 3]>,
+    /// The rotation axis (the one scored).
     axis: usize,
 }
 
@@ -52,7 +62,9 @@ fn load_split(path: &Path, split: &str, signal: &str) -> (Vec<Series>, String) {
     let series = (0..n)
         .map(|k| {
             let a = axes[k] as usize;
-            Series { theta: (0..t).map(|i| data[(k * t + i) * c + a] as f64).collect(), axis: a }
+            assert_eq!(c, 3, "{}: θ of three axes", path.display());
+            let at = |i: usize, j: usize| data[(k * t + i) * c + j] as f64;
+            Series { theta: (0..t).map(|i| [at(i, 0), at(i, 1), at(i, 2)]).collect(), axis: a }
         })
         .collect();
     (series, motion)
@@ -76,8 +88,57 @@ impl Acc {
     }
 }
 
+/// What is run: a per-axis predictor on the rotation axis alone (the
+/// baselines: the other axes would not change its predictions), or a
+/// predictor of the three axes fed all three (the models, as the daemon runs them).
+enum Runner {
+    Axis(Box<dyn Predictor>),
+    Intent(Box<dyn IntentPredictor + Send>),
+}
+
+impl Runner {
+    fn reset(&mut self) {
+        match self {
+            Runner::Axis(p) => p.reset(),
+            Runner::Intent(p) => p.reset(),
+        }
+    }
+    fn push(&mut self, t_ns: u64, theta: [f64; 3], axis: usize) {
+        match self {
+            Runner::Axis(p) => p.push(t_ns, theta[axis]),
+            Runner::Intent(p) => p.push(t_ns, theta),
+        }
+        .expect("finite dataset")
+    }
+    /// θ̂(t+m) of `axis`; NaN past the predictor's horizon.
+    fn predict(&mut self, m: usize, axis: usize) -> f64 {
+        let max = match self {
+            Runner::Axis(p) => p.max_lookahead(),
+            Runner::Intent(p) => p.max_lookahead(),
+        };
+        if m > max {
+            return f64::NAN;
+        }
+        match self {
+            Runner::Axis(p) => p.predict(m),
+            Runner::Intent(p) => p.predict(m).map(|v| v[axis]),
+        }
+        .expect("window full")
+    }
+    fn name(&self) -> &'static str {
+        match self {
+            Runner::Axis(p) => p.name(),
+            Runner::Intent(p) => p.name(),
+        }
+    }
+}
+
+fn model(path: &Path) -> Runner {
+    Runner::Intent(load_intent_predictor(path).unwrap_or_else(|e| panic!("{e}")))
+}
+
 /// Runs `p` over every series; the predictions of series `keep` (trajectory) are returned.
-fn run(p: &mut dyn Predictor, data: &[Series], keep: Option<usize>) -> (Acc, Vec<[f64; NM]>) {
+fn run(p: &mut Runner, data: &[Series], keep: Option<usize>) -> (Acc, Vec<[f64; NM]>) {
     let mut acc = Acc::default();
     let mut traj = Vec::new();
     for (k, s) in data.iter().enumerate() {
@@ -85,13 +146,13 @@ fn run(p: &mut dyn Predictor, data: &[Series], keep: Option<usize>) -> (Acc, Vec
         let t_len = s.theta.len();
         let mut rows = Vec::new();
         for (t, &x) in s.theta.iter().enumerate() {
-            p.push(t as u64 * DT_NS, x).expect("finite dataset");
+            p.push(t as u64 * DT_NS, x, s.axis);
             let mut row = [f64::NAN; NM];
             if t + 1 >= R {
                 for (j, &m) in MS.iter().enumerate() {
                     if t + m < t_len {
-                        let y = p.predict(m).expect("window full");
-                        let e = y - s.theta[t + m];
+                        let y = p.predict(m, s.axis);
+                        let e = y - s.theta[t + m][s.axis];
                         acc.sse[s.axis][j] += e * e;
                         acc.n[s.axis][j] += 1;
                         row[j] = y;
@@ -112,7 +173,7 @@ struct Tuned {
     name: String,
     /// The parameter chosen per entry of MS (for the page).
     choice: [String; NM],
-    make: Vec<Box<dyn Fn() -> Box<dyn Predictor>>>,
+    make: Vec<Box<dyn Fn() -> Runner>>,
     idx: [usize; NM],
 }
 
@@ -122,13 +183,13 @@ impl Tuned {
         let mut cache: BTreeMap<usize, [f64; NM]> = BTreeMap::new();
         std::array::from_fn(|j| {
             let i = self.idx[j];
-            cache.entry(i).or_insert_with(|| run(&mut *(self.make[i])(), data, None).0.all())[j]
+            cache.entry(i).or_insert_with(|| run(&mut (self.make[i])(), data, None).0.all())[j]
         })
     }
 }
 
-fn tune(name: &str, candidates: Vec<(String, Box<dyn Fn() -> Box<dyn Predictor>>)>, val: &[Series]) -> Tuned {
-    let scores: Vec<[f64; NM]> = candidates.iter().map(|(_, f)| run(&mut *f(), val, None).0.all()).collect();
+fn tune(name: &str, candidates: Vec<(String, Box<dyn Fn() -> Runner>)>, val: &[Series]) -> Tuned {
+    let scores: Vec<[f64; NM]> = candidates.iter().map(|(_, f)| run(&mut f(), val, None).0.all()).collect();
     let idx: [usize; NM] = std::array::from_fn(|j| {
         (0..scores.len()).min_by(|&a, &b| scores[a][j].total_cmp(&scores[b][j])).expect("candidates")
     });
@@ -218,7 +279,14 @@ fn section(md: &mut String, s: &Section, checks: &mut Vec<String>) {
         write!(md, "| {label} |").unwrap();
         for j in 0..NM {
             let (m, sd) = mean_std(&rows.iter().map(|r| r[j]).collect::<Vec<_>>());
-            if rows.len() > 1 { write!(md, " {m:.3e} ± {sd:.1e} |") } else { write!(md, " {m:.3e} |") }.unwrap();
+            if m.is_nan() {
+                write!(md, " – |")
+            } else if rows.len() > 1 {
+                write!(md, " {m:.3e} ± {sd:.1e} |")
+            } else {
+                write!(md, " {m:.3e} |")
+            }
+            .unwrap();
         }
         writeln!(md).unwrap();
     }
@@ -250,6 +318,10 @@ fn section(md: &mut String, s: &Section, checks: &mut Vec<String>) {
         let mut ok = true;
         for j in 0..NM {
             let (m, sd) = imp(rows, &|_, j| s.best[j], j);
+            if m.is_nan() {
+                write!(md, " – |").unwrap();
+                continue;
+            }
             // the claim is checked on every seed, not on the mean
             let min_seed = rows.iter().map(|r| 100.0 * (1.0 - r[j] / s.best[j])).fold(f64::INFINITY, f64::min);
             let need = if MS[j] >= 3 { 30.0 } else { 0.0 };
@@ -260,6 +332,9 @@ fn section(md: &mut String, s: &Section, checks: &mut Vec<String>) {
             write!(md, " {m:.1} ± {sd:.1} |").unwrap();
         }
         writeln!(md).unwrap();
+        if label.contains("per-axis") {
+            continue; // a horizon of 20: the claim is for the shipped models
+        }
         checks.push(format!(
             "{}: {label}: {} (every seed ≥ 30 % below the best simple baseline at every m ≥ 3 and no worse at m = 1, 2; \
              tightest: m = {}, {:+.1} points from the bar)",
@@ -340,7 +415,7 @@ fn main() {
     let held = (!heldout.is_empty()).then(|| load(&heldout, "test"));
 
     // baselines, tuned per lookahead on validation
-    let hold = tune("hold", vec![("-".into(), Box::new(|| Box::new(Hold::new(20)) as Box<dyn Predictor>))], &val);
+    let hold = tune("hold", vec![("-".into(), Box::new(|| Runner::Axis(Box::new(Hold::new(MAX_M)))))], &val);
     let cv = tune(
         "constant velocity",
         CV_KS
@@ -348,8 +423,8 @@ fn main() {
             .map(|&k| {
                 (
                     format!("k={k}"),
-                    Box::new(move || Box::new(ConstantVelocity::new(k, 20).unwrap()) as Box<dyn Predictor>)
-                        as Box<dyn Fn() -> Box<dyn Predictor>>,
+                    Box::new(move || Runner::Axis(Box::new(ConstantVelocity::new(k, MAX_M).unwrap())))
+                        as Box<dyn Fn() -> Runner>,
                 )
             })
             .collect(),
@@ -358,11 +433,15 @@ fn main() {
     let mut kal = Vec::new();
     for q in [1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4] {
         for r in [1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] {
-            let cfg = KalmanConfig { process_noise: q, measurement_noise: r, ..KalmanConfig::default() };
+            let cfg = KalmanConfig {
+                process_noise: q,
+                measurement_noise: r,
+                max_lookahead: MAX_M,
+                ..KalmanConfig::default()
+            };
             kal.push((
                 format!("q={q:e} r={r:e}"),
-                Box::new(move || Box::new(Kalman::new(cfg).unwrap()) as Box<dyn Predictor>)
-                    as Box<dyn Fn() -> Box<dyn Predictor>>,
+                Box::new(move || Runner::Axis(Box::new(Kalman::new(cfg).unwrap()))) as Box<dyn Fn() -> Runner>,
             ));
         }
     }
@@ -370,7 +449,17 @@ fn main() {
     let tuned = [hold, cv, kalman];
 
     let runs = find_runs(&runs_dir);
-    let shipped = [("attention-CNN (shipped)", "attention_cnn.safetensors"), ("LSTM (shipped)", "lstm.safetensors")];
+    let mut shipped = vec![
+        ("attention-CNN (shipped)", models.join("attention_cnn.safetensors")),
+        ("LSTM (shipped)", models.join("lstm.safetensors")),
+    ];
+    // the one-channel models the three-axis ones replaced, where present
+    for (label, file) in [("attention-CNN (per-axis, m ≤ 20)", "attention_cnn"), ("LSTM (per-axis, m ≤ 20)", "lstm")] {
+        let f = models.join("per-axis").join(format!("{file}.safetensors"));
+        if f.exists() {
+            shipped.push((label, f));
+        }
+    }
     let mut checks = Vec::new();
     let mut md = String::new();
     writeln!(md, "# Predictor results\n").unwrap();
@@ -387,23 +476,23 @@ fn main() {
             let rows = r
                 .files
                 .iter()
-                .map(|f| run(&mut *load_predictor(f).unwrap_or_else(|e| panic!("{e}")), data, None).0.all())
+                .map(|f| run(&mut model(f), data, None).0.all())
                 .collect();
             learned.push((r.label.clone(), rows));
         }
-        for (label, file) in shipped {
-            let mut p = load_predictor(models.join(file)).unwrap_or_else(|e| panic!("{e}"));
-            let (acc, traj) = run(&mut *p, data, Some(show));
-            if first {
+        for (label, file) in &shipped {
+            let mut p = model(file);
+            let (acc, traj) = run(&mut p, data, Some(show));
+            if first && !label.contains("per-axis") {
                 trajs.push((p.name(), traj));
             }
-            learned.push((label.into(), vec![acc.all()]));
+            learned.push((label.to_string(), vec![acc.all()]));
         }
         let baselines: Vec<(String, [f64; NM])> = tuned.iter().map(|t| (t.name.clone(), t.test(data))).collect();
         if first {
             for t in &tuned[1..] {
                 let mut p = (t.make[t.idx[MS.iter().position(|&m| m == 10).unwrap()]])();
-                trajs.push((p.name(), run(&mut *p, data, Some(show)).1));
+                trajs.push((p.name(), run(&mut p, data, Some(show)).1));
             }
         }
         let best: [f64; NM] = std::array::from_fn(|j| baselines.iter().map(|b| b.1[j]).fold(f64::INFINITY, f64::min));
@@ -418,9 +507,10 @@ fn main() {
 
     writeln!(
         md,
-        "Test MSE (rad²) of the Rust predictors (what the daemon runs), signal `{signal}` of each sequence's \
-         rotation axis (the intent estimator's θ as the daemon's master computes it, see `crates/glove/DATASET.md`), \
-         target the same signal m samples (m × 10 ms) ahead. Test split: operators and objects never seen in \
+        "Test MSE (rad²) of the Rust predictors (what the daemon runs), fed signal `{signal}` of the three axes \
+         (the intent estimator's θ as the daemon's master computes it, see `crates/glove/DATASET.md`; the \
+         three-channel models run one pass for the three) and scored on each sequence's rotation axis, target \
+         the same signal m samples (m × 10 ms) ahead. Test split: operators and objects never seen in \
          training. Held-out family: a model of human motion no training sequence follows.\n"
     )
     .unwrap();
@@ -477,15 +567,15 @@ fn main() {
     let s = &test[show];
     let mut c = String::from("t_s,truth");
     for (pname, _) in &trajs {
-        for m in [1, 5, 10, 20] {
+        for m in SHOW_MS {
             write!(c, ",{pname}@{m}").unwrap();
         }
     }
     c.push('\n');
     for i in 0..s.theta.len() {
-        write!(c, "{:.2},{:.6}", i as f64 * 0.01, s.theta[i]).unwrap();
+        write!(c, "{:.2},{:.6}", i as f64 * 0.01, s.theta[i][s.axis]).unwrap();
         for (_, traj) in &trajs {
-            for m in [1usize, 5, 10, 20] {
+            for m in SHOW_MS {
                 let j = MS.iter().position(|&x| x == m).unwrap();
                 let v = if i >= m { traj[i - m][j] } else { f64::NAN };
                 if v.is_finite() { write!(c, ",{v:.6}").unwrap() } else { c.push(',') }

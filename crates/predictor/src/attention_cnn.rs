@@ -10,7 +10,7 @@ use crate::model_meta::read_file;
 use crate::nn::{Dense, attention, attention_scratch, conv1d_same, has_avx2, layer_norm, relu};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
-use crate::{ModelMeta, Predictor, PredictorError, Result};
+use crate::{IntentPredictor, ModelMeta, Predictor, PredictorError, Result};
 
 /// Hyper-parameters (the `config` metadata entry).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -44,6 +44,8 @@ struct Block {
 struct Scratch {
     window: Vec<f64>,
     x: Vec<f32>,
+    /// The fixed pass's output (m × C).
+    yf: Vec<f32>,
     h: Vec<f32>,
     a: Vec<f32>,
     qkv: Vec<f32>,
@@ -59,16 +61,19 @@ struct Scratch {
 /// The attention-CNN predictor (architecture `"attention_cnn"`):
 ///
 /// ```text
-/// x = (window - θ(t)) / scale                      r x 1
-/// h = Linear(1 -> d)(x)                            no positional embedding
+/// x = (window - θ(t)) / scale                      r x C (per channel)
+/// h = Linear(C -> d)(x)                            no positional embedding
 /// N x { h += MHA(LN1(h));  h += Conv(ff->d)(ReLU(Conv(d->ff)(LN2(h)))) }
-/// y = Linear(hidden -> m)(ReLU(Linear(r*d -> hidden)(flatten(LN_f(h)))))
-/// θ̂(t+k) = θ(t) + scale * y[k-1]
+/// y = Linear(hidden -> m*C)(ReLU(Linear(r*d -> hidden)(flatten(LN_f(h)))))
+/// θ̂_c(t+k) = b_c(t+k) + scale * y[(k-1)*C + c]     b: hold or constant velocity
 /// ```
 ///
 /// Identical to `python/telehand_train/models.py`; `tests/golden.rs` checks
 /// it against PyTorch to 1e-5. One forward pass per pushed sample computes
-/// all m lookaheads; `predict` of any m then reads the cached vector.
+/// all m lookaheads of all C channels; `predict` of any m then reads the
+/// cached vector. A one-channel model (C = 1, one axis) is a
+/// [`Predictor`]; a three-channel model (θx, θy, θz) is an
+/// [`IntentPredictor`](crate::IntentPredictor): one pass for the three axes.
 #[derive(Clone, Debug)]
 pub struct AttentionCnn {
     meta: ModelMeta,
@@ -112,8 +117,8 @@ impl AttentionCnn {
         let cfg: AttentionCnnConfig = meta.typed_config(path)?;
         let bad =
             |reason: &str| PredictorError::Metadata { path: path.into(), key: "config".into(), reason: reason.into() };
-        if cfg.channels != 1 {
-            return Err(bad("only single-channel (per-axis) models run as a Predictor"));
+        if cfg.channels != 1 && cfg.channels != 3 {
+            return Err(bad("channels must be 1 (one axis) or 3 (θx, θy, θz)"));
         }
         if cfg.heads == 0 || !cfg.d_model.is_multiple_of(cfg.heads) || cfg.kernel.is_multiple_of(2) || cfg.blocks == 0 {
             return Err(bad("d_model must be a multiple of heads, kernel odd, blocks >= 1"));
@@ -164,8 +169,9 @@ impl AttentionCnn {
         let fc1 = Dense::from_torch(&fc1_w, fc1_b, r * d);
         let fc2 = Dense::from_torch(&fc2_w, fc2_b, hid);
         let s = Scratch {
-            window: vec![0.0; r],
+            window: vec![0.0; r * c],
             x: vec![0.0; r * c],
+            yf: vec![0.0; m * c],
             h: vec![0.0; r * d],
             a: vec![0.0; r * d],
             qkv: vec![0.0; r * 3 * d],
@@ -188,8 +194,8 @@ impl AttentionCnn {
             fc2,
             fixed,
             s,
-            history: History::new(r),
-            pred: vec![0.0; m],
+            history: History::new(r * c),
+            pred: vec![0.0; m * c],
             fresh: false,
             avx2: has_avx2(),
         })
@@ -202,24 +208,21 @@ impl AttentionCnn {
 
     crate::nn::avx2_forward!();
 
+    /// Input channels C (1: one axis; 3: θx, θy, θz).
+    pub fn channels(&self) -> usize {
+        self.cfg.channels
+    }
+
     #[inline(always)]
     fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let AttentionCnnConfig { r, m, .. } = self.cfg;
-        assert_eq!(window.len(), r, "window length");
-        assert_eq!(out.len(), m, "output length");
-        let scale = self.meta.scale;
-        let last = window[r - 1];
+        let AttentionCnnConfig { r, m, channels: c, .. } = self.cfg;
+        assert_eq!(window.len(), r * c, "window length");
+        assert_eq!(out.len(), m * c, "output length");
         if let Some(net) = &mut self.fixed {
-            let mut x = [0.0f32; fixed::R];
-            for (x, &w) in x.iter_mut().zip(window) {
-                *x = ((w - last) / scale) as f32;
-            }
-            let mut y = [0.0f32; fixed::M];
-            net.forward(&x, &mut y);
-            let rate = self.meta.base_rate(window);
-            for (k, (o, &y)) in out.iter_mut().zip(&y).enumerate() {
-                *o = last + (k + 1) as f64 * rate + scale * y as f64;
-            }
+            let s = &mut self.s;
+            self.meta.normalise(window, c, &mut s.x);
+            net.forward(&s.x, &mut s.yf);
+            self.meta.denormalise(window, c, &s.yf, out);
             return;
         }
         self.generic_impl(window, out);
@@ -259,15 +262,11 @@ impl AttentionCnn {
 
     #[inline(always)]
     fn generic_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let AttentionCnnConfig { r, m, d_model: d, heads, ff, kernel, .. } = self.cfg;
-        assert_eq!(window.len(), r, "window length");
-        assert_eq!(out.len(), m, "output length");
-        let scale = self.meta.scale;
-        let last = window[r - 1];
+        let AttentionCnnConfig { r, m, channels: c, d_model: d, heads, ff, kernel, .. } = self.cfg;
+        assert_eq!(window.len(), r * c, "window length");
+        assert_eq!(out.len(), m * c, "output length");
         let s = &mut self.s;
-        for (x, &w) in s.x.iter_mut().zip(window) {
-            *x = ((w - last) / scale) as f32;
-        }
+        self.meta.normalise(window, c, &mut s.x);
         self.inp.apply(&s.x, r, &mut s.h);
         for b in &self.blocks {
             layer_norm(&s.h, d, &b.ln1_g, &b.ln1_b, &mut s.a);
@@ -289,10 +288,29 @@ impl AttentionCnn {
         self.fc1.apply(&s.a, 1, &mut s.z);
         relu(&mut s.z);
         self.fc2.apply(&s.z, 1, &mut s.y);
-        let rate = self.meta.base_rate(window);
-        for (k, (o, &y)) in out.iter_mut().zip(&s.y).enumerate() {
-            *o = last + (k + 1) as f64 * rate + scale * y as f64;
+        self.meta.denormalise(window, c, &s.y, out);
+    }
+
+    /// Runs the pass on the history if it is full and not yet run for its
+    /// latest sample; whether the cached predictions are valid.
+    fn refresh(&mut self) -> bool {
+        if !self.history.is_full() {
+            return false;
         }
+        if !self.fresh {
+            let mut window = std::mem::take(&mut self.s.window);
+            let mut pred = std::mem::take(&mut self.pred);
+            self.history.copy_to(&mut window);
+            self.forward(&window, &mut pred);
+            self.s.window = window;
+            self.pred = pred;
+            self.fresh = true;
+        }
+        true
+    }
+
+    fn wrong_channels(&self, expected: usize) -> PredictorError {
+        crate::model_meta::channels_error(&self.meta, self.cfg.channels, expected)
     }
 }
 
@@ -309,7 +327,11 @@ impl Predictor for AttentionCnn {
         self.cfg.r
     }
 
+    /// Refused with [`PredictorError::Channels`] for a three-channel model.
     fn push(&mut self, _t_ns: u64, theta: f64) -> Result<()> {
+        if self.cfg.channels != 1 {
+            return Err(self.wrong_channels(1));
+        }
         check_finite(theta)?;
         self.history.push(theta);
         self.fresh = false;
@@ -317,17 +339,8 @@ impl Predictor for AttentionCnn {
     }
 
     fn predict(&mut self, m: usize) -> Option<f64> {
-        if m == 0 || m > self.cfg.m || !self.history.is_full() {
+        if m == 0 || m > self.cfg.m || self.cfg.channels != 1 || !self.refresh() {
             return None;
-        }
-        if !self.fresh {
-            let mut window = std::mem::take(&mut self.s.window);
-            let mut pred = std::mem::take(&mut self.pred);
-            self.history.copy_to(&mut window);
-            self.forward(&window, &mut pred);
-            self.s.window = window;
-            self.pred = pred;
-            self.fresh = true;
         }
         Some(self.pred[m - 1])
     }
@@ -338,5 +351,44 @@ impl Predictor for AttentionCnn {
     }
     fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
         Box::new(self.clone())
+    }
+}
+
+impl IntentPredictor for AttentionCnn {
+    fn name(&self) -> &'static str {
+        "attention-cnn"
+    }
+
+    fn max_lookahead(&self) -> usize {
+        self.cfg.m
+    }
+
+    fn min_samples(&self) -> usize {
+        self.cfg.r
+    }
+
+    /// Refused with [`PredictorError::Channels`] for a one-channel model
+    /// (run three of those in [`AxisPredictors`](crate::AxisPredictors)).
+    fn push(&mut self, _t_ns: u64, theta: [f64; 3]) -> Result<()> {
+        if self.cfg.channels != 3 {
+            return Err(self.wrong_channels(3));
+        }
+        theta.iter().try_for_each(|&v| check_finite(v))?;
+        theta.iter().for_each(|&v| self.history.push(v));
+        self.fresh = false;
+        Ok(())
+    }
+
+    fn predict(&mut self, m: usize) -> Option<[f64; 3]> {
+        if m == 0 || m > self.cfg.m || self.cfg.channels != 3 || !self.refresh() {
+            return None;
+        }
+        let p = &self.pred[3 * (m - 1)..3 * m];
+        Some([p[0], p[1], p[2]])
+    }
+
+    fn reset(&mut self) {
+        self.history.clear();
+        self.fresh = false;
     }
 }

@@ -12,14 +12,14 @@
 
 use std::arch::x86_64::*;
 
-use super::{Activations, Al, D, FF, FixedNet, HD, HEADS, HID, K, M, MP, R, RP};
+use super::{Activations, Al, D, FF, FixedNet, HD, HEADS, HID, K, MP, R, RP};
 
 type Z = __m512;
 
 /// Rows per block of accumulators: ten rows, ten registers, a weight and a
 /// broadcast stay under the 32 registers.
 const ROWS: usize = 10;
-const _: () = assert!(R.is_multiple_of(ROWS) && D == 16 && FF == 16 && HID == 32 && RP == 32 && MP == 32);
+const _: () = assert!(R.is_multiple_of(ROWS) && D == 16 && FF == 16 && HID == 32 && RP == 32 && MP.is_multiple_of(64));
 
 #[target_feature(enable = "avx512f")]
 #[inline]
@@ -205,11 +205,15 @@ fn attention(s: &mut Activations) {
 
 /// The whole pass; see [`FixedNet::forward`].
 #[target_feature(enable = "avx512f,avx2,fma")]
-pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
+pub(super) fn forward(net: &mut FixedNet, x: &[f32], y: &mut [f32]) {
     let (net, s) = (&*net.w, &mut *net.act);
-    let (w, b) = (ld(&net.inp_w, 0), ld(&net.inp_b, 0));
-    for (h, &xi) in s.h.iter_mut().zip(x) {
-        st(h, 0, _mm512_fmadd_ps(_mm512_set1_ps(xi), w, b));
+    let b = ld(&net.inp_b, 0);
+    for (h, xt) in s.h.iter_mut().zip(x.chunks_exact(net.channels)) {
+        let mut a = b;
+        for (&xi, w) in xt.iter().zip(&net.inp_w) {
+            a = _mm512_fmadd_ps(_mm512_set1_ps(xi), ld(w, 0), a);
+        }
+        st(h, 0, a);
     }
     for b in &net.blocks {
         layer_norm(&b.ln1, &s.h, &mut s.a);
@@ -245,16 +249,22 @@ pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
         let sum = _mm512_add_ps(_mm512_add_ps(*p0, *p1), _mm512_add_ps(*p2, *p3));
         st(&mut hid, o, _mm512_max_ps(sum, z));
     }
-    // fc2: two partial sums (even and odd hidden units)
-    let mut out = [[ld(&net.fc2_b, 0), ld(&net.fc2_b, 1)], [z; 2]];
-    for (n, (hi, w)) in hid.0.iter().zip(&net.fc2).enumerate() {
-        let hi = _mm512_set1_ps(*hi);
-        let o = &mut out[n % 2];
-        o[0] = _mm512_fmadd_ps(hi, ld(w, 0), o[0]);
-        o[1] = _mm512_fmadd_ps(hi, ld(w, 1), o[1]);
-    }
+    // fc2: the outputs four registers at a time (the zero padding past
+    // m × C keeps the last group whole), two partial sums each (even and
+    // odd hidden units)
+    let fb = &net.fc2_b;
     let mut res = Al::<MP>::ZERO;
-    st(&mut res, 0, _mm512_add_ps(out[0][0], out[1][0]));
-    st(&mut res, 1, _mm512_add_ps(out[0][1], out[1][1]));
-    y.copy_from_slice(&res.0[..M]);
+    for g in (0..net.outputs.div_ceil(16)).step_by(4) {
+        let mut out = [[ld(fb, g), ld(fb, g + 1), ld(fb, g + 2), ld(fb, g + 3)], [z; 4]];
+        for (n, (hi, w)) in hid.0.iter().zip(&net.fc2).enumerate() {
+            let hi = _mm512_set1_ps(*hi);
+            for (o, v) in out[n % 2].iter_mut().enumerate() {
+                *v = _mm512_fmadd_ps(hi, ld(w, g + o), *v);
+            }
+        }
+        for o in 0..4 {
+            st(&mut res, g + o, _mm512_add_ps(out[0][o], out[1][o]));
+        }
+    }
+    y.copy_from_slice(&res.0[..net.outputs]);
 }

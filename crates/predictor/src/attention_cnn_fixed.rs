@@ -1,7 +1,9 @@
 //! The attention-CNN forward pass hand-vectorised for one shape, the
-//! shipped model's (r 20, d 16, 2 heads, ff 16, kernel 3, hidden 32, m 20,
-//! any number of blocks), on x86-64 CPUs with AVX2 and FMA, and on those
-//! with AVX-512 (`attention_cnn_avx512.rs`, chosen where the CPU has it).
+//! shipped model's (r 20, d 16, 2 heads, ff 16, kernel 3, hidden 32, any
+//! number of blocks), with 1 to 3 input channels and up to 128 outputs
+//! (m × channels: the 3-axis model's 40 × 3, the per-axis model's 20 × 1),
+//! on x86-64 CPUs with AVX2 and FMA, and on those with AVX-512
+//! (`attention_cnn_avx512.rs`, chosen where the CPU has it).
 //!
 //! On a network this small the shape-generic code in [`crate::nn`] spends
 //! most of its time on loop bookkeeping and bounds checks around short
@@ -30,13 +32,13 @@ const FF: usize = 16;
 const K: usize = 3;
 /// Dense hidden width.
 const HID: usize = 32;
-/// Lookaheads m.
-pub(crate) const M: usize = 20;
-/// Keys (and outputs) padded to whole registers (of either width).
+/// Most input channels (θx, θy, θz).
+pub(crate) const CMAX: usize = 3;
+/// Keys padded to whole registers (of either width).
 const RP: usize = 32;
-const MP: usize = 32;
-const _: () =
-    assert!(HD == 8 && R.is_multiple_of(4) && RP >= R && RP.is_multiple_of(16) && MP >= M && MP.is_multiple_of(16));
+/// Most outputs (m × channels), padded: whole groups of four registers of either width.
+pub(crate) const MP: usize = 128;
+const _: () = assert!(HD == 8 && R.is_multiple_of(4) && RP >= R && RP.is_multiple_of(16) && MP.is_multiple_of(64));
 
 /// Which instruction set runs the pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,8 +73,9 @@ impl Isa {
 /// Whether a config is the one this module is compiled for, and the CPU can
 /// run it: the widest instruction set it has, if any.
 pub(crate) fn available(cfg: &AttentionCnnConfig) -> Option<Isa> {
-    let shape = (cfg.r, cfg.d_model, cfg.heads, cfg.ff, cfg.kernel, cfg.hidden, cfg.m, cfg.channels)
-        == (R, D, HEADS, FF, K, HID, M, 1);
+    let shape = (cfg.r, cfg.d_model, cfg.heads, cfg.ff, cfg.kernel, cfg.hidden) == (R, D, HEADS, FF, K, HID)
+        && (1..=CMAX).contains(&cfg.channels)
+        && cfg.m * cfg.channels <= MP;
     if !shape {
         return None;
     }
@@ -170,14 +173,19 @@ impl FixedBlock {
 /// The whole network's weights, in the kernels' layouts.
 #[derive(Debug)]
 pub(crate) struct FixedWeights {
-    inp_w: Al<D>,
+    /// Input channels C.
+    channels: usize,
+    /// Outputs m × C.
+    outputs: usize,
+    /// `[C]` rows of d.
+    inp_w: Vec<Al<D>>,
     inp_b: Al<D>,
     blocks: Vec<FixedBlock>,
     lnf: (Al<D>, Al<D>),
     /// `[r * d]` rows of `hidden`.
     fc1: Vec<Al<HID>>,
     fc1_b: Al<HID>,
-    /// `[hidden]` rows of m (padded).
+    /// `[hidden]` rows of m × C (padded).
     fc2: Vec<Al<MP>>,
     fc2_b: Al<MP>,
 }
@@ -228,13 +236,15 @@ impl FixedNet {
     ) -> Option<Self> {
         available(cfg).map(|isa| Self {
             w: std::sync::Arc::new(FixedWeights {
-                inp_w: Al::from(inp.0),
+                channels: cfg.channels,
+                outputs: cfg.m * cfg.channels,
+                inp_w: input_major(inp.0, cfg.channels, D),
                 inp_b: Al::from(inp.1),
                 blocks: blocks.iter().map(FixedBlock::new).collect(),
                 lnf: (Al::from(lnf.0), Al::from(lnf.1)),
                 fc1: input_major(fc1.0, R * D, HID),
                 fc1_b: Al::from(fc1.1),
-                fc2: input_major(fc2.0, HID, M),
+                fc2: input_major(fc2.0, HID, cfg.m * cfg.channels),
                 fc2_b: Al::from(fc2.1),
             }),
             act: Box::new(Activations {
@@ -272,8 +282,13 @@ impl FixedNet {
         ok
     }
 
-    /// Normalised window `x` (r values) to normalised outputs `y` (m values).
-    pub(crate) fn forward(&mut self, x: &[f32; R], y: &mut [f32; M]) {
+    /// Normalised window `x` (r × C values, time-major) to normalised
+    /// outputs `y` (m × C values, lookahead-major).
+    ///
+    /// # Panics
+    /// If the lengths are not those.
+    pub(crate) fn forward(&mut self, x: &[f32], y: &mut [f32]) {
+        assert!(x.len() == R * self.w.channels && y.len() == self.w.outputs, "window or output length");
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `isa` is set only to what `Isa::supported` found on this CPU.
         unsafe {
@@ -489,13 +504,18 @@ mod simd {
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) fn forward(net: &mut FixedNet, x: &[f32; R], y: &mut [f32; M]) {
+    pub(super) fn forward(net: &mut FixedNet, x: &[f32], y: &mut [f32]) {
         let (net, s) = (&*net.w, &mut *net.act);
-        let (w0, w1, b0, b1) = (ld(&net.inp_w, 0), ld(&net.inp_w, 1), ld(&net.inp_b, 0), ld(&net.inp_b, 1));
-        for (h, &xi) in s.h.iter_mut().zip(x) {
-            let xi = _mm256_set1_ps(xi);
-            st(h, 0, _mm256_fmadd_ps(xi, w0, b0));
-            st(h, 1, _mm256_fmadd_ps(xi, w1, b1));
+        let (b0, b1) = (ld(&net.inp_b, 0), ld(&net.inp_b, 1));
+        for (h, xt) in s.h.iter_mut().zip(x.chunks_exact(net.channels)) {
+            let (mut a0, mut a1) = (b0, b1);
+            for (&xi, w) in xt.iter().zip(&net.inp_w) {
+                let xi = _mm256_set1_ps(xi);
+                a0 = _mm256_fmadd_ps(xi, ld(w, 0), a0);
+                a1 = _mm256_fmadd_ps(xi, ld(w, 1), a1);
+            }
+            st(h, 0, a0);
+            st(h, 1, a1);
         }
         for b in &net.blocks {
             layer_norm(&b.ln1, &s.h, &mut s.a);
@@ -529,18 +549,22 @@ mod simd {
         for (o, (a0, a1)) in acc[0].iter().zip(&acc[1]).enumerate() {
             st(&mut hid, o, _mm256_max_ps(_mm256_add_ps(*a0, *a1), z));
         }
+        // fc2: the outputs four registers at a time (the zero padding
+        // past m × C keeps the last group whole)
         let fb = &net.fc2_b;
-        let mut out = [ld(fb, 0), ld(fb, 1), ld(fb, 2)];
-        for (hi, w) in hid.0.iter().zip(&net.fc2) {
-            let hi = _mm256_set1_ps(*hi);
-            for (o, v) in out.iter_mut().enumerate() {
-                *v = _mm256_fmadd_ps(hi, ld(w, o), *v);
+        let mut res = Al::<MP>::ZERO;
+        for g in (0..net.outputs.div_ceil(8)).step_by(4) {
+            let mut out = [ld(fb, g), ld(fb, g + 1), ld(fb, g + 2), ld(fb, g + 3)];
+            for (hi, w) in hid.0.iter().zip(&net.fc2) {
+                let hi = _mm256_set1_ps(*hi);
+                for (o, v) in out.iter_mut().enumerate() {
+                    *v = _mm256_fmadd_ps(hi, ld(w, g + o), *v);
+                }
+            }
+            for (o, v) in out.into_iter().enumerate() {
+                st(&mut res, g + o, v);
             }
         }
-        let mut res = Al::<MP>::ZERO;
-        for (o, v) in out.into_iter().enumerate() {
-            st(&mut res, o, v);
-        }
-        y.copy_from_slice(&res.0[..M]);
+        y.copy_from_slice(&res.0[..net.outputs]);
     }
 }

@@ -1,9 +1,10 @@
 //! One predictor per axis.
 
-use crate::{Predictor, Result};
+use crate::{IntentPredictor, Predictor, Result};
 
 /// Three predictors of the same kind, one per rotation axis (x, y, z), fed
-/// together - what the daemon runs on the estimated intent θ ∈ R³.
+/// together: an [`IntentPredictor`] from per-axis ones (the baselines, and
+/// one-channel models: one forward pass per axis).
 #[derive(Clone, Debug)]
 pub struct AxisPredictors<P> {
     axes: [P; 3],
@@ -55,5 +56,26 @@ impl<P: Predictor> AxisPredictors<P> {
     /// The largest lookahead all axes answer.
     pub fn max_lookahead(&self) -> usize {
         self.axes.iter().map(|p| p.max_lookahead()).min().unwrap_or(0)
+    }
+}
+
+impl<P: Predictor> IntentPredictor for AxisPredictors<P> {
+    fn name(&self) -> &'static str {
+        self.axes[0].name()
+    }
+    fn max_lookahead(&self) -> usize {
+        AxisPredictors::max_lookahead(self)
+    }
+    fn min_samples(&self) -> usize {
+        self.axes.iter().map(|p| p.min_samples()).max().unwrap_or(0)
+    }
+    fn push(&mut self, t_ns: u64, theta: [f64; 3]) -> Result<()> {
+        AxisPredictors::push(self, t_ns, theta)
+    }
+    fn predict(&mut self, m: usize) -> Option<[f64; 3]> {
+        AxisPredictors::predict(self, m)
+    }
+    fn reset(&mut self) {
+        AxisPredictors::reset(self)
     }
 }

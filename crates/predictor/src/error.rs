@@ -116,6 +116,19 @@ pub enum PredictorError {
         /// The rejected value.
         value: f64,
     },
+    /// The caller feeds a different number of channels than the model has
+    /// (a 3-axis model used as a one-axis [`crate::Predictor`], or the reverse).
+    #[error("{}: a {found}-channel model, used where a {expected}-channel predictor is needed{hint}", path.display())]
+    Channels {
+        /// The file.
+        path: PathBuf,
+        /// The model's channels.
+        found: usize,
+        /// The channels the caller feeds.
+        expected: usize,
+        /// What to use instead.
+        hint: &'static str,
+    },
     /// A configuration value is out of range.
     #[error("invalid configuration: {0}")]
     Config(String),

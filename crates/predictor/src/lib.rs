@@ -18,23 +18,27 @@
 //! # Ok::<(), telehand_predictor::PredictorError>(())
 //! ```
 //!
-//! A trained model, one per axis (the daemon's use):
+//! A trained model of the three axes (the daemon's use: θx, θy, θz in,
+//! one forward pass per sample):
 //!
 //! ```no_run
-//! use telehand_predictor::{AttentionCnn, AxisPredictors};
+//! use telehand_predictor::{IntentPredictor, load_intent_predictor};
 //!
-//! let model = AttentionCnn::from_file("models/attention_cnn.safetensors")?;
-//! let mut axes = AxisPredictors::replicate(model);
-//! axes.push(0, [0.0, 0.1, 0.2])?;
-//! let theta_pr: Option<[f64; 3]> = axes.predict(10); // None until 20 samples are in
+//! let mut p = load_intent_predictor("models/attention_cnn.safetensors")?;
+//! p.push(0, [0.0, 0.1, 0.2])?;
+//! let theta_pr: Option<[f64; 3]> = p.predict(10); // None until 20 samples are in
 //! # Ok::<(), telehand_predictor::PredictorError>(())
 //! ```
 //!
+//! A one-channel model (one axis, [`Predictor`]) runs once per axis in
+//! [`AxisPredictors`]; `load_intent_predictor` does that for such files.
+//!
 //! Normalisation (identical to `python/telehand_train/normalise.py`): the
-//! window of the last r samples minus its last sample, divided by the fixed
-//! `scale` of the metadata; the network's outputs are multiplied by `scale`
-//! and added to the last sample. Predictions thus move with the signal's
-//! offset exactly. See `docs/predictor.md`.
+//! window of the last r samples minus its last sample, per channel, divided
+//! by the fixed `scale` of the metadata; the network's outputs are
+//! multiplied by `scale` and added to the base (hold or constant velocity)
+//! of their channel. Predictions thus move with the signal's offset
+//! exactly. See `docs/predictor.md`.
 #![warn(missing_docs)]
 
 mod attention_cnn;
@@ -62,7 +66,7 @@ pub use error::{PredictorError, Result};
 pub use hold::Hold;
 pub use kalman::Kalman;
 pub use kalman_config::KalmanConfig;
-pub use load::load_predictor;
+pub use load::{load_intent_predictor, load_predictor};
 pub use lstm::Lstm;
 pub use model_meta::ModelMeta;
-pub use predictor::Predictor;
+pub use predictor::{IntentPredictor, Predictor};

@@ -9,7 +9,7 @@ use crate::model_meta::read_file;
 use crate::nn::{Dense, has_avx2, sigmoid_in_place, tanh_in_place};
 use crate::predictor::check_finite;
 use crate::weights::Weights;
-use crate::{ModelMeta, Predictor, PredictorError, Result};
+use crate::{IntentPredictor, ModelMeta, Predictor, PredictorError, Result};
 
 /// Hyper-parameters (the `config` metadata entry).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -32,8 +32,9 @@ struct Layer {
 
 /// The LSTM predictor (architecture `"lstm"`): PyTorch `nn.LSTM` (gate
 /// order i, f, g, o) over the normalised window, the last hidden state of the
-/// top layer, then `Linear(hidden -> m)`; same normalisation as
-/// [`AttentionCnn`](crate::AttentionCnn).
+/// top layer, then `Linear(hidden -> m * C)`; same normalisation, channels
+/// and traits as [`AttentionCnn`](crate::AttentionCnn) (C = 1: a
+/// [`Predictor`]; C = 3: an [`IntentPredictor`], one pass for the three axes).
 #[derive(Clone, Debug)]
 pub struct Lstm {
     meta: ModelMeta,
@@ -74,11 +75,11 @@ impl Lstm {
             });
         }
         let cfg: LstmConfig = meta.typed_config(path)?;
-        if cfg.channels != 1 || cfg.layers == 0 || cfg.hidden == 0 {
+        if !(cfg.channels == 1 || cfg.channels == 3) || cfg.layers == 0 || cfg.hidden == 0 {
             return Err(PredictorError::Metadata {
                 path: path.into(),
                 key: "config".into(),
-                reason: "need channels = 1, layers >= 1, hidden >= 1".into(),
+                reason: "need channels = 1 or 3, layers >= 1, hidden >= 1".into(),
             });
         }
         let (r, m, c, h) = (cfg.r, cfg.m, cfg.channels, cfg.hidden);
@@ -107,14 +108,14 @@ impl Lstm {
             layers,
             fc,
             xh: vec![0.0; wide + h],
-            window: vec![0.0; r],
+            window: vec![0.0; r * c],
             seq_a: vec![0.0; r * wide],
             seq_b: vec![0.0; r * wide],
             gates: vec![0.0; 4 * h],
             c: vec![0.0; h],
             y: vec![0.0; m * c],
-            history: History::new(r),
-            pred: vec![0.0; m],
+            history: History::new(r * c),
+            pred: vec![0.0; m * c],
             fresh: false,
             avx2: has_avx2(),
         })
@@ -127,16 +128,17 @@ impl Lstm {
 
     crate::nn::avx2_forward!();
 
+    /// Input channels C (1: one axis; 3: θx, θy, θz).
+    pub fn channels(&self) -> usize {
+        self.cfg.channels
+    }
+
     #[inline(always)]
     fn forward_impl(&mut self, window: &[f64], out: &mut [f64]) {
-        let LstmConfig { r, m, hidden: h, .. } = self.cfg;
-        assert_eq!(window.len(), r, "window length");
-        assert_eq!(out.len(), m, "output length");
-        let scale = self.meta.scale;
-        let last = window[r - 1];
-        for (x, &w) in self.seq_a.iter_mut().zip(window) {
-            *x = ((w - last) / scale) as f32;
-        }
+        let LstmConfig { r, m, channels: c, hidden: h, .. } = self.cfg;
+        assert_eq!(window.len(), r * c, "window length");
+        assert_eq!(out.len(), m * c, "output length");
+        self.meta.normalise(window, c, &mut self.seq_a[..r * c]);
         for layer in &self.layers {
             // seq_a: input sequence [r][inp]; seq_b: output hidden states [r][h]
             let inp = layer.inp;
@@ -167,10 +169,25 @@ impl Lstm {
         }
         // after the swap, seq_a holds the top layer's hidden states
         self.fc.apply(&self.seq_a[(r - 1) * h..r * h], 1, &mut self.y);
-        let rate = self.meta.base_rate(window);
-        for (k, (o, &y)) in out.iter_mut().zip(&self.y).enumerate() {
-            *o = last + (k + 1) as f64 * rate + scale * y as f64;
+        self.meta.denormalise(window, c, &self.y, out);
+    }
+
+    /// Runs the pass on the history if it is full and not yet run for its
+    /// latest sample; whether the cached predictions are valid.
+    fn refresh(&mut self) -> bool {
+        if !self.history.is_full() {
+            return false;
         }
+        if !self.fresh {
+            let mut window = std::mem::take(&mut self.window);
+            let mut pred = std::mem::take(&mut self.pred);
+            self.history.copy_to(&mut window);
+            self.forward(&window, &mut pred);
+            self.window = window;
+            self.pred = pred;
+            self.fresh = true;
+        }
+        true
     }
 }
 
@@ -187,7 +204,11 @@ impl Predictor for Lstm {
         self.cfg.r
     }
 
+    /// Refused with [`PredictorError::Channels`] for a three-channel model.
     fn push(&mut self, _t_ns: u64, theta: f64) -> Result<()> {
+        if self.cfg.channels != 1 {
+            return Err(crate::model_meta::channels_error(&self.meta, self.cfg.channels, 1));
+        }
         check_finite(theta)?;
         self.history.push(theta);
         self.fresh = false;
@@ -195,17 +216,8 @@ impl Predictor for Lstm {
     }
 
     fn predict(&mut self, m: usize) -> Option<f64> {
-        if m == 0 || m > self.cfg.m || !self.history.is_full() {
+        if m == 0 || m > self.cfg.m || self.cfg.channels != 1 || !self.refresh() {
             return None;
-        }
-        if !self.fresh {
-            let mut window = std::mem::take(&mut self.window);
-            let mut pred = std::mem::take(&mut self.pred);
-            self.history.copy_to(&mut window);
-            self.forward(&window, &mut pred);
-            self.window = window;
-            self.pred = pred;
-            self.fresh = true;
         }
         Some(self.pred[m - 1])
     }
@@ -216,5 +228,43 @@ impl Predictor for Lstm {
     }
     fn clone_boxed(&self) -> Box<dyn Predictor + Send> {
         Box::new(self.clone())
+    }
+}
+
+impl IntentPredictor for Lstm {
+    fn name(&self) -> &'static str {
+        "lstm"
+    }
+
+    fn max_lookahead(&self) -> usize {
+        self.cfg.m
+    }
+
+    fn min_samples(&self) -> usize {
+        self.cfg.r
+    }
+
+    /// Refused with [`PredictorError::Channels`] for a one-channel model.
+    fn push(&mut self, _t_ns: u64, theta: [f64; 3]) -> Result<()> {
+        if self.cfg.channels != 3 {
+            return Err(crate::model_meta::channels_error(&self.meta, self.cfg.channels, 3));
+        }
+        theta.iter().try_for_each(|&v| check_finite(v))?;
+        theta.iter().for_each(|&v| self.history.push(v));
+        self.fresh = false;
+        Ok(())
+    }
+
+    fn predict(&mut self, m: usize) -> Option<[f64; 3]> {
+        if m == 0 || m > self.cfg.m || self.cfg.channels != 3 || !self.refresh() {
+            return None;
+        }
+        let p = &self.pred[3 * (m - 1)..3 * m];
+        Some([p[0], p[1], p[2]])
+    }
+
+    fn reset(&mut self) {
+        self.history.clear();
+        self.fresh = false;
     }
 }

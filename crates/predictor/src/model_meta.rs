@@ -36,6 +36,8 @@ pub struct ModelMeta {
     pub config: serde_json::Value,
     /// Every metadata entry, verbatim.
     pub raw: BTreeMap<String, String>,
+    /// The file it was read from (as the loader was given it).
+    pub path: PathBuf,
 }
 
 impl ModelMeta {
@@ -131,16 +133,41 @@ impl ModelMeta {
             data_hash: get("data_hash")?.clone(),
             config,
             raw,
+            path: p(),
         })
     }
 
-    /// The base's rate per sample for a raw window (oldest first): `(θ(t) −
-    /// θ(t−K)) / K`, or 0 for a residual over hold. The prediction for
-    /// lookahead k is `θ(t) + k · rate + scale · y[k−1]`.
+    /// The network's input for a raw window of `c` channels (`window[t * c
+    /// + ch]`, oldest first): each channel relative to its last sample,
+    /// divided by `scale`, in float32 (`x` as long as `window`).
     #[inline(always)]
-    pub(crate) fn base_rate(&self, window: &[f64]) -> f64 {
+    pub(crate) fn normalise(&self, window: &[f64], c: usize, x: &mut [f32]) {
+        let last = &window[window.len() - c..];
+        for (xt, wt) in x.chunks_exact_mut(c).zip(window.chunks_exact(c)) {
+            for ((x, &w), &l) in xt.iter_mut().zip(wt).zip(last) {
+                *x = ((w - l) / self.scale) as f32;
+            }
+        }
+    }
+
+    /// The predictions from the network's output `y` (`y[(k − 1) · c + ch]`)
+    /// for the raw window it ran on: `θ(t) + k · rate + scale · y`, per
+    /// channel, with `rate = (θ(t) − θ(t−K)) / K` (0 for a residual over
+    /// hold). `out` is as long as `y`.
+    #[inline(always)]
+    pub(crate) fn denormalise(&self, window: &[f64], c: usize, y: &[f32], out: &mut [f64]) {
         let n = window.len();
-        if self.cv_window == 0 { 0.0 } else { (window[n - 1] - window[n - 1 - self.cv_window]) / self.cv_window as f64 }
+        for ch in 0..c {
+            let last = window[n - c + ch];
+            let rate = if self.cv_window == 0 {
+                0.0
+            } else {
+                (last - window[n - c * (1 + self.cv_window) + ch]) / self.cv_window as f64
+            };
+            for (k, (o, &y)) in out.iter_mut().skip(ch).step_by(c).zip(y.iter().skip(ch).step_by(c)).enumerate() {
+                *o = last + (k + 1) as f64 * rate + self.scale * y as f64;
+            }
+        }
     }
 
     /// The hyper-parameters as a typed config.
@@ -150,6 +177,21 @@ impl ModelMeta {
             key: "config".into(),
             reason: e.to_string(),
         })
+    }
+}
+
+/// The error for a model of `found` channels fed `expected` (the file is
+/// the `path` metadata entry the loader was given, or `<bytes>`).
+pub(crate) fn channels_error(meta: &ModelMeta, found: usize, expected: usize) -> PredictorError {
+    PredictorError::Channels {
+        path: meta.path.clone(),
+        found,
+        expected,
+        hint: if found == 3 {
+            " (a 3-axis model: load it with `load_intent_predictor`)"
+        } else {
+            " (a per-axis model: run three in `AxisPredictors`, or load it with `load_intent_predictor`)"
+        },
     }
 }
 

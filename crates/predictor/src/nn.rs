@@ -436,12 +436,13 @@ pub(crate) fn has_avx512() -> bool {
 macro_rules! avx2_forward {
     () => {
         crate::nn::avx2_forward!(
-            /// Runs the network on a raw window `θ(t-r+1..=t)` (length r),
-            /// writing θ̂(t+1..=t+m) into `out` (length m). Allocates nothing.
+            /// Runs the network on a raw window `θ(t-r+1..=t)` (r × C values,
+            /// `window[t * C + c]`), writing θ̂(t+1..=t+m) into `out` (m × C,
+            /// `out[(k - 1) * C + c]`; C = 1: one axis). Allocates nothing.
             /// This is the function the golden-vector tests check.
             ///
             /// # Panics
-            /// If the lengths are not r and m.
+            /// If the lengths are not r × C and m × C.
             forward, forward_avx2, forward_impl
         );
     };

@@ -1,4 +1,6 @@
-//! The conformance suite, written once and run against every `Predictor`.
+//! The conformance suite, written once and run against every `Predictor`
+//! (the learned ones: the one-channel models of `models/per-axis/`; the
+//! three-axis models have theirs in `tests/intent.rs`).
 //!
 //! Tolerances: the analytic predictors (constant velocity, Kalman) must be
 //! exact (1e-9 rad; Kalman after it has converged, 300 samples) on constant
@@ -12,7 +14,7 @@ use std::path::PathBuf;
 use telehand_predictor::{AttentionCnn, ConstantVelocity, Hold, Kalman, KalmanConfig, Lstm, Predictor, PredictorError};
 
 fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/per-axis")
 }
 
 const DT: u64 = 10_000_000;

@@ -1,5 +1,7 @@
 //! Property tests: offset invariance and finiteness of the networks on
-//! random windows; exactness of the analytic baselines on random ramps.
+//! random windows (the one-channel models of `models/per-axis/`; the
+//! three-axis ones in `tests/intent.rs`); exactness of the analytic
+//! baselines on random ramps.
 
 use std::path::PathBuf;
 
@@ -7,7 +9,7 @@ use proptest::prelude::*;
 use telehand_predictor::{AttentionCnn, ConstantVelocity, Kalman, KalmanConfig, Lstm, Predictor};
 
 fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/per-axis")
 }
 
 proptest! {

@@ -1,6 +1,8 @@
 //! Models that learn a residual over constant velocity (`normalisation =
 //! "relative_last_cv"`): the base θ(t) + k (θ(t) − θ(t−K)) / K is added to
-//! the network's output by every kernel, and a bad `cv_window` is refused.
+//! the network's output by every kernel, and a bad `cv_window` is refused
+//! (on the one-channel models of `models/per-axis/`; the three-channel
+//! models' per-axis base is checked against PyTorch by `tests/golden.rs`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -9,7 +11,7 @@ use safetensors::{SafeTensors, tensor::TensorView};
 use telehand_predictor::{AttentionCnn, CHECKSUM_KEY, Lstm, Predictor, PredictorError, content_checksum};
 
 fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/per-axis")
 }
 
 /// A shipped file with its metadata edited by `meta` and the tensors whose

@@ -48,7 +48,7 @@ PIPELINE_CONTROLLER = {
 RESPONSE_LAG_S = 0.02
 
 #: Samples of the predicted trajectory an intent carries (msgs::INTENT_HORIZON).
-HORIZON = 20
+HORIZON = 40
 
 
 def goal_from(theta, omega, horizon, age_s: float, period_s: float = 0.01):
@@ -83,15 +83,16 @@ class PipelineResult:
     summary: dict = field(default_factory=dict)
 
 
-def _predictor(kind: str) -> th.Predictor:
+def _predictor(kind: str) -> th.IntentPredictor:
+    """The daemon's predictor of the three axes (a model: one pass for θx, θy, θz)."""
     if kind == "attention-cnn":
-        return th.Predictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
+        return th.IntentPredictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
     if kind == "lstm":
-        return th.Predictor.load(os.path.join(th.MODELS_DIR, "lstm.safetensors"))
+        return th.IntentPredictor.load(os.path.join(th.MODELS_DIR, "lstm.safetensors"))
     if kind == "constant-velocity":
-        return th.Predictor.constant_velocity(6, 20)
+        return th.IntentPredictor.constant_velocity(6, HORIZON)
     if kind == "hold":
-        return th.Predictor.hold(20)
+        return th.IntentPredictor.hold(HORIZON)
     raise th.ArgumentError(f"unknown predictor {kind!r} (attention-cnn, lstm, constant-velocity, hold)")
 
 
@@ -115,7 +116,7 @@ def teleoperate(
     # The daemon's estimator: the operator's grasp as the glove measures it,
     # with the synthetic operator's shipped calibration.
     estimator = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
-    preds = [_predictor(predictor) for _ in range(3)]
+    pred = _predictor(predictor)
     channel = th.Channel(link, seed, 1)
     sim = Simulation(so, PIPELINE_CONTROLLER, inset=INSET, solref=SOLREF, grasp_spec=grasp_spec(so))
 
@@ -137,17 +138,16 @@ def teleoperate(
             est = estimator.step(th.GloveSample(seq=sample.seq, stamp_ns=now, encoders=sample.encoders))
             theta = np.asarray(est.theta)
             predicted = theta.copy()
-            for k, p in enumerate(preds):
-                p.push(now, float(theta[k]))
-                v = p.predict(min(lookahead, p.max_lookahead)) if lookahead > 0 else None
-                if v is not None:
-                    predicted[k] = v
+            pred.push(now, theta)
+            v = pred.predict(min(lookahead, pred.max_lookahead)) if lookahead > 0 else None
+            if v is not None:
+                predicted = v
             horizon = None
             if predictor != "hold":
                 rows_h = []
-                for m in range(1, HORIZON + 1):
-                    vals = [p.predict(m) if m <= p.max_lookahead else None for p in preds]
-                    if any(v is None for v in vals):
+                for m in range(1, min(HORIZON, pred.max_lookahead) + 1):
+                    vals = pred.predict(m)
+                    if vals is None:
                         break
                     rows_h.append(vals)
                 horizon = np.asarray(rows_h, dtype=np.float64).reshape(-1, 3)

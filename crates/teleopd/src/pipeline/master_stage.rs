@@ -9,7 +9,7 @@ use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, S
 use telehand_intent::{EstimatorConfig, Integration, IntentEstimator, quaternion_xyzw, rodrigues};
 use telehand_kinematics::spatial::{exp_so3, log_so3};
 use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
-use telehand_predictor::{ConstantVelocity, Hold, Kalman, KalmanConfig, Predictor};
+use telehand_predictor::{AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, KalmanConfig};
 
 use crate::clock::Window;
 use crate::config::{Config, Lookahead, TaskConfig};
@@ -31,7 +31,7 @@ pub struct MasterStage {
     operator: Option<Operator>,
     task_index: usize,
     estimator: IntentEstimator,
-    predictors: [Box<dyn Predictor + Send>; 3],
+    predictor: Box<dyn IntentPredictor + Send>,
     lookahead: Lookahead,
     /// Lookahead in samples used for the last intent.
     pub current_lookahead: usize,
@@ -80,23 +80,24 @@ fn shape_of(name: &str) -> Result<Shape> {
     })
 }
 
-/// The configured predictor for one axis.
-pub fn make_predictor(config: &Config) -> Result<Box<dyn Predictor + Send>> {
+/// The configured predictor of the three axes: a baseline per axis, or a
+/// model file (a three-channel model runs one forward pass for the three).
+pub fn make_predictor(config: &Config) -> Result<Box<dyn IntentPredictor + Send>> {
     let max = config.master.max_lookahead;
     Ok(match config.master.predictor.as_str() {
-        "hold" => Box::new(Hold::new(max)),
+        "hold" => Box::new(AxisPredictors::replicate(Hold::new(max))),
         // Window and noise settings tuned on the validation split (docs/predictor.md).
-        "constant-velocity" => Box::new(ConstantVelocity::new(6, max)?),
-        "kalman" => Box::new(Kalman::new(KalmanConfig {
+        "constant-velocity" => Box::new(AxisPredictors::replicate(ConstantVelocity::new(6, max)?)),
+        "kalman" => Box::new(AxisPredictors::replicate(Kalman::new(KalmanConfig {
             process_noise: 1e-6,
             measurement_noise: 1e-3,
             max_lookahead: max,
             ..KalmanConfig::default()
-        })?),
+        })?)),
         kind @ ("attention-cnn" | "lstm") => {
             let path = resolve_model_path(&config.master.model);
             // The predictor's errors name the file.
-            let p = telehand_predictor::load_predictor(&path).context("master.model")?;
+            let p = telehand_predictor::load_intent_predictor(&path).context("master.model")?;
             if p.name() != kind {
                 bail!("master.model {} holds a {} model, but master.predictor is {kind}", path.display(), p.name());
             }
@@ -126,9 +127,7 @@ impl MasterStage {
         if let Some((_, calibration)) = config.calibration()? {
             estimator.set_calibration(calibration.matrix());
         }
-        // One model loaded, one copy per axis (x, y, z), each with its own history.
-        let z = make_predictor(config)?;
-        let predictors = [z.clone_boxed(), z.clone_boxed(), z];
+        let predictor = make_predictor(config)?;
         Ok(Self {
             lookahead: config.lookahead()?,
             config: config.clone(),
@@ -136,7 +135,7 @@ impl MasterStage {
             operator: None,
             task_index: 0,
             estimator,
-            predictors,
+            predictor,
             current_lookahead: 0,
             rtt_ns_ewma: None,
             response_lag_ns: None,
@@ -167,7 +166,7 @@ impl MasterStage {
         self.task_index += 1;
         // A new grasp: the operator's intent starts again from zero.
         self.estimator.reset();
-        self.predictors.iter_mut().for_each(|p| p.reset());
+        self.predictor.reset();
         self.pending.clear();
         Ok(())
     }
@@ -244,14 +243,14 @@ impl MasterStage {
         let m = self.choose_lookahead();
         let mut predicted = theta;
         let mut any = false;
-        for (k, p) in self.predictors.iter_mut().enumerate() {
-            p.push(estimate.stamp_ns, theta[k])?;
-            if m > 0
-                && let Some(v) = p.predict(m.min(p.max_lookahead()))
-            {
-                predicted[k] = v;
-                any = true;
-            }
+        // One pass for the three axes (or one per axis: baselines, one-channel models).
+        let p = &mut self.predictor;
+        p.push(estimate.stamp_ns, theta.into())?;
+        if m > 0
+            && let Some(v) = p.predict(m.min(p.max_lookahead()))
+        {
+            predicted = v.into();
+            any = true;
         }
         let mut intent = estimate.to_intent(self.intent_seq);
         intent.omega = self.windowed_rate(estimate.stamp_ns).into();
@@ -259,21 +258,11 @@ impl MasterStage {
         // The whole predicted trajectory, so the slave can take the sample
         // that matches each message's own delay.
         if self.sends_horizon {
-            let h = self.predictors.iter().map(|p| p.max_lookahead()).min().unwrap_or(0).min(INTENT_HORIZON);
+            let h = self.predictor.max_lookahead().min(INTENT_HORIZON);
             let mut len = 0;
             for k in 1..=h {
-                let mut row = theta;
-                let mut all = true;
-                for (a, p) in self.predictors.iter_mut().enumerate() {
-                    match p.predict(k) {
-                        Some(v) => row[a] = v,
-                        None => all = false,
-                    }
-                }
-                if !all {
-                    break;
-                }
-                intent.horizon[k - 1] = row.into();
+                let Some(row) = self.predictor.predict(k) else { break };
+                intent.horizon[k - 1] = row;
                 len = k;
             }
             intent.horizon_len = len as u32;
