@@ -21,9 +21,9 @@ from .export import load_model
 from .normalise import denormalise, normalise
 
 
-def time_model(model, scale: float, r: int, n: int, mode) -> tuple[float, float]:
-    """(median wall, median CPU) seconds per prediction."""
-    w = np.cumsum(np.random.default_rng(0).normal(0, 0.01, (1, r, 1)), axis=1)
+def time_model(model, scale: float, r: int, n: int, mode, channels: int = 1) -> tuple[float, float]:
+    """(median wall, median CPU) seconds per prediction (all channels at once)."""
+    w = np.cumsum(np.random.default_rng(0).normal(0, 0.01, (1, r, channels)), axis=1)
     with mode():
         for _ in range(50):
             x, last = normalise(w, scale)
@@ -48,9 +48,9 @@ def main(argv=None) -> None:
     print(f"torch {torch.__version__}, threads {torch.get_num_threads()}, batch 1")
     for arch in ("attention_cnn", "lstm"):
         model, meta = load_model(Path(a.models) / f"{arch}.safetensors")
-        r, scale = int(meta["r"]), float(meta["scale"])
+        r, scale, ch = int(meta["r"]), float(meta["scale"]), int(meta["channels"])
         for label, mode in (("no_grad", torch.no_grad), ("inference_mode", torch.inference_mode)):
-            t, c = time_model(model, scale, r, a.n, mode)
+            t, c = time_model(model, scale, r, a.n, mode, ch)
             print(f"{arch:14s} {label:15s} wall {t * 1e6:8.1f} us/prediction, CPU {c * 1e6:8.1f} us/prediction")
 
 

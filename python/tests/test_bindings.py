@@ -204,7 +204,11 @@ def test_bad_arguments_raise_documented_exceptions(hand, tmp_path):
     with pytest.raises(th.ArgumentError, match="lookahead"):
         p.predict(0)
     with pytest.raises(th.ShapeError, match="windows"):
-        th.Predictor.load(Path(th.MODELS_DIR) / "attention_cnn.safetensors").predict_batch(np.zeros((2, 5)), 1)
+        th.IntentPredictor.load(Path(th.MODELS_DIR) / "attention_cnn.safetensors").predict_batch(np.zeros((2, 5, 3)), 1)
+    with pytest.raises(th.PredictorError, match="3-channel model"):
+        th.Predictor.load(Path(th.MODELS_DIR) / "attention_cnn.safetensors")
+    with pytest.raises(th.PredictorError, match="non-finite"):
+        th.IntentPredictor.hold().push(0, [0.0, float("nan"), 0.0])
     with pytest.raises(th.LinkError, match="unknown link profile"):
         th.Channel("carrier-pigeon")
     with pytest.raises(th.ArgumentError, match="needs `side`"):
@@ -266,8 +270,22 @@ def test_estimator_batch_equals_steps_and_rust_doc_example():
 
 def test_predictors_match_golden_vectors():
     for name in ("attention_cnn", "lstm"):
+        # the shipped three-axis model: one pass for θx, θy, θz
         g = json.loads((REPO / "models" / f"golden_{name}.json").read_text())
-        p = th.Predictor.load(REPO / "models" / g["model"])
+        p3 = th.IntentPredictor.load(REPO / "models" / g["model"])
+        w = np.array(g["windows"])
+        want = np.array(g["predictions"])
+        assert w.shape[2] == 3 and p3.max_lookahead == want.shape[1] == 40
+        for m in (1, 5, p3.max_lookahead):
+            np.testing.assert_allclose(p3.predict_batch(w, m), want[:, m - 1], atol=1e-5)
+        p3.reset()
+        for i, x in enumerate(w[0]):
+            assert p3.predict(1) is None
+            p3.push(i * 10_000_000, x)
+        np.testing.assert_allclose(p3.predict(40), want[0, 39], atol=1e-5)
+        # the per-axis model it replaced, one axis at a time
+        g = json.loads((REPO / "models" / "per-axis" / f"golden_{name}.json").read_text())
+        p = th.Predictor.load(REPO / "models" / "per-axis" / g["model"])
         w = np.array(g["windows"])
         want = np.array(g["predictions"])
         for m in (1, 5, p.max_lookahead):

@@ -2,6 +2,8 @@
 //! shared: run under `perf stat -e task-clock` and divide by the count, or
 //! read the printed wall figure on a quiet machine. Criterion
 //! (`benches/predict.rs`) is the primary benchmark; this complements it.
+//! One axis: the one-channel models of `models/per-axis/` (the shipped
+//! three-axis models are timed by the bench's `three_axes` group).
 //!
 //!     perf stat -e task-clock cargo run -q -p telehand-predictor --release --example cpu_time -- attention-cnn 200000
 
@@ -14,7 +16,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let which = args.next().unwrap_or_else(|| "attention-cnn".into());
     let n: u64 = args.next().map_or(100_000, |s| s.parse().expect("a count"));
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/per-axis");
     if which == "attention-cnn-generic" {
         // The shape-generic kernels on the shipped model (what other shapes
         // and CPUs run): a sliding window through `forward_generic`.
