@@ -6,7 +6,7 @@
 #   scripts/train-predictors.sh            # the budgeted run the shipped models come from
 #   FULL=1 scripts/train-predictors.sh     # every protocol run to its own end (200 epochs / early stopping)
 #
-# Budgets (wall-clock seconds per run, 0 = none): TUNED_S (840), PAPER_S (420).
+# Budgets (wall-clock seconds per run, 0 = none): TUNED_S (840), PAPER_S (360).
 # Writes models/runs/<protocol>/<arch>-s<seed>.safetensors (+ _training.json,
 # _loss.png) and logs to models/runs/<protocol>/<arch>-s<seed>.log; two
 # queues (attention-CNN, LSTM) run side by side, one thread each.
@@ -16,7 +16,7 @@ PY=${PY:-.venv/bin/python}
 SEEDS=${SEEDS:-"0 1 2"}
 if [[ -n "${FULL:-}" ]]; then TUNED_S=0; PAPER_S=0; fi
 TUNED_S=${TUNED_S:-840}
-PAPER_S=${PAPER_S:-420}
+PAPER_S=${PAPER_S:-360}
 for m in move-and-wait sines via-points; do
     f=data/dataset-$m.safetensors
     [[ $m == move-and-wait ]] && f=data/dataset.safetensors
