@@ -355,7 +355,11 @@ fn section(md: &mut String, s: &Section, checks: &mut Vec<String>) {
             write!(md, "| {label} over LSTM {proto} (seed by seed) |").unwrap();
             for j in 0..NM {
                 let (m, sd) = imp(&rows[..n], &|i, j| lstm[i][j], j);
-                write!(md, " {m:.1} ± {sd:.1} |").unwrap();
+                if m.is_nan() {
+                    write!(md, " – |").unwrap(); // past a per-axis model's horizon
+                } else {
+                    write!(md, " {m:.1} ± {sd:.1} |").unwrap();
+                }
             }
             writeln!(md).unwrap();
         }
