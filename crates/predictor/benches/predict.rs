@@ -33,6 +33,9 @@ fn three_axes(c: &mut Criterion) {
             continue;
         }
         let k = a.kernel();
+        if all.iter().any(|(l, _)| l.starts_with(&format!("attention-cnn/{k}/"))) {
+            continue; // the default is one of the named kernels
+        }
         all.push((format!("attention-cnn/{k}/one-pass-3-channels"), Box::new(a)));
         all.push((format!("attention-cnn/{k}/three-passes-per-axis"), Box::new(AxisPredictors::replicate(b))));
     }

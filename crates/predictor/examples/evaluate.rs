@@ -458,7 +458,8 @@ fn main() {
         ("LSTM (shipped)", models.join("lstm.safetensors")),
     ];
     // the one-channel models the three-axis ones replaced, where present
-    for (label, file) in [("attention-CNN (per-axis, m ≤ 20)", "attention_cnn"), ("LSTM (per-axis, m ≤ 20)", "lstm")] {
+    for (label, file) in [("attention-CNN (per-axis, m ≤ 20)", "attention_cnn"), ("LSTM (per-axis, m ≤ 20)", "lstm")]
+    {
         let f = models.join("per-axis").join(format!("{file}.safetensors"));
         if f.exists() {
             shipped.push((label, f));
@@ -477,11 +478,7 @@ fn main() {
     for (title, data) in sections {
         let mut learned = Vec::new();
         for r in &runs {
-            let rows = r
-                .files
-                .iter()
-                .map(|f| run(&mut model(f), data, None).0.all())
-                .collect();
+            let rows = r.files.iter().map(|f| run(&mut model(f), data, None).0.all()).collect();
             learned.push((r.label.clone(), rows));
         }
         for (label, file) in &shipped {

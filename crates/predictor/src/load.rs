@@ -37,7 +37,11 @@ pub fn load_predictor(path: impl AsRef<Path>) -> Result<Box<dyn Predictor + Send
 }
 
 fn unknown(path: &Path, found: &str) -> PredictorError {
-    PredictorError::Architecture { path: path.into(), found: found.to_string(), expected: "\"attention_cnn\" or \"lstm\"" }
+    PredictorError::Architecture {
+        path: path.into(),
+        found: found.to_string(),
+        expected: "\"attention_cnn\" or \"lstm\"",
+    }
 }
 
 /// Loads a model file as a predictor of the three axes: a three-channel

@@ -8,7 +8,9 @@ use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use telehand_predictor::{AttentionCnn, AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, Lstm, Predictor};
+use telehand_predictor::{
+    AttentionCnn, AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, Lstm, Predictor,
+};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -74,7 +76,8 @@ fn no_allocation_per_call() {
     assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "AxisPredictors allocated");
     // the three-axis models (one pass for the three), every kernel this CPU has
     let dir = dir.join("..");
-    let mut three: Vec<Box<dyn IntentPredictor>> = vec![Box::new(Lstm::from_file(dir.join("lstm.safetensors")).unwrap())];
+    let mut three: Vec<Box<dyn IntentPredictor>> =
+        vec![Box::new(Lstm::from_file(dir.join("lstm.safetensors")).unwrap())];
     for kernel in ["avx512-shipped-shape", "avx2-fma-shipped-shape", "generic"] {
         let mut m = AttentionCnn::from_file(dir.join("attention_cnn.safetensors")).unwrap();
         if m.use_kernel(kernel) {
