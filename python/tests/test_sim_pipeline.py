@@ -88,7 +88,7 @@ def test_deterministic_and_prediction_beats_holding():
 def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same_operator():
     # The reference: the crates' own bindings composed here, one call each
     # (operator samples -> glove estimator with the shipped calibration ->
-    # one predictor per axis asked `lookahead` ahead), fed the glove stamps
+    # the three-axis predictor asked `lookahead` ahead), fed the glove stamps
     # the daemon's master put on its samples.
     seed, duration, lookahead = 4, 1.0, 4
     r = teleoperate("O4", "z", duration=duration, predictor="attention-cnn", link="ideal", lookahead=lookahead,
@@ -98,7 +98,7 @@ def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same
     op = th.Operator(profile="steady", shape=so.shape, size=size, axis="z", duration=duration, rate=100.0,
                      seed=operator_seed(seed))
     est = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
-    preds = [th.Predictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors")) for _ in range(3)]
+    pred = th.IntentPredictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
     theta, predicted, truth = [], [], []
     for k, t in enumerate(r.t):
         sample = op.next_sample()
@@ -107,11 +107,10 @@ def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same
         e = est.step(th.GloveSample(seq=k, stamp_ns=stamp, encoders=sample.encoders))
         th_k = np.asarray(e.theta)
         p_k = th_k.copy()
-        for a, p in enumerate(preds):
-            p.push(stamp, float(th_k[a]))
-            v = p.predict(lookahead)
-            if v is not None:
-                p_k[a] = v
+        pred.push(stamp, th_k)
+        v = pred.predict(lookahead)
+        if v is not None:
+            p_k = np.asarray(v)
         theta.append(th_k)
         predicted.append(p_k)
         truth.append(th.mirror_rotation(np.asarray(sample.truth_rotation)))
