@@ -108,12 +108,10 @@ def main(argv: list[str] | None = None) -> None:
         "",
         (
             "The object is the daemon's: the paper object's shape and size, 50 g of plastic (the MuJoCo plant's, "
-            "`telehand.sim.hand`), in the grasp the slave plans, the controller's default tripod for every shape."
-            ' The cubes hold and follow; every cylinder and sphere leaves that grasp within the run. The MuJoCo '
-            'evaluation of docs/sim-objects.md holds round objects in a tripod of their own '
-            "(`evaluate.grasp_spec`) with each object's own mass; the daemon's slave does not plan that grasp "
-            'yet, and the earlier version of this table (a Python re-implementation of the master and the link '
-            'with that grasp) held 18 of 36 with 10 dropped.'
+            "`telehand.sim.hand`), in the grasp the slave plans (`slave.grasp = \"by-shape\"`: the controller's "
+            "tripod for cubes, its round-object tripod, touching from +x with the object 10 mm nearer the palm, "
+            "for spheres and cylinders; `GraspSpec::round_tripod`). With the default tripod for every shape, "
+            "every cylinder and sphere left the grasp (8 of 36 runs held and reached every hold, 24 dropped)."
         ),
         "",
         f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
