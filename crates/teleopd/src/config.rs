@@ -362,8 +362,8 @@ mod tests {
             ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
             ("[master]\nmax_lookahead = 0", "config/x.toml: master.max_lookahead: must be > 0, got 0"),
             (
-                "[master]\nlookahead = 25",
-                "config/x.toml: master.lookahead: must be at most master.max_lookahead (20), got 25",
+                "[master]\nlookahead = 45",
+                "config/x.toml: master.lookahead: must be at most master.max_lookahead (40), got 45",
             ),
             ("[master]\nfeedback_hold_ms = 0.0", "config/x.toml: master.feedback_hold_ms: must be > 0, got 0"),
             ("[master]\ntasks = []", "config/x.toml: master.tasks: must hold at least one task, got []"),

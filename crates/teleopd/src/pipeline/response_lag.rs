@@ -54,10 +54,12 @@ impl ResponseLag {
         self.lag_ns
     }
 
-    /// The slowest axis's lag (ns): how far ahead a goal must reach for
-    /// every axis.
+    /// The slowest measured axis's lag (ns), the figure the report and
+    /// `HandState::response_lag_ns` carry; an axis that has not moved
+    /// enough to be fitted does not count (the guess while none has).
     pub fn lag_ns(&self) -> f64 {
-        self.lag_ns.max()
+        let fitted = (0..3).filter(|&a| self.fits[a] > 0).map(|a| self.lag_ns[a]);
+        fitted.reduce(f64::max).unwrap_or_else(|| self.lag_ns.max())
     }
 
     /// Fits so far, over all axes (0: still the initial guess).

@@ -701,9 +701,9 @@ mod tests {
 
     /// On the Rust plant the object follows a goal turning at 0.5 rad/s
     /// about z within 30 ms with the product's controller (feed-forward,
-    /// 100 Hz; measured here: 23 ms ahead), where the paper's 20 Hz loop
-    /// without it trails by 156 ms; the slave's own online measurement of
-    /// its lag agrees.
+    /// 100 Hz, the joints' friction fed forward; measured here: 10 ms),
+    /// where the paper's 20 Hz loop without either trails by 274 ms; the
+    /// slave's own online measurement of its lag agrees.
     #[test]
     fn the_object_follows_a_moving_goal_with_little_lag() {
         let run = |paper: bool| -> (f64, f64) {
@@ -716,10 +716,13 @@ mod tests {
                 c.slave.controller.resolved_rate.null_space_gain = 0.0;
                 c.slave.controller.resolved_rate.lambda_max = 0.01;
                 c.slave.controller.resolved_rate.singular_epsilon = 0.01;
+                c.slave.controller.impedance.friction_compensation = 0.0;
             }
             let mut s = SlaveStage::new(&c).unwrap();
             let (mut goals, mut objects) = (Vec::new(), Vec::new());
-            for ms in 0..1500u64 {
+            // 2.5 s: the paper's loop (a first-order lag of 250 ms, and the
+            // joints' friction not fed forward) settles within it.
+            for ms in 0..2500u64 {
                 let now = 1_000 * MS + ms * MS;
                 if ms % 10 == 0 {
                     let t = ms as f64 * 1e-3;
@@ -742,7 +745,7 @@ mod tests {
             let (tg, g): (Vec<f64>, Vec<f64>) = goals.into_iter().unzip();
             let (to, o): (Vec<f64>, Vec<f64>) = objects.into_iter().unzip();
             let (k, lag_ms, _) = crate::eval::fit_gain_lag(&tg, &g, &to, &o);
-            assert!((0.9..1.1).contains(&k), "gain {k}");
+            assert!((0.9..1.1).contains(&k), "gain {k} (paper loop: {paper}, lag {lag_ms} ms)");
             (lag_ms * 1e-3, s.response_lag.lag_ns() * 1e-9)
         };
         let (fast, measured) = run(false);
