@@ -68,6 +68,10 @@ pub struct HandPlant {
     fv: DVector<f64>,
     fcol: DVector<f64>,
     fp: Vec<f64>,
+    /// Per joint (velocity index), the joints of its chain from the base
+    /// (ascending): the mass matrix, its factor and its inverse are zero
+    /// between chains, so the friction solve stays within one.
+    coupled: Vec<Vec<usize>>,
     jbuf: DMatrix<f64>,
     held: Option<HeldObject>,
     time: f64,
@@ -107,6 +111,7 @@ impl HandPlant {
             fv: DVector::zeros(nv),
             fcol: DVector::zeros(nv),
             fp: vec![0.0; nv],
+            coupled: coupled_joints(&model),
             jbuf: DMatrix::zeros(6, 4),
             held: None,
             time: 0.0,
@@ -168,7 +173,7 @@ impl HandPlant {
         // fv = M_a (v + h q̈), M_a = M + armature.
         for i in 0..nv {
             let mut s = 0.0;
-            for j in 0..nv {
+            for &j in &self.coupled[i] {
                 let m = self.data.m[(i, j)] + if i == j { arm } else { 0.0 };
                 s += m * (self.v[j] + h * self.data.ddq[j]);
             }
@@ -183,11 +188,24 @@ impl HandPlant {
         if self.friction.iter().all(|f| *f == 0.0) {
             return Ok(());
         }
+        // (M + h B)⁻¹ column by column, each within its chain: forward and
+        // back substitution with the factor over the chain's joints.
         for j in 0..nv {
-            self.fcol.fill(0.0);
-            self.fcol[j] = 1.0;
-            cholesky_solve_in_place(&self.fa, &mut self.fcol);
-            self.fa_inv.set_column(j, &self.fcol);
+            let chain = &self.coupled[j];
+            for &i in chain {
+                let mut s = if i == j { 1.0 } else { 0.0 };
+                for &k in chain.iter().take_while(|&&k| k < i) {
+                    s -= self.fa[(i, k)] * self.fcol[k];
+                }
+                self.fcol[i] = s / self.fa[(i, i)];
+            }
+            for &i in chain.iter().rev() {
+                let mut s = self.fcol[i];
+                for &k in chain.iter().filter(|&&k| k > i) {
+                    s -= self.fa[(k, i)] * self.fa_inv[(k, j)];
+                }
+                self.fa_inv[(i, j)] = s / self.fa[(i, i)];
+            }
         }
         self.fp.iter_mut().for_each(|p| *p = 0.0);
         for _ in 0..FRICTION_SWEEPS {
@@ -201,7 +219,7 @@ impl HandPlant {
                 let dp = p - self.fp[j];
                 if dp != 0.0 {
                     self.fp[j] = p;
-                    for i in 0..nv {
+                    for &i in &self.coupled[j] {
                         self.fv[i] -= self.fa_inv[(i, j)] * dp;
                     }
                     change = change.max(dp.abs() / limit);
@@ -369,4 +387,18 @@ impl HandPlant {
         }
         Ok(())
     }
+}
+
+/// For each joint (velocity index), the joints of the same chain from the
+/// base, ascending: those below the same child of the base body. The mass
+/// matrix couples only these (a hand's fingers are independent).
+fn coupled_joints(model: &Model) -> Vec<Vec<usize>> {
+    let root = |mut id: usize| {
+        while model.joints[id].parent != 0 {
+            id = model.joints[id].parent;
+        }
+        id
+    };
+    let roots: Vec<usize> = (1..model.joints.len()).map(root).collect();
+    (0..model.nv).map(|i| (0..model.nv).filter(|&j| roots[j] == roots[i]).collect()).collect()
 }
