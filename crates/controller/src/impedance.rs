@@ -118,7 +118,8 @@ impl Impedance {
         }
         for i in 0..nv {
             self.tau[i] += self.kp[i] * (q_des[i] - q[i]) + self.kd[i] * (qd_des[i] - qd[i]);
-            self.tau[i] += self.viscous[i] * qd_des[i] + self.friction[i] * (qd_des[i] / self.config.friction_velocity).tanh();
+            self.tau[i] +=
+                self.viscous[i] * qd_des[i] + self.friction[i] * (qd_des[i] / self.config.friction_velocity).tanh();
         }
         if !grasp_forces.is_empty() {
             frames_forward_kinematics(model, &mut self.data, q)?;

@@ -3,7 +3,9 @@ mod common;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use telehand_controller::{ControllerConfig, HandController, HandPlant, Impedance, ImpedanceConfig, PlantConfig, RotationTrial};
+use telehand_controller::{
+    ControllerConfig, HandController, HandPlant, Impedance, ImpedanceConfig, PlantConfig, RotationTrial,
+};
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 
 #[test]

@@ -96,8 +96,7 @@ impl ResponseLag {
     }
 
     fn fit(&self, axis: usize) -> Option<f64> {
-        let (lo, hi) =
-            self.samples.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
+        let (lo, hi) = self.samples.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
         if hi - lo < self.min_motion {
             return None;
         }

@@ -265,9 +265,8 @@ impl SlaveStage {
         // Each axis reaches as far ahead as the robot trails on it.
         let lag = if self.shared_clock { self.response_lag.axis_lag_ns() } else { Vector3::zeros() };
         let period_s = intent.horizon_period_ns as f64 * 1e-9;
-        let at = |i: usize, axis: usize| -> f64 {
-            if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] }
-        };
+        let at =
+            |i: usize, axis: usize| -> f64 { if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] } };
         let (mut goal, mut rate, mut furthest) = (Vector3::zeros(), Vector3::zeros(), 0.0f64);
         for axis in 0..3 {
             let ahead = delay + lag[axis];
