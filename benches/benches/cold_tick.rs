@@ -18,7 +18,7 @@ fn main() {
     teleopd::clock::precise_timers();
     let mut config = Config::default();
     config.master.lookahead = teleopd::config::Lookahead::Fixed(8);
-    let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+    let mut master = MasterStage::new(&config.master, config.run.seed, GloveInput::Synthetic).unwrap();
     let mut t = 1_000_000_000u64;
     for _ in 0..100 {
         t += 10_000_000;
@@ -52,7 +52,7 @@ fn main() {
             std::hint::spin_loop();
         }
     });
-    let mut m2 = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+    let mut m2 = MasterStage::new(&config.master, config.run.seed, GloveInput::Synthetic).unwrap();
     let mut t2 = 1_000_000_000u64;
     for _ in 0..100 {
         t2 += 10_000_000;

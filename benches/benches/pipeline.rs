@@ -56,8 +56,8 @@ fn run(c: &mut Criterion, predictor: &str) {
     let mut config = Config::default();
     config.master.lookahead = teleopd::config::Lookahead::Fixed(8);
     config.master.predictor = predictor.parse().unwrap();
-    let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
-    let mut slave = SlaveStage::new(&config).unwrap();
+    let mut master = MasterStage::new(&config.master, config.run.seed, GloveInput::Synthetic).unwrap();
+    let mut slave = SlaveStage::new(&config.slave).unwrap();
     let mut now: u64 = 1_000_000_000;
     // Warm up past the predictor's window.
     for _ in 0..100 {
@@ -91,7 +91,7 @@ fn run(c: &mut Criterion, predictor: &str) {
     });
 
     // Glove sample (recorded) to joint command (no plant).
-    let mut recorder = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+    let mut recorder = MasterStage::new(&config.master, config.run.seed, GloveInput::Synthetic).unwrap();
     let mut t = 1_000_000_000u64;
     let period = (1e9 / config.master.glove_rate_hz) as u64;
     let samples: Vec<GloveSample> = (0..20_000)
@@ -102,10 +102,10 @@ fn run(c: &mut Criterion, predictor: &str) {
         .collect();
     let start = samples[0].header.stamp_ns;
     let replay = Replay { samples, next: 0, laps: 0, period_ns: period };
-    let mut master = MasterStage::new(&config, GloveInput::Live(Box::new(replay))).unwrap();
+    let mut master = MasterStage::new(&config.master, config.run.seed, GloveInput::Live(Box::new(replay))).unwrap();
     let mut ext = config.clone();
     ext.slave.plant = teleopd::config::PlantKind::External;
-    let mut slave = SlaveStage::new(&ext).unwrap();
+    let mut slave = SlaveStage::new(&ext.slave).unwrap();
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../urdf/allegro_hand_right.urdf");
     let model = telehand_kinematics::Model::from_urdf_file(urdf).unwrap();
     let grasp =

@@ -18,7 +18,7 @@ use crate::config::Config;
 fn estimator(config: &Config) -> Result<IntentEstimator> {
     let c = EstimatorConfig {
         integration: config.master.integration,
-        contacts: config.contact_model(),
+        contacts: config.master.estimator,
         ..EstimatorConfig::default()
     };
     IntentEstimator::dexmo_allegro(c).context("intent estimator")
@@ -39,7 +39,7 @@ fn finish(
         version: CALIBRATION_VERSION,
         operator: operator.into(),
         glove: est.glove_name().into(),
-        estimator: config.contact_model(),
+        estimator: config.master.estimator,
         routine: routine_text,
         fit: CalibrationFit { matrix: m.into(), holds: pairs.len(), residual_rms_rad: rms },
     })

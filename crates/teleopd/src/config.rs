@@ -207,62 +207,11 @@ impl Config {
         Ok(config)
     }
 
-    /// The estimator's contact model (`master.estimator`).
-    pub fn contact_model(&self) -> telehand_intent::ContactModel {
-        self.master.estimator
-    }
-
-    /// The operator calibration `master.calibration` names (where it was
-    /// read, see [`Resource::origin`], and its contents), checked against
-    /// the glove model and `master.estimator`; `None` when the key is empty.
-    pub fn calibration(&self) -> Result<Option<(String, telehand_intent::Calibration)>> {
-        if self.master.calibration.is_empty() {
-            return Ok(None);
-        }
-        let file = Resource::open(&self.master.calibration)?;
-        let c = telehand_intent::Calibration::from_toml_str(file.text()?, file.origin())?;
-        let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)?;
-        c.check_matches(&glove.name, self.contact_model(), file.origin())?;
-        Ok(Some((file.origin().to_string(), c)))
-    }
-
-    /// What the recording says of the estimator and the calibration the
-    /// master applies (MCAP metadata `telehand.calibration`).
-    pub fn calibration_metadata(&self) -> Result<std::collections::BTreeMap<String, String>> {
-        let mut m = std::collections::BTreeMap::new();
-        let estimator = match self.master.estimator {
-            telehand_intent::ContactModel::Glove => "glove",
-            telehand_intent::ContactModel::Paper => "paper",
-        };
-        m.insert("estimator".to_string(), estimator.to_string());
-        m.insert("file".to_string(), self.master.calibration.clone());
-        if let Some((path, c)) = self.calibration()? {
-            m.insert("path".into(), path);
-            m.insert("operator".into(), c.operator.clone());
-            m.insert("glove".into(), c.glove.clone());
-            m.insert("version".into(), c.version.to_string());
-            m.insert("routine".into(), c.routine.clone());
-            m.insert("matrix".into(), format!("{:?}", c.fit.matrix));
-            m.insert("holds".into(), c.fit.holds.to_string());
-            m.insert("residual_rms_rad".into(), format!("{}", c.fit.residual_rms_rad));
-        }
-        Ok(m)
-    }
-
-    /// The lookahead setting (`master.lookahead`, parsed when the
-    /// configuration was).
-    pub fn lookahead(&self) -> Result<Lookahead> {
-        Ok(self.master.lookahead)
-    }
-
     /// Checks every section's ranges and names, and what crosses sections;
     /// each error names its key (the loaders add the file).
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
         self.master.validate()?;
-        if !self.master.calibration.is_empty() {
-            self.calibration().context("master.calibration")?;
-        }
         self.link.validate()?;
         self.slave.validate()?;
         if self.run.stages.contains(&Stage::Plant) && self.slave.plant != PlantKind::External {
@@ -292,7 +241,7 @@ mod tests {
         let c = Config::default();
         let text = toml::to_string(&c).unwrap();
         assert_eq!(Config::from_toml_str(&text, "x").unwrap(), c);
-        assert_eq!(c.lookahead().unwrap(), Lookahead::Auto);
+        assert_eq!(c.master.lookahead, Lookahead::Auto);
         assert_eq!(
             (c.master.predictor, c.slave.plant, c.slave.clock),
             (PredictorKind::AttentionCnn, PlantKind::Rust, ClockKind::Shared)
@@ -359,6 +308,7 @@ mod tests {
             ),
             ("[master]\nglove_rate_hz = -1.0", "config/x.toml: master.glove_rate_hz: must be > 0, got -1"),
             ("[master]\nresponse_lag_ms = -1.0", "config/x.toml: master.response_lag_ms: must be >= 0, got -1"),
+            ("[slave]\nresponse_lag_ms = -1.0", "config/x.toml: slave.response_lag_ms: must be >= 0, got -1"),
             ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
             ("[master]\nmax_lookahead = 0", "config/x.toml: master.max_lookahead: must be > 0, got 0"),
             (

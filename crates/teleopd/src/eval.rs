@@ -686,7 +686,7 @@ pub fn main(
     let started = std::time::Instant::now();
     let results = run_grid(config, &specs, threads, true)?;
     eprintln!("eval: done in {:.0} s", started.elapsed().as_secs_f64());
-    let calibration = match config.calibration()? {
+    let calibration = match config.master.load_calibration()? {
         Some((_, c)) => format!(
             "`{}` (operator `{}`, {} holds, residual {:.4} rad; {})",
             config.master.calibration, c.operator, c.fit.holds, c.fit.residual_rms_rad, c.routine

@@ -48,7 +48,7 @@ pub fn run_observed(
     let mut run = Lockstep::new(config, input)?;
     let mut recorder = record.map(Recorder::create).transpose()?;
     if let Some(r) = recorder.as_mut() {
-        r.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
+        r.write_metadata("telehand.calibration", config.master.calibration_metadata()?)?;
         r.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
     }
     // Every message sent, to the observer and the recording.
@@ -92,9 +92,9 @@ impl Lockstep {
         let link = LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed)?;
         Ok(Self {
             clock: SimulatedClock::starting_at(t0),
-            master: Runner::new(MasterTask::new(config, input, t0)?, 0),
+            master: Runner::new(MasterTask::new(&config.master, config.run.seed, input, t0)?, 0),
             link: Runner::new(LinkTask::new(link), 0),
-            slave: Runner::new(SlaveTask::new(config, t0)?, 0),
+            slave: Runner::new(SlaveTask::new(&config.slave, t0)?, 0),
             bus: Bus::new(),
             step_ns: (1e9 / config.slave.plant_hz).round() as u64,
         })

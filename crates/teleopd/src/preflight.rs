@@ -29,10 +29,10 @@ pub fn check(config: &Config, out_dir: &Path) -> Result<()> {
     if stages.contains(&Stage::Master) {
         // The ROS 2 glove input opens a DDS participant, not a file: the
         // synthetic input stands in for it here.
-        MasterStage::new(config, GloveInput::Synthetic).context("master")?;
+        MasterStage::new(&config.master, config.run.seed, GloveInput::Synthetic).context("master")?;
     }
     if stages.contains(&Stage::Slave) {
-        SlaveStage::new(config).context("slave")?;
+        SlaveStage::new(&config.slave).context("slave")?;
     }
     if stages.contains(&Stage::Link) {
         LinkStage::new(&config.link.to_robot, &config.link.to_operator, config.run.seed).context("link")?;

@@ -119,7 +119,7 @@ pub fn run_master(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) -
             GloveInput::Live(Box::new(bridge))
         }
     };
-    let master = MasterTask::new(config, input, now_ns())?;
+    let master = MasterTask::new(&config.master, config.run.seed, input, now_ns())?;
     // A UDP glove's socket wakes the master too: its samples go through the
     // estimator as they arrive, not at the next glove tick.
     let mut ports = ports.watch(master.readable_fd());
@@ -170,7 +170,7 @@ pub fn run_slave(config: &Config, stop: Arc<AtomicBool>, end_ns: Option<u64>) ->
         // Woken as soon as the link delivers an intent.
         .woken(config.run.wait, None)?;
     ports.handshake(config, &stop)?;
-    let slave = SlaveTask::new(config, now_ns())?;
+    let slave = SlaveTask::new(&config.slave, now_ns())?;
     let mut ports = ports.with_robot_inputs(crate::bridge::RobotInputs::from_config(config)?);
     run_process(slave, &mut ports, &stop, end_ns)?;
     Ok(())
@@ -211,7 +211,7 @@ pub fn run_record(config: &Config, stop: Arc<AtomicBool>, path: &Path) -> Result
     let feedback = t.subscriber::<HapticFeedback>(services::FEEDBACK)?;
     let mut vitals = VitalsPub::new(&t, Stage::Record)?;
     let mut rec = Recorder::create(path)?;
-    rec.write_metadata("telehand.calibration", config.calibration_metadata()?)?;
+    rec.write_metadata("telehand.calibration", config.master.calibration_metadata()?)?;
     rec.attach_hand_scene(crate::foxglove::HandScene::from_config(config)?)?;
     // 200 Hz: the 64-sample buffers hold 320 ms of the fastest stream (333 Hz commands).
     let mut rate = RateLoop::new(200.0);

@@ -1,11 +1,13 @@
 //! `[master]`: the operator site (glove source, intent estimator, predictor).
 
-use anyhow::{Result, bail};
+use std::collections::BTreeMap;
+
+use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use telehand_glove::{Axis, Shape};
 use telehand_intent::{ContactModel, Integration};
 
-use super::check;
+use super::{Resource, check};
 
 /// One rotation task of the synthetic operator.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -171,7 +173,8 @@ pub struct MasterConfig {
     pub model: String,
     /// "auto" or a number of samples.
     pub lookahead: Lookahead,
-    /// Robot response lag for the automatic lookahead (ms).
+    /// The robot's response lag the automatic lookahead assumes until the
+    /// slave reports the one it measured (`HandState::response_lag_ns`), ms.
     pub response_lag_ms: f64,
     /// The goal's angular velocity sent with each intent (`Intent::omega`,
     /// which the slave feeds forward without a predicted trajectory) is the
@@ -225,9 +228,45 @@ fn default_rate_window_ms() -> f64 {
 }
 
 impl MasterConfig {
-    /// Checks ranges and names; errors name the key (`master.…`). The
-    /// calibration file is checked by [`super::Config::validate`], which
-    /// knows the estimator it must match.
+    /// The operator calibration `calibration` names (where it was read, see
+    /// [`Resource::origin`], and its contents), checked against the glove
+    /// model and `estimator`; `None` when the key is empty.
+    pub fn load_calibration(&self) -> Result<Option<(String, telehand_intent::Calibration)>> {
+        if self.calibration.is_empty() {
+            return Ok(None);
+        }
+        let file = Resource::open(&self.calibration)?;
+        let c = telehand_intent::Calibration::from_toml_str(file.text()?, file.origin())?;
+        let glove = telehand_kinematics::Model::from_urdf_str(telehand_intent::GLOVE_URDF)?;
+        c.check_matches(&glove.name, self.estimator, file.origin())?;
+        Ok(Some((file.origin().to_string(), c)))
+    }
+
+    /// What the recording says of the estimator and the calibration the
+    /// master applies (MCAP metadata `telehand.calibration`).
+    pub fn calibration_metadata(&self) -> Result<BTreeMap<String, String>> {
+        let mut m = BTreeMap::new();
+        let estimator = match self.estimator {
+            ContactModel::Glove => "glove",
+            ContactModel::Paper => "paper",
+        };
+        m.insert("estimator".to_string(), estimator.to_string());
+        m.insert("file".to_string(), self.calibration.clone());
+        if let Some((path, c)) = self.load_calibration()? {
+            m.insert("path".into(), path);
+            m.insert("operator".into(), c.operator.clone());
+            m.insert("glove".into(), c.glove.clone());
+            m.insert("version".into(), c.version.to_string());
+            m.insert("routine".into(), c.routine.clone());
+            m.insert("matrix".into(), format!("{:?}", c.fit.matrix));
+            m.insert("holds".into(), c.fit.holds.to_string());
+            m.insert("residual_rms_rad".into(), format!("{}", c.fit.residual_rms_rad));
+        }
+        Ok(m)
+    }
+
+    /// Checks ranges and names, and reads the calibration file; errors
+    /// name the key (`master.…`).
     pub fn validate(&self) -> Result<()> {
         check::positive("master.glove_rate_hz", self.glove_rate_hz)?;
         if telehand_glove::OperatorProfile::by_name(&self.operator).is_none() {
@@ -264,6 +303,9 @@ impl MasterConfig {
         check::positive("master.feedback_hold_ms", self.feedback_hold_ms)?;
         if !self.feedback_udp.is_empty() {
             check::socket_address("master.feedback_udp", &self.feedback_udp)?;
+        }
+        if !self.calibration.is_empty() {
+            self.load_calibration().context("master.calibration")?;
         }
         Ok(())
     }

@@ -112,6 +112,11 @@ pub struct SlaveConfig {
     /// "by-shape": the round-object tripod for spheres and cylinders.
     #[serde(default = "default_grasp")]
     pub grasp: GraspKind,
+    /// The robot's response lag (goal to object) that the delay
+    /// compensation assumes on each axis until the slave has fitted its own
+    /// (`pipeline::ResponseLag`), ms.
+    #[serde(default = "default_response_lag_ms")]
+    pub response_lag_ms: f64,
     /// "shared": the master's and slave's clocks agree (one host, or PTP),
     /// so each intent's delay is read from its stamp; "independent": from
     /// the master's own estimate.
@@ -141,6 +146,10 @@ pub struct SlaveConfig {
 
 fn default_grasp() -> GraspKind {
     GraspKind::Tripod
+}
+
+fn default_response_lag_ms() -> f64 {
+    20.0
 }
 
 fn default_clock() -> ClockKind {
@@ -205,6 +214,7 @@ impl SlaveConfig {
             bail!("slave.urdf: must name the hand's URDF, got \"\"");
         }
         check::positive("slave.plant_timeout_ms", self.plant_timeout_ms)?;
+        check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
         if !(self.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.grasp_inset_m)) {
             bail!("slave.grasp_inset_m: must be in [0, 0.01) m, got {}", self.grasp_inset_m);
         }

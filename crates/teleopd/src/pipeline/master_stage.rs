@@ -12,7 +12,7 @@ use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
 use telehand_predictor::{AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, KalmanConfig};
 
 use crate::clock::Window;
-use crate::config::{Config, Lookahead, PredictorKind, Resource, TaskConfig};
+use crate::config::{Lookahead, MasterConfig, PredictorKind, Resource, TaskConfig};
 
 /// Where glove samples come from.
 pub enum GloveInput {
@@ -26,7 +26,9 @@ pub enum GloveInput {
 
 /// Operator-side pipeline.
 pub struct MasterStage {
-    config: Config,
+    config: MasterConfig,
+    /// The run's seed (`run.seed`): the synthetic operator's noise.
+    seed: u64,
     input: GloveInput,
     operator: Option<Operator>,
     task_index: usize,
@@ -64,9 +66,9 @@ pub struct MasterStage {
 
 /// The configured predictor of the three axes: a baseline per axis, or a
 /// model file (a three-channel model runs one forward pass for the three).
-pub fn make_predictor(config: &Config) -> Result<Box<dyn IntentPredictor + Send>> {
-    let max = config.master.max_lookahead;
-    Ok(match config.master.predictor {
+pub fn make_predictor(config: &MasterConfig) -> Result<Box<dyn IntentPredictor + Send>> {
+    let max = config.max_lookahead;
+    Ok(match config.predictor {
         PredictorKind::Hold => Box::new(AxisPredictors::replicate(Hold::new(max))),
         // Window and noise settings tuned on the validation split (docs/predictor.md).
         PredictorKind::ConstantVelocity => Box::new(AxisPredictors::replicate(ConstantVelocity::new(6, max)?)),
@@ -77,7 +79,7 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn IntentPredictor + Send>
             ..KalmanConfig::default()
         })?)),
         kind @ (PredictorKind::AttentionCnn | PredictorKind::Lstm) => {
-            let file = Resource::open(&config.master.model).context("master.model")?;
+            let file = Resource::open(&config.model).context("master.model")?;
             // The predictor's errors name the file.
             let p = telehand_predictor::load_intent_predictor_bytes(std::path::Path::new(file.origin()), file.bytes())
                 .context("master.model")?;
@@ -90,23 +92,26 @@ pub fn make_predictor(config: &Config) -> Result<Box<dyn IntentPredictor + Send>
 }
 
 impl MasterStage {
-    /// The stage for a configuration and a glove input.
-    pub fn new(config: &Config, input: GloveInput) -> Result<Self> {
+    /// The stage for its section of the configuration (`[master]`), the
+    /// run's seed (`run.seed`, for the synthetic operator) and a glove
+    /// input.
+    pub fn new(config: &MasterConfig, seed: u64, input: GloveInput) -> Result<Self> {
         let estimator_config = EstimatorConfig {
-            integration: config.master.integration,
-            contacts: config.contact_model(),
+            integration: config.integration,
+            contacts: config.estimator,
             ..EstimatorConfig::default()
         };
         let mut estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
         // The operator's calibration, before prediction: the predictor and
         // the robot see the rotation the operator meant.
-        if let Some((_, calibration)) = config.calibration()? {
+        if let Some((_, calibration)) = config.load_calibration()? {
             estimator.set_calibration(calibration.matrix());
         }
         let predictor = make_predictor(config)?;
         Ok(Self {
-            lookahead: config.lookahead()?,
+            lookahead: config.lookahead,
             config: config.clone(),
+            seed,
             input,
             operator: None,
             task_index: 0,
@@ -115,7 +120,7 @@ impl MasterStage {
             current_lookahead: 0,
             rtt_ns_ewma: None,
             response_lag_ns: None,
-            sends_horizon: config.master.predictor != PredictorKind::Hold,
+            sends_horizon: config.predictor != PredictorKind::Hold,
             glove_seq: 0,
             intent_seq: 0,
             history: VecDeque::with_capacity(512),
@@ -128,16 +133,16 @@ impl MasterStage {
     }
 
     fn start_task(&mut self, now: u64) -> Result<()> {
-        let tasks = &self.config.master.tasks;
+        let tasks = &self.config.tasks;
         let t: &TaskConfig = &tasks[self.task_index % tasks.len()];
-        let profile = OperatorProfile::by_name(&self.config.master.operator)
-            .with_context(|| format!("operator {}", self.config.master.operator))?;
+        let profile = OperatorProfile::by_name(&self.config.operator)
+            .with_context(|| format!("operator {}", self.config.operator))?;
         let mut spec = TaskSpec::new(t.axis)
             .with_duration(t.duration_s)
-            .with_rate(self.config.master.glove_rate_hz)
+            .with_rate(self.config.glove_rate_hz)
             .with_task_id(self.task_index as u32);
         spec.start_ns = now;
-        let seed = self.config.run.seed.wrapping_mul(1_000_003).wrapping_add(self.task_index as u64);
+        let seed = self.seed.wrapping_mul(1_000_003).wrapping_add(self.task_index as u64);
         self.operator = Some(Operator::new(profile, ObjectSpec::new(t.shape, t.size_m), spec, seed)?);
         self.task_index += 1;
         // A new grasp: the operator's intent starts again from zero.
@@ -242,14 +247,14 @@ impl MasterStage {
                 len = k;
             }
             intent.horizon_len = len as u32;
-            intent.horizon_period_ns = (1e9 / self.config.master.glove_rate_hz).round() as u64;
+            intent.horizon_period_ns = (1e9 / self.config.glove_rate_hz).round() as u64;
         }
         if any {
             let r: Matrix3<f64> = rodrigues(&predicted);
             intent.predicted.orientation = quaternion_xyzw(&r);
             intent.theta_predicted = predicted.into();
             intent.lookahead_steps = m as u32;
-            intent.lookahead_ns = (m as f64 * 1e9 / self.config.master.glove_rate_hz) as u64;
+            intent.lookahead_ns = (m as f64 * 1e9 / self.config.glove_rate_hz) as u64;
             intent.is_predicted = 1;
             if self.pending.len() == self.pending.capacity() {
                 self.pending.pop_front();
@@ -267,7 +272,7 @@ impl MasterStage {
     /// (zero until two are there). One line per axis through the window's
     /// points; its slope is the rate at the window's centre.
     fn windowed_rate(&self, now_ns: u64) -> Vector3<f64> {
-        let from = now_ns.saturating_sub((self.config.master.rate_window_ms * 1e6) as u64);
+        let from = now_ns.saturating_sub((self.config.rate_window_ms * 1e6) as u64);
         let window = self.history.iter().rev().take_while(|(t, _)| *t >= from);
         let (mut n, mut st, mut stt) = (0.0, 0.0, 0.0);
         let (mut sy, mut sty) = (Vector3::zeros(), Vector3::zeros());
@@ -290,14 +295,14 @@ impl MasterStage {
     /// the slave held the intent before the state left
     /// (`HandState::intent_held_ns`: its state period, not the network).
     fn choose_lookahead(&self) -> usize {
-        let max = self.config.master.max_lookahead;
+        let max = self.config.max_lookahead;
         match self.lookahead {
             Lookahead::Fixed(m) => m.min(max),
             Lookahead::Auto => {
                 let Some(rtt_ns) = self.rtt_ns_ewma else { return 0 };
-                let lag_s = self.response_lag_ns.map_or(self.config.master.response_lag_ms * 1e-3, |l| l * 1e-9);
+                let lag_s = self.response_lag_ns.map_or(self.config.response_lag_ms * 1e-3, |l| l * 1e-9);
                 let seconds = rtt_ns * 0.5e-9 + lag_s;
-                ((seconds * self.config.master.glove_rate_hz).ceil() as usize).min(max)
+                ((seconds * self.config.glove_rate_hz).ceil() as usize).min(max)
             }
         }
     }
@@ -329,6 +334,7 @@ impl MasterStage {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Config;
 
     fn state_back(intent_stamp_ns: u64, intent_held_ns: u64) -> HandState {
         HandState { intent_stamp_ns, intent_held_ns, ..HandState::default() }
@@ -339,10 +345,10 @@ mod tests {
     /// not link delay and is taken out; the raw round trip is still reported.
     #[test]
     fn auto_lookahead_comes_from_the_links_round_trip() {
-        let config = Config::default(); // lookahead "auto", first guess of the lag 20 ms, 100 Hz
-        assert_eq!(config.lookahead().unwrap(), Lookahead::Auto);
-        assert_eq!((config.master.response_lag_ms, config.master.glove_rate_hz), (20.0, 100.0));
-        let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        let config = Config::default().master; // lookahead "auto", first guess of the lag 20 ms, 100 Hz
+        assert_eq!(config.lookahead, Lookahead::Auto);
+        assert_eq!((config.response_lag_ms, config.glove_rate_hz), (20.0, 100.0));
+        let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
         assert_eq!(master.choose_lookahead(), 0, "no round trip measured yet");
         let t0 = 1_000_000_000;
         // back 46 ms after the glove sample, of which the slave held it 8 ms:
@@ -358,7 +364,7 @@ mod tests {
         assert_eq!(master.choose_lookahead(), 6);
         // a hold longer than the round trip (clock skew between hosts)
         // counts as no link delay: the lag alone, 2 samples
-        let mut m2 = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        let mut m2 = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
         m2.on_hand_state(&state_back(t0, 90_000_000), t0 + 46_000_000);
         assert_eq!(m2.choose_lookahead(), 2);
     }
@@ -368,9 +374,9 @@ mod tests {
     /// sample than the one before it did.
     #[test]
     fn every_prediction_is_scored_when_the_lookahead_changes() {
-        let mut config = Config::default();
-        config.master.predictor = PredictorKind::ConstantVelocity;
-        let mut master = MasterStage::new(&config, GloveInput::Synthetic).unwrap();
+        let mut config = Config::default().master;
+        config.predictor = PredictorKind::ConstantVelocity;
+        let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
         let mut targets = Vec::new();
         let mut last_seq = 0;
         let mut now = 1_000_000_000;

@@ -13,7 +13,7 @@ use telehand_kinematics::spatial::{Se3, exp_so3, log_so3};
 use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Intent, PoseMsg};
 
 use crate::clock::Window;
-use crate::config::{ClockKind, Config, GraspKind, PlantKind, Resource};
+use crate::config::{ClockKind, GraspKind, PlantKind, Resource, SlaveConfig};
 use crate::pipeline::ResponseLag;
 
 /// Where the hand's measured state comes from.
@@ -105,25 +105,23 @@ pub fn object_model(shape: telehand_glove::Shape, size: f64, inset: f64) -> Obje
 }
 
 impl SlaveStage {
-    /// The stage for a configuration.
-    pub fn new(config: &Config) -> Result<Self> {
-        let urdf = Resource::open(&config.slave.urdf).context("slave.urdf")?;
+    /// The stage for its section of the configuration (`[slave]`).
+    pub fn new(config: &SlaveConfig) -> Result<Self> {
+        let urdf = Resource::open(&config.urdf).context("slave.urdf")?;
         let model = Model::from_urdf_str(urdf.text()?).with_context(|| format!("slave.urdf: {}", urdf.origin()))?;
-        let object = object_model(config.slave.shape, config.slave.size_m, config.slave.grasp_inset_m);
-        let spec = match config.slave.grasp {
+        let object = object_model(config.shape, config.size_m, config.grasp_inset_m);
+        let spec = match config.grasp {
             GraspKind::Tripod => GraspSpec::tripod(object),
             GraspKind::ByShape => GraspSpec::tripod_for_shape(object),
         };
         let grasp = Grasp::build(&model, &spec).context("grasp")?;
-        let mut cc: ControllerConfig = config.slave.controller.clone();
-        cc.resolved_rate.rate_hz = config.slave.resolved_rate_hz;
-        cc.impedance.rate_hz = config.slave.impedance_hz;
-        cc.watchdog.timeout = config.slave.goal_timeout_ms * 1e-3;
+        let mut cc: ControllerConfig = config.controller.clone();
+        cc.resolved_rate.rate_hz = config.resolved_rate_hz;
+        cc.impedance.rate_hz = config.impedance_hz;
+        cc.watchdog.timeout = config.goal_timeout_ms * 1e-3;
         let reference = grasp.reference_pose;
-        let plant = match config.slave.plant {
-            PlantKind::External => {
-                Plant::External { latest: None, timeout_ns: (config.slave.plant_timeout_ms * 1e6) as u64 }
-            }
+        let plant = match config.plant {
+            PlantKind::External => Plant::External { latest: None, timeout_ns: (config.plant_timeout_ms * 1e6) as u64 },
             PlantKind::Rust => Plant::Rust(Box::new(
                 HandPlant::with_grasp(model.clone(), &grasp, PlantConfig::default()).context("hand plant")?,
             )),
@@ -133,16 +131,16 @@ impl SlaveStage {
             ctrl,
             plant,
             reference,
-            plant_dt: 1.0 / config.slave.plant_hz,
-            state_period_ns: (1e9 / config.slave.state_rate_hz) as u64,
+            plant_dt: 1.0 / config.plant_hz,
+            state_period_ns: (1e9 / config.state_rate_hz) as u64,
             next_state_ns: 0,
             start_ns: None,
             last_intent_applied_ns: 0,
             latest: None,
-            shared_clock: config.slave.clock == ClockKind::Shared,
+            shared_clock: config.clock == ClockKind::Shared,
             goal_theta: Vector3::zeros(),
             goal_lookahead_ns: 0,
-            response_lag: ResponseLag::new(config.master.response_lag_ms * 1e6),
+            response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
             state_seq: 0,
             command_seq: 0,
             rejected: 0,
@@ -151,15 +149,15 @@ impl SlaveStage {
             goal_error: Window::new(1000),
             plant_stale: 0,
             plant_rejected: 0,
-            started: config.slave.plant != PlantKind::External,
-            start_max_error: config.slave.start_max_error_rad,
-            start_ramp_s: config.slave.start_ramp_s,
+            started: config.plant != PlantKind::External,
+            start_max_error: config.start_max_error_rad,
+            start_ramp_s: config.start_ramp_s,
             start_blocked: None,
             start_refused: 0,
             starts: 0,
             haptics: super::HapticMapping {
-                deadband_n: config.slave.feedback_deadband_n,
-                full_scale_n: config.slave.feedback_full_scale_n,
+                deadband_n: config.feedback_deadband_n,
+                full_scale_n: config.feedback_full_scale_n,
             },
         })
     }
@@ -458,14 +456,27 @@ fn pose_of(p: &PoseMsg) -> Se3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Config;
 
     fn external() -> SlaveStage {
         let mut c = Config::default();
         c.slave.plant = PlantKind::External;
-        SlaveStage::new(&c).unwrap()
+        SlaveStage::new(&c.slave).unwrap()
     }
 
     const MS: u64 = 1_000_000;
+
+    /// The slave is built from `[slave]` alone: its first guess of its own
+    /// response lag is `slave.response_lag_ms`, whatever the master assumes.
+    #[test]
+    fn the_response_lag_guess_is_the_slaves_own_key() {
+        let mut c = Config::default();
+        c.master.response_lag_ms = 0.0;
+        c.slave.response_lag_ms = 35.0;
+        let s = SlaveStage::new(&c.slave).unwrap();
+        assert_eq!(s.response_lag.fits(), 0);
+        assert_eq!(s.response_lag.lag_ns(), 35e6);
+    }
 
     /// The measured state of a hand at rest in the reference grasp, the
     /// plant's `seq`-th, stamped on its clock `seq` + 1 ms.
@@ -551,7 +562,7 @@ mod tests {
     fn held_with(min_normal_force: f64) -> HandState {
         let mut c = Config::default();
         c.slave.controller.grasp_force.min_normal_force = min_normal_force;
-        let mut s = SlaveStage::new(&c).unwrap();
+        let mut s = SlaveStage::new(&c.slave).unwrap();
         let mut last = None;
         for k in 0..300u64 {
             if let (_, Some(state)) = s.tick(1_000 * MS + k * MS).unwrap() {
@@ -600,7 +611,7 @@ mod tests {
         restarted.header.stamp_ns = 100 * MS;
         assert!(s.on_plant_state(&restarted, 7), "a restarted plant is followed at once");
         // the Rust plant ignores them
-        let mut rust = SlaveStage::new(&Config::default()).unwrap();
+        let mut rust = SlaveStage::new(&Config::default().slave).unwrap();
         assert!(!rust.has_external_plant() && !rust.on_plant_state(&at_rest(&s, 7), 5));
     }
 
@@ -613,7 +624,7 @@ mod tests {
 
     #[test]
     fn intents_are_ordered_by_the_masters_clock_so_a_restarted_master_is_followed() {
-        let mut s = SlaveStage::new(&Config::default()).unwrap();
+        let mut s = SlaveStage::new(&Config::default().slave).unwrap();
         assert!(s.on_intent(&intent(500, 5_000 * MS), 5_001 * MS));
         assert!(!s.on_intent(&intent(500, 5_000 * MS), 5_002 * MS), "duplicate");
         assert!(!s.on_intent(&intent(499, 4_990 * MS), 5_003 * MS), "reordered by the link");
@@ -630,7 +641,7 @@ mod tests {
     #[test]
     fn hand_states_leave_at_the_state_rate_whatever_the_wake_up_jitter() {
         // The Rust plant at 1 kHz, states at 100 Hz; each tick wakes 0-0.3 ms late.
-        let mut s = SlaveStage::new(&Config::default()).unwrap();
+        let mut s = SlaveStage::new(&Config::default().slave).unwrap();
         let mut rng = 0x9e37_79b9_7f4a_7c15u64;
         let mut stamps = Vec::new();
         for k in 0..2000u64 {
@@ -673,7 +684,7 @@ mod tests {
     /// the trajectory's rate; past the horizon, its end at rest.
     #[test]
     fn the_goal_is_the_trajectory_sample_that_matches_each_intents_delay() {
-        let s = SlaveStage::new(&Config::default()).unwrap();
+        let s = SlaveStage::new(&Config::default().slave).unwrap();
         let lag = s.response_lag.lag_ns(); // the configured first guess, 20 ms
         assert_eq!(lag, 20e6);
         let stamp = 1_000 * MS;
@@ -717,7 +728,7 @@ mod tests {
                 c.slave.controller.resolved_rate.singular_epsilon = 0.01;
                 c.slave.controller.impedance.friction_compensation = 0.0;
             }
-            let mut s = SlaveStage::new(&c).unwrap();
+            let mut s = SlaveStage::new(&c.slave).unwrap();
             let (mut goals, mut objects) = (Vec::new(), Vec::new());
             // 2.5 s: the paper's loop (a first-order lag of 250 ms, and the
             // joints' friction not fed forward) settles within it.

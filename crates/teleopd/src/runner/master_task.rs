@@ -6,7 +6,7 @@ use telehand_msgs::{StageStats, services};
 
 use super::{Msg, Outbox, Role, Stage};
 use crate::clock::RateLoop;
-use crate::config::Config;
+use crate::config::MasterConfig;
 use crate::pipeline::{FeedbackRenderer, GloveInput, MasterStage};
 
 /// Glove periods a synthetic or recorded glove catches up after a stall
@@ -35,17 +35,15 @@ pub struct MasterTask {
 }
 
 impl MasterTask {
-    /// The master for `config` reading `input`, its first glove period at
-    /// `start_ns`.
-    pub fn new(config: &Config, input: GloveInput, start_ns: u64) -> Result<Self> {
+    /// The master for its section of the configuration (`[master]`) and
+    /// the run's seed (`run.seed`), reading `input`, its first glove period
+    /// at `start_ns`.
+    pub fn new(config: &MasterConfig, seed: u64, input: GloveInput, start_ns: u64) -> Result<Self> {
         let live = matches!(input, GloveInput::Live(_));
         Ok(Self {
-            master: MasterStage::new(config, input)?,
-            feedback: FeedbackRenderer::new(
-                config.master.feedback_rate_hz,
-                (config.master.feedback_hold_ms * 1e6) as u64,
-            ),
-            glove: RateLoop::starting_at(config.master.glove_rate_hz, start_ns),
+            master: MasterStage::new(config, seed, input)?,
+            feedback: FeedbackRenderer::new(config.feedback_rate_hz, (config.feedback_hold_ms * 1e6) as u64),
+            glove: RateLoop::starting_at(config.glove_rate_hz, start_ns),
             live,
             readable: false,
             finished: false,

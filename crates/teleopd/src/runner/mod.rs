@@ -25,7 +25,7 @@
 //! // one intent) per 10 ms glove period, each stamped on the glove's grid.
 //! let config = Config::default();
 //! let clock = SimulatedClock::starting_at(1_000_000_000);
-//! let master = MasterTask::new(&config, GloveInput::Synthetic, clock.now()).unwrap();
+//! let master = MasterTask::new(&config.master, config.run.seed, GloveInput::Synthetic, clock.now()).unwrap();
 //! let mut runner = Runner::new(master, 0);
 //! let mut bus = Bus::new();
 //! for _ in 0..50 {

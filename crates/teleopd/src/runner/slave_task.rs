@@ -6,7 +6,7 @@ use telehand_msgs::{StageStats, services};
 
 use super::{Msg, Outbox, Role, Stage};
 use crate::clock::RateLoop;
-use crate::config::Config;
+use crate::config::SlaveConfig;
 use crate::pipeline::SlaveStage;
 
 /// Which plant ticks send their command to the hand: `impedance_hz` a
@@ -47,12 +47,13 @@ pub struct SlaveTask {
 }
 
 impl SlaveTask {
-    /// The slave for `config`, its first plant tick at `start_ns`.
-    pub fn new(config: &Config, start_ns: u64) -> Result<Self> {
+    /// The slave for its section of the configuration (`[slave]`), its
+    /// first plant tick at `start_ns`.
+    pub fn new(config: &SlaveConfig, start_ns: u64) -> Result<Self> {
         Ok(Self {
             slave: SlaveStage::new(config)?,
-            plant: RateLoop::starting_at(config.slave.plant_hz, start_ns),
-            commands: CommandDecimation::new(config.slave.plant_hz, config.slave.impedance_hz),
+            plant: RateLoop::starting_at(config.plant_hz, start_ns),
+            commands: CommandDecimation::new(config.plant_hz, config.impedance_hz),
         })
     }
 
