@@ -19,9 +19,14 @@ const COARSE_NS: u64 = 5_000_000;
 /// kept for `window_ns`; every `refit_ns`, for each axis whose goal moved
 /// enough in the window to tell lags apart, the lag from 0 to `max_lag_ns`
 /// (to 1 ms, coarse to fine; the goal linearly interpolated) with the
-/// smallest mean squared difference on that axis is found, and that axis's
+/// smallest variance of the difference on that axis (an offset between
+/// object and goal, such as a grasp that slipped, does not count) is found, and that axis's
 /// estimate moves halfway toward it. An axis that has not moved keeps its
-/// estimate (at first the configured guess).
+/// estimate (at first the configured guess), and so does an axis whose
+/// object the lagged goal does not explain (the difference's variance at
+/// the best lag above `max_unexplained` of the object's variance): an axis the
+/// operator does not turn carries only the grasp's leakage and the
+/// estimator's noise, whose best "lag" is anywhere in the search range.
 #[derive(Clone, Debug)]
 pub struct ResponseLag {
     samples: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
@@ -29,6 +34,7 @@ pub struct ResponseLag {
     refit_ns: u64,
     max_lag_ns: u64,
     min_motion: f64,
+    max_unexplained: f64,
     last_fit_ns: u64,
     lag_ns: Vector3<f64>,
     fits: [u64; 3],
@@ -43,6 +49,7 @@ impl ResponseLag {
             refit_ns: 250_000_000,
             max_lag_ns: 200_000_000,
             min_motion: 0.02,
+            max_unexplained: 0.25,
             last_fit_ns: 0,
             lag_ns: Vector3::repeat(initial_ns.max(0.0)),
             fits: [0; 3],
@@ -104,20 +111,24 @@ impl ResponseLag {
         // squared error is smooth in the lag for a hand's motion); a quarter
         // of the lags, so a fit costs the slave's loop well under a period.
         let coarse = (0..=self.max_lag_ns / COARSE_NS).map(|k| k * COARSE_NS);
-        let best = self.best_of(axis, coarse)?;
+        let (best, _) = self.best_of(axis, coarse)?;
         let lo = best.saturating_sub(COARSE_NS - 1_000_000);
         let fine = (0..2 * COARSE_NS / 1_000_000 - 1).map(|k| lo + k * 1_000_000).filter(|&l| l <= self.max_lag_ns);
-        self.best_of(axis, fine).map(|l| l as f64)
+        let (lag, mse) = self.best_of(axis, fine)?;
+        let n = self.samples.len() as f64;
+        let mean = self.samples.iter().map(|s| s.2[axis]).sum::<f64>() / n;
+        let var = self.samples.iter().map(|s| (s.2[axis] - mean).powi(2)).sum::<f64>() / n;
+        (mse <= self.max_unexplained * var).then_some(lag as f64)
     }
 
-    /// The lag among `lags` (ns) with the smallest mean squared difference
-    /// `(object_a(t) − goal_a(t − lag))²` on `axis` (at least 20 samples),
-    /// if any.
-    fn best_of(&self, axis: usize, lags: impl Iterator<Item = u64>) -> Option<u64> {
+    /// The lag among `lags` (ns) with the smallest variance of the
+    /// difference `object_a(t) − goal_a(t − lag)` on `axis` (at least 20
+    /// samples), if any, and that variance.
+    fn best_of(&self, axis: usize, lags: impl Iterator<Item = u64>) -> Option<(u64, f64)> {
         let mut best = (f64::INFINITY, 0u64);
         let len = self.samples.len();
         for lag in lags {
-            let (mut se, mut n) = (0.0, 0usize);
+            let (mut s, mut se, mut n) = (0.0, 0.0, 0usize);
             // `t − lag` grows with t: one sweep finds each bracketing pair
             // (i: the first sample later than t − lag).
             let mut i = 0;
@@ -132,14 +143,16 @@ impl ResponseLag {
                 let (t0, g0, _) = self.samples[i - 1];
                 let (t1, g1, _) = self.samples[i];
                 let g = g0[axis] + (g1[axis] - g0[axis]) * ((at - t0) as f64 / (t1 - t0) as f64);
+                s += o[axis] - g;
                 se += (o[axis] - g).powi(2);
                 n += 1;
             }
-            if n >= 20 && se / (n as f64) < best.0 {
-                best = (se / n as f64, lag);
+            let var = se / n as f64 - (s / n as f64).powi(2);
+            if n >= 20 && var < best.0 {
+                best = (var, lag);
             }
         }
-        best.0.is_finite().then_some(best.1)
+        best.0.is_finite().then_some((best.1, best.0))
     }
 }
 
@@ -175,6 +188,42 @@ mod tests {
         let l = r.axis_lag_ns();
         assert!((l.x - 60e6).abs() < 2e6 && (l.z - 10e6).abs() < 2e6 && l.y == 25e6, "{l}");
         assert_eq!(r.lag_ns(), l.x);
+    }
+
+    /// An axis whose goal moves but whose object does not follow it (the
+    /// operator turns about x; y carries the estimator's noise and the
+    /// object's leakage, unrelated to it) keeps the guess, while x is
+    /// measured.
+    #[test]
+    fn an_axis_the_goal_does_not_drive_keeps_the_guess() {
+        let mut r = ResponseLag::new(25e6);
+        // deterministic pseudo-noise, ±0.02 rad on the goal's y and an
+        // unrelated slow drift of 0.03 rad on the object's y
+        let noise = |k: u64| ((k.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 0.04;
+        let goal = |t: f64, k: u64| Vector3::new(0.3 * (2.0 * t).sin(), noise(k), 0.0);
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            let object = Vector3::new(goal(t - 0.030, k).x, 0.03 * (0.7 * t).sin(), 0.0);
+            r.push(1_000_000_000 + k * 10_000_000, goal(t, k), object);
+        }
+        let l = r.axis_lag_ns();
+        assert!((l.x - 30e6).abs() < 2e6, "{l}");
+        assert_eq!(l.y, 25e6, "{l}");
+        assert_eq!(r.lag_ns(), l.x);
+    }
+
+    /// An object held 0.1 rad off its goal (a grasp that slipped) that
+    /// follows the goal 40 ms late is measured at 40 ms: the offset is not
+    /// unexplained motion.
+    #[test]
+    fn an_offset_between_object_and_goal_does_not_hide_the_lag() {
+        let mut r = ResponseLag::new(20e6);
+        let goal = |t: f64| Vector3::new(0.0, 0.0, 0.15 * (1.5 * t).sin());
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            r.push(1_000_000_000 + k * 10_000_000, goal(t), goal(t - 0.040) + Vector3::new(0.0, 0.0, 0.1));
+        }
+        assert!((r.axis_lag_ns().z - 40e6).abs() < 2e6, "{}", r.axis_lag_ns());
     }
 
     /// A goal that does not move tells nothing: the guess stays.
