@@ -5,6 +5,8 @@
 #
 #   scripts/train-predictors.sh            # the budgeted run the shipped models come from
 #   FULL=1 scripts/train-predictors.sh     # every protocol run to its own end (200 epochs / early stopping)
+#   scripts/train-predictors.sh tuned-long # the shipped attention-CNN: the tuned protocol, seed 2,
+#                                          # alone on the machine, two threads, budget LONG_S (2400)
 #
 # Budgets (wall-clock seconds per run, 0 = none): TUNED_S (840), PAPER_S (360).
 # Writes models/runs/<protocol>/<arch>-s<seed>.safetensors (+ _training.json,
@@ -42,6 +44,16 @@ queue() {
         done
     done
 }
+if [[ ${1:-} == tuned-long ]]; then
+    mkdir -p models/runs/tuned-long
+    out=models/runs/tuned-long/attention_cnn-s2
+    # shellcheck disable=SC2086
+    PYTHONPATH=python nice -n 10 $PY -m telehand_train.train --arch attention_cnn \
+        ${COMMON/--threads 1/--threads 2} ${TUNED/--max-seconds $TUNED_S/--max-seconds ${LONG_S:-2400}} \
+        --seed 2 --out "$out.safetensors" >"$out.log" 2>&1
+    echo done-training
+    exit 0
+fi
 queue attention_cnn &
 queue lstm &
 wait

@@ -166,9 +166,18 @@ def gate_lookaheads(model, xva, yva) -> list[list[int]]:
 
 
 def tune_cv_window(xva: np.ndarray, yva: np.ndarray, m: int, candidates=(2, 3, 4, 6, 8, 12, 16)) -> int:
-    """The constant-velocity window K with the least validation MSE averaged over the m lookaheads."""
-    best = min(candidates, key=lambda k: float(np.mean((baseline(xva, m, k) - yva) ** 2)))
-    return int(best)
+    """The constant-velocity window K whose validation MSE, relative to the
+    best window's at each lookahead, is least on average over the m
+    lookaheads (and the channels).
+
+    Each lookahead counts alike, as in the loss (:func:`lookahead_weights`).
+    A plain average of the MSE is all long lookaheads, whose errors are
+    hundreds of times the short ones': over a 40-sample horizon it picks a
+    long, smooth window that is poor at the short lookaheads the daemon
+    mostly asks for (a lag of 20-50 ms is m = 2-5)."""
+    mse = np.stack([np.mean((baseline(xva, m, k) - yva) ** 2, axis=0) for k in candidates])  # (K, m, C)
+    excess = mse / np.maximum(mse.min(axis=0), 1e-300)
+    return int(candidates[int(np.argmin(excess.mean(axis=(1, 2))))])
 
 
 def plot_history(hist: dict, path: Path, title: str) -> None:

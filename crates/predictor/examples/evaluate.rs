@@ -214,7 +214,7 @@ struct Runs {
 
 fn find_runs(dir: &Path) -> Vec<Runs> {
     let mut out = Vec::new();
-    for proto in ["tuned", "paper"] {
+    for proto in ["tuned", "tuned-long", "paper"] {
         for (arch, label) in [("attention_cnn", "attention-CNN"), ("lstm", "LSTM")] {
             let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join(proto))
                 .into_iter()
