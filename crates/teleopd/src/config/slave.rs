@@ -117,6 +117,14 @@ pub struct SlaveConfig {
     /// (`pipeline::ResponseLag`), ms.
     #[serde(default = "default_response_lag_ms")]
     pub response_lag_ms: f64,
+    /// The operator's view closed at the robot (`pipeline::TrackingTrim`,
+    /// shared clock only): every 250 ms the reach along the predicted
+    /// trajectory grows by this share of the object's measured lag behind
+    /// the operator's intent, in [0, 1]; 0 (the default here; the daemon's
+    /// configuration runs 0.3) reaches only the intent's delay plus the
+    /// robot's own lag.
+    #[serde(default = "default_lag_trim_gain")]
+    pub lag_trim_gain: f64,
     /// "shared": the master's and slave's clocks agree (one host, or PTP),
     /// so each intent's delay is read from its stamp; "independent": from
     /// the master's own estimate.
@@ -150,6 +158,10 @@ fn default_grasp() -> GraspKind {
 
 fn default_response_lag_ms() -> f64 {
     20.0
+}
+
+fn default_lag_trim_gain() -> f64 {
+    0.0
 }
 
 fn default_clock() -> ClockKind {
@@ -215,6 +227,7 @@ impl SlaveConfig {
         }
         check::positive("slave.plant_timeout_ms", self.plant_timeout_ms)?;
         check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
+        check::probability("slave.lag_trim_gain", self.lag_trim_gain)?;
         if !(self.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.grasp_inset_m)) {
             bail!("slave.grasp_inset_m: must be in [0, 0.01) m, got {}", self.grasp_inset_m);
         }

@@ -8,6 +8,7 @@ mod link_stage;
 mod master_stage;
 mod response_lag;
 mod slave_stage;
+mod tracking_trim;
 
 pub use framed::Framed;
 pub use haptics::{FeedbackRenderer, GLOVE_FINGER_SOURCE, HapticMapping};
@@ -15,3 +16,4 @@ pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor};
 pub use response_lag::ResponseLag;
 pub use slave_stage::{SlaveStage, object_model};
+pub use tracking_trim::TrackingTrim;

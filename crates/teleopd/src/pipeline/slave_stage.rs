@@ -14,7 +14,7 @@ use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Inten
 
 use crate::clock::Window;
 use crate::config::{ClockKind, GraspKind, PlantKind, Resource, SlaveConfig};
-use crate::pipeline::ResponseLag;
+use crate::pipeline::{ResponseLag, TrackingTrim};
 
 /// Where the hand's measured state comes from.
 enum Plant {
@@ -49,6 +49,9 @@ pub struct SlaveStage {
     goal_lookahead_ns: u64,
     /// The robot's response lag, measured online.
     pub response_lag: ResponseLag,
+    /// The object's lag behind the operator's intent, measured online, and
+    /// the extra reach that cancels it (shared clock only).
+    pub tracking_trim: TrackingTrim,
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -141,6 +144,7 @@ impl SlaveStage {
             goal_theta: Vector3::zeros(),
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
+            tracking_trim: TrackingTrim::new(config.lag_trim_gain),
             state_seq: 0,
             command_seq: 0,
             rejected: 0,
@@ -225,6 +229,9 @@ impl SlaveStage {
         self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
         self.goal_lookahead_ns = ahead;
+        if self.shared_clock {
+            self.tracking_trim.push_intent(intent.header.stamp_ns, Vector3::from(intent.theta));
+        }
         self.latest = Some(*intent);
         self.last_intent_applied_ns = now;
         self.applied += 1;
@@ -260,14 +267,20 @@ impl SlaveStage {
             // since arrival.
             intent.lookahead_ns as f64 + now.saturating_sub(arrived) as f64
         };
-        // Each axis reaches as far ahead as the robot trails on it.
-        let lag = if self.shared_clock { self.response_lag.axis_lag_ns() } else { Vector3::zeros() };
+        // Each axis reaches as far ahead as the robot trails on it, and as
+        // far again as the object was measured to trail the operator's
+        // intent (the trim; the predictor's own under-reach).
+        let lag = if self.shared_clock {
+            self.response_lag.axis_lag_ns() + self.tracking_trim.trim_ns()
+        } else {
+            Vector3::zeros()
+        };
         let period_s = intent.horizon_period_ns as f64 * 1e-9;
         let at =
             |i: usize, axis: usize| -> f64 { if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] } };
         let (mut goal, mut rate, mut furthest) = (Vector3::zeros(), Vector3::zeros(), 0.0f64);
         for axis in 0..3 {
-            let ahead = delay + lag[axis];
+            let ahead = (delay + lag[axis]).max(0.0);
             let k = ahead / intent.horizon_period_ns as f64;
             if k >= n as f64 {
                 goal[axis] = at(n, axis);
@@ -412,6 +425,9 @@ impl SlaveStage {
         };
         if self.latest.is_some() && matches!(self.ctrl.watchdog_state(), WatchdogState::Tracking) {
             self.response_lag.push(now, self.goal_theta, rotation);
+            if self.shared_clock {
+                self.tracking_trim.push_object(now, rotation);
+            }
         }
         s.q.copy_from_slice(q);
         s.qd.copy_from_slice(qd);
@@ -727,6 +743,7 @@ mod tests {
                 c.slave.controller.resolved_rate.lambda_max = 0.01;
                 c.slave.controller.resolved_rate.singular_epsilon = 0.01;
                 c.slave.controller.impedance.friction_compensation = 0.0;
+                c.slave.lag_trim_gain = 0.0;
             }
             let mut s = SlaveStage::new(&c.slave).unwrap();
             let (mut goals, mut objects) = (Vec::new(), Vec::new());

@@ -1,0 +1,255 @@
+//! The operator's view, closed at the robot: how late the robot's object
+//! trails the operator's intent, measured online by the slave, and the
+//! extra reach along the predicted trajectory that takes that lag to zero.
+//!
+//! [`super::ResponseLag`] measures the robot's own lag behind the goal it is
+//! given. What the operator sees is the lag behind what they did, which
+//! also holds the predictor's own phase error: a predictor trained on mean
+//! squared error under-reaches (it hedges toward the present), so a goal
+//! taken the intent's delay plus the robot's lag ahead still trails. Only
+//! what the robot site receives and measures is used: each intent's
+//! estimated θ at its glove sample's stamp (shared clock) and the measured
+//! object, never the operator's truth.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector3;
+
+/// Step of the coarse lag search (ns).
+const COARSE_NS: i64 = 5_000_000;
+
+/// Online estimate, per axis `a` of the rotation vector, of the lag `T_a`
+/// in `object_a(t) ≈ θ_a(t − T_a)` (θ: the operator's estimated intent as
+/// the intents carry it, at their glove stamps), and the trim it drives.
+///
+/// Both series are kept for `window_ns`. Every `refit_ns`, for each axis
+/// whose intent moved at least `min_motion` in the window, the lag from
+/// `min_lag_ns` (a lead) to `max_lag_ns` with the least variance of
+/// `object_a(t) − θ_a(t − T)` (θ interpolated; coarse 5 ms, then 1 ms) is
+/// found; if that variance is at most `max_unexplained` of the object's,
+/// the axis's trim moves by `gain · T_a` (an integrator: it settles where
+/// the object no longer trails), kept within ±`max_trim_ns`.
+#[derive(Clone, Debug)]
+pub struct TrackingTrim {
+    intents: VecDeque<(u64, Vector3<f64>)>,
+    objects: VecDeque<(u64, Vector3<f64>)>,
+    window_ns: u64,
+    refit_ns: u64,
+    min_lag_ns: i64,
+    max_lag_ns: i64,
+    min_motion: f64,
+    max_unexplained: f64,
+    gain: f64,
+    max_trim_ns: f64,
+    last_fit_ns: u64,
+    trim_ns: Vector3<f64>,
+    lag_ns: Vector3<f64>,
+    fits: [u64; 3],
+}
+
+impl TrackingTrim {
+    /// A trim starting at zero that moves by `gain` of each measured lag
+    /// (0: measure only, never trim).
+    pub fn new(gain: f64) -> Self {
+        Self {
+            intents: VecDeque::with_capacity(256),
+            objects: VecDeque::with_capacity(256),
+            window_ns: 1_000_000_000,
+            refit_ns: 250_000_000,
+            min_lag_ns: -100_000_000,
+            max_lag_ns: 200_000_000,
+            min_motion: 0.02,
+            max_unexplained: 0.25,
+            gain,
+            max_trim_ns: 200e6,
+            last_fit_ns: 0,
+            trim_ns: Vector3::zeros(),
+            lag_ns: Vector3::zeros(),
+            fits: [0; 3],
+        }
+    }
+
+    /// The extra reach per axis (ns; negative: less far ahead).
+    pub fn trim_ns(&self) -> Vector3<f64> {
+        self.trim_ns
+    }
+
+    /// The last measured lag of the object behind the operator's intent,
+    /// per axis (ns; negative: the object leads; 0 until fitted).
+    pub fn lag_ns(&self) -> Vector3<f64> {
+        self.lag_ns
+    }
+
+    /// Fits so far, over all axes.
+    pub fn fits(&self) -> u64 {
+        self.fits.iter().sum()
+    }
+
+    /// Forgets the samples (a new grasp), keeping the trim.
+    pub fn clear(&mut self) {
+        self.intents.clear();
+        self.objects.clear();
+    }
+
+    /// An intent's estimated θ at its glove stamp.
+    pub fn push_intent(&mut self, stamp_ns: u64, theta: Vector3<f64>) {
+        if self.intents.back().is_some_and(|s| s.0 >= stamp_ns) {
+            return;
+        }
+        push_bounded(&mut self.intents, (stamp_ns, theta), self.window_ns);
+    }
+
+    /// The measured object at `t_ns`; refits when due.
+    pub fn push_object(&mut self, t_ns: u64, rotation: Vector3<f64>) {
+        if self.objects.back().is_some_and(|s| s.0 >= t_ns) {
+            return;
+        }
+        push_bounded(&mut self.objects, (t_ns, rotation), self.window_ns);
+        if t_ns < self.last_fit_ns + self.refit_ns {
+            return;
+        }
+        self.last_fit_ns = t_ns;
+        for a in 0..3 {
+            if let Some(lag) = self.fit(a) {
+                self.lag_ns[a] = lag;
+                self.trim_ns[a] = (self.trim_ns[a] + self.gain * lag).clamp(-self.max_trim_ns, self.max_trim_ns);
+                self.fits[a] += 1;
+            }
+        }
+    }
+
+    fn fit(&self, axis: usize) -> Option<f64> {
+        let (lo, hi) = self.intents.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
+        if hi - lo < self.min_motion {
+            return None;
+        }
+        let coarse = (self.min_lag_ns / COARSE_NS..=self.max_lag_ns / COARSE_NS).map(|k| k * COARSE_NS);
+        let (best, ..) = self.best_of(axis, coarse)?;
+        let fine = (best - COARSE_NS..=best + COARSE_NS)
+            .step_by(1_000_000)
+            .filter(|l| (self.min_lag_ns..=self.max_lag_ns).contains(l));
+        let (lag, unexplained) = self.best_of(axis, fine)?;
+        (unexplained <= self.max_unexplained).then_some(lag as f64)
+    }
+
+    /// The lag among `lags` (ns) with the least variance of
+    /// `object_a(t) − θ_a(t − lag)` over the object samples whose `t − lag`
+    /// the intents span (at least 20), with that variance as a share of
+    /// the object's own over the same samples.
+    ///
+    /// (Choosing the lag of the greatest correlation instead, which forgives
+    /// an object that turns too far, led the object by 15-20 ms in the
+    /// closed loop with constant velocity, whose far reach overshoots.)
+    fn best_of(&self, axis: usize, lags: impl Iterator<Item = i64>) -> Option<(i64, f64)> {
+        let (first, last) = (self.intents.front()?.0 as i64, self.intents.back()?.0 as i64);
+        let mut best: Option<(i64, f64, f64)> = None;
+        for lag in lags {
+            let (mut n, mut sd, mut sdd, mut so, mut soo) = (0usize, 0.0, 0.0, 0.0, 0.0);
+            let mut i = 0;
+            for &(t, o) in &self.objects {
+                let at = t as i64 - lag;
+                if at < first || at > last {
+                    continue;
+                }
+                while i + 1 < self.intents.len() && (self.intents[i + 1].0 as i64) < at {
+                    i += 1;
+                }
+                let (t0, g0) = self.intents[i];
+                let Some(&(t1, g1)) = self.intents.get(i + 1) else { continue };
+                let f = (at - t0 as i64) as f64 / (t1 - t0) as f64;
+                let d = o[axis] - (g0[axis] + (g1[axis] - g0[axis]) * f.clamp(0.0, 1.0));
+                n += 1;
+                sd += d;
+                sdd += d * d;
+                so += o[axis];
+                soo += o[axis] * o[axis];
+            }
+            if n < 20 {
+                continue;
+            }
+            let nf = n as f64;
+            let var = sdd / nf - (sd / nf).powi(2);
+            let object_var = soo / nf - (so / nf).powi(2);
+            if best.is_none_or(|b| var < b.1) {
+                best = Some((lag, var, object_var));
+            }
+        }
+        best.map(|(lag, var, object_var)| (lag, if object_var > 0.0 { var / object_var } else { f64::INFINITY }))
+    }
+}
+
+fn push_bounded(q: &mut VecDeque<(u64, Vector3<f64>)>, s: (u64, Vector3<f64>), window_ns: u64) {
+    while q.front().is_some_and(|f| f.0 + window_ns < s.0) {
+        q.pop_front();
+    }
+    q.push_back(s);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MS: u64 = 1_000_000;
+
+    /// An object that trails the intent by 30 ms about x and leads it by
+    /// 10 ms about z is measured so on the first fit; the trim then moves by
+    /// the gain's share of each.
+    #[test]
+    fn measures_the_lag_behind_the_intent_per_axis() {
+        let mut r = TrackingTrim::new(0.3);
+        let theta = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), 0.0, 0.2 * (3.0 * t).cos());
+        // intents at their glove stamps every 10 ms; objects at 1 kHz.
+        let mut first_fit = None;
+        for ms in 0..1300u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, theta(t));
+            }
+            let object = Vector3::new(theta(t - 0.030).x, 0.0, theta(t + 0.010).z);
+            r.push_object(1_000 * MS + ms * MS, object);
+            if first_fit.is_none() && r.fits() > 0 {
+                first_fit = Some((r.lag_ns(), r.trim_ns()));
+            }
+        }
+        let (lag, trim) = first_fit.expect("fitted");
+        assert!((lag.x - 30e6).abs() < 1.5e6 && (lag.z + 10e6).abs() < 1.5e6, "{lag}");
+        assert_eq!(lag.y, 0.0, "y never moved");
+        assert!((trim - 0.3 * lag).norm() < 1.0, "{trim}");
+    }
+
+    /// Closed around a robot that trails its goal by 40 ms behind a goal
+    /// that reaches the trim ahead of the intent, the trim settles at 40 ms
+    /// and the object's lag behind the intent goes to zero.
+    #[test]
+    fn the_trim_settles_where_the_object_no_longer_trails() {
+        let mut r = TrackingTrim::new(0.3);
+        let theta = |t: f64| 0.4 * (1.3 * t).sin() + 0.1 * (3.1 * t).sin();
+        for ms in 0..8000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.0, theta(t), 0.0));
+            }
+            // the goal (a perfect predictor's sample trim ahead), followed 40 ms late
+            let reach = r.trim_ns().y * 1e-9;
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, theta(t - 0.040 + reach), 0.0));
+        }
+        assert!((r.trim_ns().y - 40e6).abs() < 3e6, "{}", r.trim_ns());
+        assert!(r.lag_ns().y.abs() < 3e6, "{}", r.lag_ns());
+    }
+
+    /// An intent that does not move tells nothing, and an object that does
+    /// not follow the intent (noise) is not fitted: the trim stays zero.
+    #[test]
+    fn no_motion_or_no_relation_keeps_the_trim() {
+        let mut r = TrackingTrim::new(0.3);
+        let noise = |k: u64| ((k.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 0.04;
+        for ms in 0..3000u64 {
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.1, noise(ms), 0.0));
+            }
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(0.1, 0.03 * (ms as f64 * 7e-4).sin(), 0.0));
+        }
+        assert_eq!(r.trim_ns(), Vector3::zeros());
+        assert_eq!(r.fits(), 0);
+    }
+}
