@@ -47,10 +47,10 @@ queue() {
 if [[ ${1:-} == tuned-long ]]; then
     mkdir -p models/runs/tuned-long
     out=models/runs/tuned-long/attention_cnn-s2
+    # (the later --threads and --max-seconds override COMMON's and TUNED's)
     # shellcheck disable=SC2086
-    PYTHONPATH=python nice -n 10 $PY -m telehand_train.train --arch attention_cnn \
-        ${COMMON/--threads 1/--threads 2} ${TUNED/--max-seconds $TUNED_S/--max-seconds ${LONG_S:-2400}} \
-        --seed 2 --out "$out.safetensors" >"$out.log" 2>&1
+    PYTHONPATH=python nice -n 10 $PY -m telehand_train.train --arch attention_cnn $COMMON $TUNED \
+        --threads 2 --max-seconds "${LONG_S:-2400}" --seed 2 --out "$out.safetensors" >"$out.log" 2>&1
     echo done-training
     exit 0
 fi
