@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::JitterConfig;
+
 /// The Allegro reference grasp (rad, `joint_0..joint_15`): fingers curled
 /// (proximal 0.6, medial 0.6, distal 0.4, no abduction), thumb rotated
 /// toward the palm (1.2) and curled (0.6, 0.4, 0.5), so the four
@@ -68,6 +70,9 @@ pub struct EstimatorConfig {
     /// A few standard deviations of the encoders' noise (and more than one
     /// encoder step).
     pub stop_band_rad: f64,
+    /// The encoders' jitter filter before differencing ([`JitterConfig`];
+    /// off by default, as in the paper).
+    pub jitter: JitterConfig,
 }
 
 impl Default for EstimatorConfig {
@@ -81,6 +86,7 @@ impl Default for EstimatorConfig {
             max_gap_s: 0.25,
             hand_reference: ALLEGRO_REFERENCE.to_vec(),
             stop_band_rad: 0.01,
+            jitter: JitterConfig::OFF,
         }
     }
 }

@@ -26,6 +26,11 @@ pub struct Estimate {
     pub omega: Vector3<f64>,
     /// Object linear velocity v (m/s); 0 in rotation-only mode.
     pub velocity: Vector3<f64>,
+    /// How far (s) the jitter filter's output has trailed the encoders
+    /// while they moved, measured over the last second
+    /// ([`crate::JitterFilter::measured_lag_s`]); 0 when off. The master
+    /// reaches that much further ahead, so the filter costs no delay.
+    pub filter_lag_s: f64,
 }
 
 impl Default for Estimate {
@@ -39,6 +44,7 @@ impl Default for Estimate {
             displacement: Vector3::zeros(),
             omega: Vector3::zeros(),
             velocity: Vector3::zeros(),
+            filter_lag_s: 0.0,
         }
     }
 }

@@ -7,7 +7,9 @@ use telehand_kinematics::{Data, FrameId, Model, ReferenceFrame, frame_jacobian, 
 use telehand_msgs::{GLOVE_ENCODERS, GloveSample};
 
 use crate::rodrigues::rodrigues;
-use crate::{Binding, ContactModel, Estimate, EstimatorConfig, Integration, IntentError, RejectCounts, Result};
+use crate::{
+    Binding, ContactModel, Estimate, EstimatorConfig, Integration, IntentError, JitterFilter, RejectCounts, Result,
+};
 
 /// The glove model, embedded.
 pub const GLOVE_URDF: &str = include_str!("../../../urdf/dexmo_glove_left.urdf");
@@ -177,6 +179,7 @@ pub struct IntentEstimator {
     estimate: Estimate,
     counts: RejectCounts,
     glove_grasp: Option<Box<GloveGrasp>>,
+    jitter: JitterFilter<GLOVE_ENCODERS>,
     calibration: Matrix3<f64>,
     glove_name: String,
 }
@@ -257,6 +260,7 @@ impl IntentEstimator {
         };
         Ok(Self {
             glove_grasp,
+            jitter: JitterFilter::new(config.jitter),
             calibration: Matrix3::identity(),
             glove_name: glove.name.clone(),
             config,
@@ -344,6 +348,7 @@ impl IntentEstimator {
         self.rotation = Matrix3::identity();
         self.displacement = Vector3::zeros();
         self.last = None;
+        self.jitter.reset();
         self.estimate = Estimate::default();
     }
 
@@ -388,21 +393,27 @@ impl IntentEstimator {
     pub fn step(&mut self, s: &GloveSample) -> Result<&Estimate> {
         self.validate(s)?;
         self.counts.accepted += 1;
+        // The jitter filter runs on the accepted samples, and restarts where
+        // the differencing re-anchors (the first sample, a gap).
+        let gap = self.last.map(|(last_ns, _)| (s.header.stamp_ns - last_ns) as f64 * 1e-9);
+        if gap.is_none_or(|g| g > self.config.max_gap_s) {
+            self.jitter.reset();
+        }
+        let encoders = self.jitter.step(&s.encoders, gap.unwrap_or(0.0));
         let mut dt = 0.0;
         let mut omega = Vector3::zeros();
         let mut velocity = Vector3::zeros();
-        if let Some((last_ns, last_q)) = self.last {
-            let gap = (s.header.stamp_ns - last_ns) as f64 * 1e-9;
+        if let (Some((_, last_q)), Some(gap)) = (self.last, gap) {
             if gap > self.config.max_gap_s {
                 self.counts.gaps += 1;
             } else {
                 dt = gap;
                 if let Some(g) = self.glove_grasp.as_mut() {
-                    let x = g.twist(&last_q, &s.encoders, dt, self.config.rcond)?;
+                    let x = g.twist(&last_q, &encoders, dt, self.config.rcond)?;
                     self.twist.copy_from_slice(&x);
                 } else {
                     for i in 0..GLOVE_ENCODERS {
-                        self.qdot[i] = (s.encoders[i] - last_q[i]) / dt;
+                        self.qdot[i] = (encoders[i] - last_q[i]) / dt;
                     }
                     self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
                     self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
@@ -424,7 +435,7 @@ impl IntentEstimator {
                 }
             }
         }
-        self.last = Some((s.header.stamp_ns, s.encoders));
+        self.last = Some((s.header.stamp_ns, encoders));
         self.estimate = Estimate {
             seq: s.header.seq,
             stamp_ns: s.header.stamp_ns,
@@ -434,6 +445,7 @@ impl IntentEstimator {
             displacement: self.displacement,
             omega,
             velocity,
+            filter_lag_s: self.jitter.measured_lag_s(),
         };
         Ok(&self.estimate)
     }

@@ -34,6 +34,7 @@ mod counters;
 mod error;
 mod estimate;
 mod estimator;
+mod jitter;
 mod rodrigues;
 
 pub use binding::{Binding, ChainBinding, DEXMO_TO_ALLEGRO_TOML, JointBinding, ResolvedBinding};
@@ -45,6 +46,7 @@ pub use counters::RejectCounts;
 pub use error::{IntentError, Result};
 pub use estimate::Estimate;
 pub use estimator::{GLOVE_TIPS, GLOVE_URDF, HAND_URDF, IntentEstimator};
+pub use jitter::{JitterConfig, JitterFilter};
 pub use rodrigues::{quaternion_xyzw, rodrigues, rotation_vector};
 
 /// A glove configuration inside every encoder's range (fingers half

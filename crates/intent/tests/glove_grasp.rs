@@ -44,3 +44,48 @@ fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// Encoder noise on a still-and-moving hand: the noisy operator's encoders
+/// read three times the usual noise (6 mrad). Unfiltered, the glove grasp's
+/// configuration-dependent map rectifies it into drift about the axes the
+/// operator never turns; the jitter filter cuts that by more than half and
+/// below issue 14's 10 % of the motion's range. Scored against the operator's truth (zero about
+/// the other axes), RMS over 20 s of move-and-wait, pooled over objects.
+#[test]
+fn the_jitter_filter_keeps_noise_from_drifting_the_other_axes() {
+    use telehand_intent::JitterConfig;
+    let objects = [ObjectSpec::catalogue()[0], ObjectSpec::catalogue()[4], ObjectSpec::catalogue()[8]];
+    let off_axis_rms = |noise_std: f64, jitter: JitterConfig| {
+        let mut profile = OperatorProfile::by_name("noisy").unwrap();
+        profile.noise_std = noise_std;
+        let (mut sum2, mut n) = (0.0, 0usize);
+        for (j, object) in objects.iter().enumerate() {
+            for axis in Axis::ALL {
+                let task = TaskSpec::new(axis).with_duration(20.0);
+                let mut op =
+                    Operator::new(profile.clone(), *object, task, 40 + 3 * j as u64 + axis.index() as u64).unwrap();
+                let config = EstimatorConfig { contacts: ContactModel::Glove, jitter, ..Default::default() };
+                let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
+                while let Some(s) = op.step().unwrap() {
+                    let e = est.step(&s).unwrap().theta;
+                    for b in (0..3).filter(|&b| b != axis.index()) {
+                        sum2 += e[b] * e[b];
+                        n += 1;
+                    }
+                }
+            }
+        }
+        (sum2 / n as f64).sqrt()
+    };
+    let filter = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
+    let clean = off_axis_rms(0.0, JitterConfig::OFF);
+    let raw = off_axis_rms(0.006, JitterConfig::OFF);
+    let filtered = off_axis_rms(0.006, filter);
+    eprintln!("off-axis RMS: noise-free {clean:.4}, noisy {raw:.4}, noisy filtered {filtered:.4} rad");
+    assert!(raw > 2.0 * clean, "the noise should drift the raw estimate: {raw:.4} vs {clean:.4} rad");
+    assert!(filtered < 0.5 * raw, "filtered {filtered:.4} rad, unfiltered {raw:.4} rad");
+    // Issue 14's bound on leakage: 10 % of the motion's range (the
+    // operator's targets span ±amplitude).
+    let range = 2.0 * OperatorProfile::by_name("noisy").unwrap().amplitude;
+    assert!(filtered < 0.1 * range, "filtered {filtered:.4} rad, 10 % of the range {:.4} rad", 0.1 * range);
+}

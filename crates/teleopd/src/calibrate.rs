@@ -8,20 +8,14 @@ use anyhow::{Context, Result, bail};
 use nalgebra::Vector3;
 use telehand_glove::{Axis, GloveSource, ObjectSpec, Operator, OperatorProfile, TaskSpec};
 use telehand_intent::{
-    Binding, CALIBRATION_FORMAT, CALIBRATION_VERSION, Calibration, CalibrationFit, EstimatorConfig, IntentEstimator,
-    Routine, fit_matrix,
+    Binding, CALIBRATION_FORMAT, CALIBRATION_VERSION, Calibration, CalibrationFit, IntentEstimator, Routine, fit_matrix,
 };
 
 use crate::config::Config;
 
 /// The uncalibrated estimator the configuration describes.
 fn estimator(config: &Config) -> Result<IntentEstimator> {
-    let c = EstimatorConfig {
-        integration: config.master.integration,
-        contacts: config.master.estimator,
-        ..EstimatorConfig::default()
-    };
-    IntentEstimator::dexmo_allegro(c).context("intent estimator")
+    IntentEstimator::dexmo_allegro(config.master.estimator_config()).context("intent estimator")
 }
 
 /// Fits the calibration from every block's `(prompted, mean estimate)`

@@ -113,5 +113,9 @@ pub enum Command {
         /// Only these predictors (comma-separated).
         #[arg(long, value_delimiter = ',')]
         predictors: Option<Vec<String>>,
+        /// Only these operators (comma-separated profile names; a
+        /// personalised one as `hesitant#2034`).
+        #[arg(long, value_delimiter = ',')]
+        operators: Option<Vec<String>>,
     },
 }

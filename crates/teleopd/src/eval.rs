@@ -25,7 +25,7 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use nalgebra::Vector3;
 use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Operator, OperatorProfile, Shape, Split, TaskSpec};
 use telehand_intent::Binding;
@@ -279,6 +279,7 @@ pub fn run_config(base: &Config, spec: &RunSpec) -> Result<Config> {
     if spec.variant == Variant::Paper {
         c.master.estimator = telehand_intent::ContactModel::Paper;
         c.master.calibration = String::new();
+        c.master.jitter_cutoff_hz = 0.0;
     }
     Ok(c)
 }
@@ -633,13 +634,16 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
 /// `teleopd eval`: runs the grid, writes `output` (markdown), `*.csv`
 /// beside it (every run) and `*-traces.csv` (a few runs' time series, for
 /// `python -m telehand.fidelity_plots`).
-/// Restrictions of the grid (`teleopd eval --links … --predictors …`).
+/// Restrictions of the grid (`teleopd eval --links … --predictors …
+/// --operators …`).
 #[derive(Clone, Debug, Default)]
 pub struct Only {
     /// Link profiles to keep.
     pub links: Option<Vec<String>>,
     /// Predictors to keep.
     pub predictors: Option<Vec<String>>,
+    /// Operator profiles to keep (by name).
+    pub operators: Option<Vec<String>>,
 }
 
 pub fn main(
@@ -663,7 +667,7 @@ pub fn main(
         (ops, objects, vec!["5g"], vec!["hold", default_predictor.as_str()])
     } else {
         (
-            all_ops,
+            all_ops.clone(),
             OBJECTS.to_vec(),
             vec!["ideal", "5g", "satellite"],
             vec!["hold", "constant-velocity", default_predictor.as_str()],
@@ -671,6 +675,18 @@ pub fn main(
     };
     let mut predictors = predictors;
     predictors.dedup();
+    let ops: Vec<OperatorProfile> = match &only.operators {
+        Some(names) => {
+            for n in names {
+                if !all_ops.iter().any(|p| &p.name == n) {
+                    let known: Vec<&str> = all_ops.iter().map(|p| p.name.as_str()).collect();
+                    bail!("--operators: unknown operator {n:?}, expected some of {}", known.join(", "));
+                }
+            }
+            ops.into_iter().filter(|p| names.contains(&p.name)).collect()
+        }
+        None => ops,
+    };
     let links: Vec<&str> = match &only.links {
         Some(l) => l.iter().map(String::as_str).collect(),
         None => links,
@@ -679,7 +695,8 @@ pub fn main(
         Some(p) => p.iter().map(String::as_str).collect(),
         None => predictors,
     };
-    let paper: &[&str] = if only.links.is_some() || only.predictors.is_some() { &[] } else { &["5g"] };
+    let paper: &[&str] =
+        if only.links.is_some() || only.predictors.is_some() || only.operators.is_some() { &[] } else { &["5g"] };
     let specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!("eval: {} runs on {threads} threads", specs.len());

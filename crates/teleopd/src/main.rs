@@ -113,8 +113,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.display()
             );
         }
-        Command::Eval { output, quick, threads, task_s, links, predictors } => {
-            let only = teleopd::eval::Only { links, predictors };
+        Command::Eval { output, quick, threads, task_s, links, predictors, operators } => {
+            let only = teleopd::eval::Only { links, predictors, operators };
             teleopd::eval::main(&config, &output, quick, threads, task_s, &only)?;
         }
         Command::Replay { input, record } => {

@@ -184,6 +184,16 @@ pub struct MasterConfig {
     pub rate_window_ms: f64,
     /// Cap on the lookahead (samples).
     pub max_lookahead: usize,
+    /// The encoders' jitter filter (`telehand_intent::JitterFilter`): its
+    /// cutoff while the hand is still (Hz); 0 turns it off.
+    #[serde(default)]
+    pub jitter_cutoff_hz: f64,
+    /// Cutoff added per rad/s of the encoders' rate (Hz per rad/s).
+    #[serde(default)]
+    pub jitter_speed_gain: f64,
+    /// Cutoff of the rate estimate that sets the filter's cutoff (Hz).
+    #[serde(default = "default_jitter_speed_cutoff_hz")]
+    pub jitter_speed_cutoff_hz: f64,
     /// Where glove samples come from.
     #[serde(default)]
     pub glove_source: GloveSourceKind,
@@ -223,11 +233,31 @@ fn default_feedback_hold_ms() -> f64 {
     100.0
 }
 
+fn default_jitter_speed_cutoff_hz() -> f64 {
+    1.0
+}
+
 fn default_rate_window_ms() -> f64 {
     60.0
 }
 
 impl MasterConfig {
+    /// The intent estimator's configuration: the estimator, the
+    /// integration and the jitter filter of this section, the rest the
+    /// estimator's defaults.
+    pub fn estimator_config(&self) -> telehand_intent::EstimatorConfig {
+        telehand_intent::EstimatorConfig {
+            integration: self.integration,
+            contacts: self.estimator,
+            jitter: telehand_intent::JitterConfig {
+                min_cutoff_hz: self.jitter_cutoff_hz,
+                speed_gain: self.jitter_speed_gain,
+                speed_cutoff_hz: self.jitter_speed_cutoff_hz,
+            },
+            ..telehand_intent::EstimatorConfig::default()
+        }
+    }
+
     /// The operator calibration `calibration` names (where it was read, see
     /// [`Resource::origin`], and its contents), checked against the glove
     /// model and `estimator`; `None` when the key is empty.
@@ -295,6 +325,9 @@ impl MasterConfig {
         }
         check::non_negative("master.response_lag_ms", self.response_lag_ms)?;
         check::positive("master.rate_window_ms", self.rate_window_ms)?;
+        check::non_negative("master.jitter_cutoff_hz", self.jitter_cutoff_hz)?;
+        check::non_negative("master.jitter_speed_gain", self.jitter_speed_gain)?;
+        check::positive("master.jitter_speed_cutoff_hz", self.jitter_speed_cutoff_hz)?;
         if self.glove_source == GloveSourceKind::Udp {
             check::socket_address("master.udp_bind", &self.udp_bind)?;
         }

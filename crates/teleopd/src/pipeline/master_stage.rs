@@ -6,7 +6,7 @@ use std::collections::VecDeque;
 use anyhow::{Context, Result, bail};
 use nalgebra::{Matrix3, Vector3};
 use telehand_glove::{GloveSource, ObjectSpec, Operator, OperatorProfile, TaskSpec};
-use telehand_intent::{EstimatorConfig, IntentEstimator, quaternion_xyzw, rodrigues};
+use telehand_intent::{IntentEstimator, quaternion_xyzw, rodrigues};
 use telehand_kinematics::spatial::{exp_so3, log_so3};
 use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
 use telehand_predictor::{AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, KalmanConfig};
@@ -96,12 +96,7 @@ impl MasterStage {
     /// run's seed (`run.seed`, for the synthetic operator) and a glove
     /// input.
     pub fn new(config: &MasterConfig, seed: u64, input: GloveInput) -> Result<Self> {
-        let estimator_config = EstimatorConfig {
-            integration: config.integration,
-            contacts: config.estimator,
-            ..EstimatorConfig::default()
-        };
-        let mut estimator = IntentEstimator::dexmo_allegro(estimator_config).context("intent estimator")?;
+        let mut estimator = IntentEstimator::dexmo_allegro(config.estimator_config()).context("intent estimator")?;
         // The operator's calibration, before prediction: the predictor and
         // the robot see the rotation the operator meant.
         if let Some((_, calibration)) = config.load_calibration()? {
@@ -216,22 +211,38 @@ impl MasterStage {
                 self.prediction_error.push((predicted - theta).norm());
             }
         }
+
+        let m = self.choose_lookahead();
+        // One pass for the three axes (or one per axis: baselines, one-channel models).
+        self.predictor.push(estimate.stamp_ns, theta.into())?;
+        // The jitter filter's output trails the glove by its measured lag:
+        // every value sent is taken that much further along the predicted
+        // trajectory, so the filter costs the operator no delay (with a
+        // predictor; "hold" has no trajectory to take it from).
+        let h = self.predictor.max_lookahead().min(INTENT_HORIZON);
+        let shift = if self.sends_horizon && h > 0 {
+            (estimate.filter_lag_s * self.config.glove_rate_hz).clamp(0.0, (h - 1) as f64)
+        } else {
+            0.0
+        };
+        let now_theta = self.predicted_at(theta, shift).unwrap_or(theta);
+        let mut estimate = estimate;
+        estimate.theta = now_theta;
+        estimate.rotation = rodrigues(&now_theta);
         if self.history.len() == self.history.capacity() {
             self.history.pop_front();
         }
-        self.history.push_back((estimate.stamp_ns, theta));
+        self.history.push_back((estimate.stamp_ns, now_theta));
 
-        let m = self.choose_lookahead();
-        let mut predicted = theta;
+        let mut predicted = now_theta;
         let mut any = false;
-        // One pass for the three axes (or one per axis: baselines, one-channel models).
-        let p = &mut self.predictor;
-        p.push(estimate.stamp_ns, theta.into())?;
+        let mut scored = None;
         if m > 0
-            && let Some(v) = p.predict(m.min(p.max_lookahead()))
+            && let Some(v) = self.predicted_at(theta, m as f64 + shift)
         {
-            predicted = v.into();
+            predicted = v;
             any = true;
+            scored = self.predictor.predict(m.min(self.predictor.max_lookahead())).map(Vector3::from);
         }
         let mut intent = estimate.to_intent(self.intent_seq);
         intent.omega = self.windowed_rate(estimate.stamp_ns).into();
@@ -239,11 +250,10 @@ impl MasterStage {
         // The whole predicted trajectory, so the slave can take the sample
         // that matches each message's own delay.
         if self.sends_horizon {
-            let h = self.predictor.max_lookahead().min(INTENT_HORIZON);
             let mut len = 0;
             for k in 1..=h {
-                let Some(row) = self.predictor.predict(k) else { break };
-                intent.horizon[k - 1] = row;
+                let Some(row) = self.predicted_at(theta, k as f64 + shift) else { break };
+                intent.horizon[k - 1] = row.into();
                 len = k;
             }
             intent.horizon_len = len as u32;
@@ -256,15 +266,37 @@ impl MasterStage {
             intent.lookahead_steps = m as u32;
             intent.lookahead_ns = (m as f64 * 1e9 / self.config.glove_rate_hz) as u64;
             intent.is_predicted = 1;
+        }
+        // The predictor's own accuracy: its m-step prediction against the
+        // estimate m samples on.
+        if let Some(v) = scored {
             if self.pending.len() == self.pending.capacity() {
                 self.pending.pop_front();
             }
             let target = estimate.seq + m as u64;
             let at = self.pending.partition_point(|&(s, _)| s <= target);
-            self.pending.insert(at, (target, predicted));
+            self.pending.insert(at, (target, v));
         }
         self.current_lookahead = m;
         Ok(Some((sample, Some(intent))))
+    }
+
+    /// The predicted θ `x` samples ahead of the estimate `theta` (x ≥ 0,
+    /// fractional: linear between the predictor's samples, the estimate
+    /// itself at 0); `None` where the predictor has none.
+    fn predicted_at(&mut self, theta: Vector3<f64>, x: f64) -> Option<Vector3<f64>> {
+        let k = x.floor() as usize;
+        let frac = x - k as f64;
+        let max = self.predictor.max_lookahead();
+        let mut at = |k: usize| -> Option<Vector3<f64>> {
+            if k == 0 { Some(theta) } else { self.predictor.predict(k.min(max)).map(Vector3::from) }
+        };
+        let a = at(k)?;
+        if frac < 1e-9 {
+            return Some(a);
+        }
+        let b = at(k + 1)?;
+        Some(a + (b - a) * frac)
     }
 
     /// The goal's angular velocity at `now_ns` (rad/s): the least-squares

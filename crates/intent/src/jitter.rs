@@ -1,0 +1,249 @@
+//! The encoders' jitter filter: an adaptive low-pass on all encoders
+//! together, before the estimator differences them.
+//!
+//! Why the estimator needs one: the glove-grasp twist is the encoder step
+//! `Δq` through a least-squares map `A(q)` that depends on the
+//! configuration, and is ill-conditioned where fingers rest on their stops.
+//! With a constant map the integral `Σ A Δq` would telescope to
+//! `A (q_N − q_0)` and encoder noise could never accumulate; with `A`
+//! moving with the noise itself it does not telescope, and the integral
+//! random-walks by about `σ² √N |∂A/∂q|`: quadratic in the noise. An
+//! operator whose encoders read 6 mrad of noise (three times the usual)
+//! drifts 0.1-0.3 rad about the axes they never turn within 20 s
+//! (docs/fidelity-notes.md).
+//!
+//! The filter is the "1€ filter" of Casiez, Roussel and Vogel (CHI 2012),
+//! the usual remedy for jitter in hand tracking, in its vector form: one
+//! cutoff for all eleven encoders, `f_c = min_cutoff + speed_gain · |q̇̂|`,
+//! with `q̇̂` the rate at which the encoders leave the filter's output
+//! (`(q − q̂_prev)/dt`, as in the 1€ filter) low-passed at `speed_cutoff`. Still hands
+//! get the low cutoff (the noise is what moves them); moving hands get a
+//! high one (little lag). One cutoff for every encoder keeps the fingers'
+//! motion the rigid motion the operator made: a per-encoder cutoff lags
+//! each joint by its own amount, which reads as a rotation about the other
+//! axes.
+
+use serde::{Deserialize, Serialize};
+
+/// Configuration of [`JitterFilter`]; `min_cutoff_hz = 0` turns it off.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JitterConfig {
+    /// Cutoff (Hz) while the hand is still; 0 = no filter.
+    pub min_cutoff_hz: f64,
+    /// Cutoff added per rad/s of the encoders' rate (the norm over all
+    /// encoders), Hz per (rad/s).
+    pub speed_gain: f64,
+    /// Cutoff (Hz) of the rate estimate that sets the cutoff.
+    pub speed_cutoff_hz: f64,
+}
+
+impl JitterConfig {
+    /// No filter (the paper's estimator).
+    pub const OFF: JitterConfig = JitterConfig { min_cutoff_hz: 0.0, speed_gain: 0.0, speed_cutoff_hz: 1.0 };
+
+    /// Whether the filter runs.
+    pub fn is_on(&self) -> bool {
+        self.min_cutoff_hz > 0.0
+    }
+}
+
+impl Default for JitterConfig {
+    fn default() -> Self {
+        Self::OFF
+    }
+}
+
+/// The one-pole smoothing factor of a cutoff `fc` (Hz) over a step `dt`
+/// (s): `1 − exp(−2π fc dt)`, the exact discretisation of `τ ẏ = x − y`.
+fn alpha(fc: f64, dt: f64) -> f64 {
+    1.0 - (-std::f64::consts::TAU * fc * dt).exp()
+}
+
+/// The vector 1€ filter over `N` channels (see the module's text).
+#[derive(Clone, Debug)]
+pub struct JitterFilter<const N: usize> {
+    config: JitterConfig,
+    value: Option<[f64; N]>,
+    rate: [f64; N],
+    cutoff_hz: f64,
+    /// Running sums (forgetting over [`LAG_WINDOW_S`]) of `(x − y)·ẏ` and
+    /// `ẏ·ẏ` for [`JitterFilter::measured_lag_s`].
+    lag_num: f64,
+    lag_den: f64,
+}
+
+/// The window (s, an exponential forgetting time) over which
+/// [`JitterFilter::measured_lag_s`] is measured.
+pub const LAG_WINDOW_S: f64 = 1.0;
+
+impl<const N: usize> JitterFilter<N> {
+    /// A filter that starts at its first sample.
+    pub fn new(config: JitterConfig) -> Self {
+        Self { config, value: None, rate: [0.0; N], cutoff_hz: config.min_cutoff_hz, lag_num: 0.0, lag_den: 0.0 }
+    }
+
+    /// Forget the past: the next sample is taken as it is (the measured
+    /// lag is kept: it describes the filter, not the motion).
+    pub fn reset(&mut self) {
+        self.value = None;
+        self.rate = [0.0; N];
+        self.cutoff_hz = self.config.min_cutoff_hz;
+    }
+
+    /// How far (s) the output has trailed the input over the last
+    /// [`LAG_WINDOW_S`], measured: the least-squares `L` of
+    /// `x(t) ≈ y(t + L) ≈ y(t) + L ẏ(t)` over every channel, so samples
+    /// weigh by the output's speed (a still hand says nothing of the lag;
+    /// moving ones, where the lag matters, say most). 0 when off or before
+    /// any motion.
+    pub fn measured_lag_s(&self) -> f64 {
+        if self.lag_den <= 1e-12 { 0.0 } else { (self.lag_num / self.lag_den).max(0.0) }
+    }
+
+    /// The cutoff (Hz) the last sample was filtered with.
+    pub fn cutoff_hz(&self) -> f64 {
+        self.cutoff_hz
+    }
+
+    /// The filter's lag (s) for a ramp at the last sample's cutoff and step
+    /// `dt`: `dt (1 − α) / α`, which tends to `1 / (2π f_c)`. 0 when off.
+    pub fn lag_s(&self, dt: f64) -> f64 {
+        if !self.config.is_on() || dt <= 0.0 {
+            return 0.0;
+        }
+        let a = alpha(self.cutoff_hz, dt);
+        dt * (1.0 - a) / a
+    }
+
+    /// One sample `x`, `dt` (s) after the previous one; the filtered value.
+    /// Off, or at the first sample, `x` itself.
+    pub fn step(&mut self, x: &[f64; N], dt: f64) -> [f64; N] {
+        if !self.config.is_on() {
+            return *x;
+        }
+        let Some(mut y) = self.value else {
+            self.value = Some(*x);
+            return *x;
+        };
+        if dt > 0.0 {
+            let a_rate = alpha(self.config.speed_cutoff_hz, dt);
+            let mut speed2 = 0.0;
+            for i in 0..N {
+                let r = (x[i] - y[i]) / dt;
+                self.rate[i] += a_rate * (r - self.rate[i]);
+                speed2 += self.rate[i] * self.rate[i];
+            }
+            self.cutoff_hz = self.config.min_cutoff_hz + self.config.speed_gain * speed2.sqrt();
+            let a = alpha(self.cutoff_hz, dt);
+            let keep = (-dt / LAG_WINDOW_S).exp();
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..N {
+                let step = a * (x[i] - y[i]);
+                y[i] += step;
+                let speed = step / dt;
+                num += (x[i] - y[i]) * speed;
+                den += speed * speed;
+            }
+            self.lag_num = keep * self.lag_num + num;
+            self.lag_den = keep * self.lag_den + den;
+        }
+        self.value = Some(y);
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DT: f64 = 0.01;
+
+    /// With no speed gain the filter is the one-pole low-pass: its step
+    /// response is `1 − exp(−2π f_c t)` at the samples (analytic).
+    #[test]
+    fn without_speed_gain_the_step_response_is_the_one_pole_s() {
+        let fc = 3.0;
+        let mut f = JitterFilter::<2>::new(JitterConfig { min_cutoff_hz: fc, speed_gain: 0.0, speed_cutoff_hz: 1.0 });
+        f.step(&[0.0, 0.0], DT);
+        for k in 1..=100 {
+            let y = f.step(&[1.0, -2.0], DT);
+            let t = k as f64 * DT;
+            let want = 1.0 - (-std::f64::consts::TAU * fc * t).exp();
+            assert!((y[0] - want).abs() < 1e-12, "t {t}: {} vs {want}", y[0]);
+            assert!((y[1] + 2.0 * want).abs() < 1e-12);
+        }
+    }
+
+    /// A ramp at rate v lags by `dt (1 − α)/α` once settled, as `lag_s`
+    /// says (the exact one-pole's; about `1/(2π f_c)` for `f_c dt ≪ 1`),
+    /// and the ramp raises the cutoff by `speed_gain` per rad/s.
+    #[test]
+    fn a_ramp_lags_by_the_cutoffs_time_constant() {
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 10.0, speed_cutoff_hz: 1.0 };
+        let mut f = JitterFilter::<1>::new(cfg);
+        let v = 0.5; // rad/s
+        let mut y = [0.0];
+        for k in 0..2000 {
+            y = f.step(&[v * k as f64 * DT], DT);
+        }
+        let x = v * 1999.0 * DT;
+        let lag = (x - y[0]) / v;
+        // The rate that sets the cutoff is the input's leaving the output,
+        // `(x − y_prev)/dt = v (1 + L/dt)`, as in the 1€ filter.
+        let fc = 1.0 + 10.0 * v * (1.0 + f.lag_s(DT) / DT);
+        assert!((f.cutoff_hz() - fc).abs() < 1e-6, "cutoff {} vs {fc}", f.cutoff_hz());
+        assert!((lag - f.lag_s(DT)).abs() < 1e-9, "lag {lag} vs {}", f.lag_s(DT));
+        // The online measurement reads the same lag off the motion alone.
+        assert!((f.measured_lag_s() - lag).abs() < 0.02 * lag, "measured {} vs {lag}", f.measured_lag_s());
+    }
+
+    /// A sinusoid through a fixed cutoff: the measured lag is the one-pole's
+    /// group delay at that frequency, `atan(f / f_c) / (2π f)` (analytic).
+    #[test]
+    fn the_measured_lag_is_the_group_delay_of_a_sinusoid() {
+        let fc = 5.0;
+        let mut f = JitterFilter::<1>::new(JitterConfig { min_cutoff_hz: fc, speed_gain: 0.0, speed_cutoff_hz: 1.0 });
+        let hz = 0.5;
+        for k in 0..3000 {
+            f.step(&[(std::f64::consts::TAU * hz * k as f64 * DT).sin()], DT);
+        }
+        let want = (hz / fc).atan() / (std::f64::consts::TAU * hz);
+        // The continuous one-pole's delay; the sampled one adds about dt/2.
+        let got = f.measured_lag_s();
+        assert!((got - want).abs() < 0.6 * DT, "measured {got} vs group delay {want}");
+    }
+
+    /// White noise on a still hand: the output variance is the one-pole's
+    /// `α / (2 − α)` of the input's (statistics, 20 000 samples).
+    #[test]
+    fn still_hands_noise_shrinks_as_the_one_pole_predicts() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 0.0, speed_cutoff_hz: 1.0 };
+        let mut f = JitterFilter::<1>::new(cfg);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let sigma = 0.006;
+        let n = 20_000;
+        let mut sum2 = 0.0;
+        for k in 0..n {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            let y = f.step(&[sigma * z], DT);
+            if k > 500 {
+                sum2 += y[0] * y[0];
+            }
+        }
+        let var = sum2 / (n - 501) as f64;
+        let a = alpha(1.0, DT);
+        let want = sigma * sigma * a / (2.0 - a);
+        assert!((var / want - 1.0).abs() < 0.15, "variance {var:e} vs {want:e}");
+    }
+
+    #[test]
+    fn off_passes_samples_through() {
+        let mut f = JitterFilter::<3>::new(JitterConfig::OFF);
+        assert_eq!(f.step(&[1.0, 2.0, 3.0], DT), [1.0, 2.0, 3.0]);
+        assert_eq!(f.step(&[4.0, 5.0, 6.0], DT), [4.0, 5.0, 6.0]);
+        assert_eq!(f.lag_s(DT), 0.0);
+    }
+}
