@@ -401,6 +401,77 @@ mod tests {
         assert_eq!(m2.choose_lookahead(), 2);
     }
 
+    /// The lag (ms) of `sent` behind `truth` (both per glove sample, 10 ms
+    /// apart): the shift from −30 to 60 ms, in 0.5 ms steps, with the least
+    /// residual of `sent(t) = k · truth(t − shift) + c` (truth linearly
+    /// interpolated), over the samples from `from` on.
+    fn lag_ms(sent: &[f64], truth: &[f64], from: usize) -> f64 {
+        let at = |x: f64| {
+            let i = (x.floor() as usize).min(truth.len() - 2);
+            truth[i] + (truth[i + 1] - truth[i]) * (x - i as f64)
+        };
+        let mut best = (f64::MAX, 0.0);
+        for step in -60..=120 {
+            let shift = step as f64 * 0.5;
+            let pairs: Vec<(f64, f64)> = (from..sent.len())
+                .filter_map(|i| {
+                    let x = i as f64 - shift / 10.0;
+                    (x >= 0.0 && x <= (truth.len() - 1) as f64).then(|| (at(x), sent[i]))
+                })
+                .collect();
+            let n = pairs.len() as f64;
+            let (mx, my) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
+            let sxy: f64 = pairs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+            let sxx: f64 = pairs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+            let k = sxy / sxx;
+            let res: f64 = pairs.iter().map(|p| (p.1 - my - k * (p.0 - mx)).powi(2)).sum::<f64>() / n;
+            if res < best.0 {
+                best = (res, shift);
+            }
+        }
+        best.1
+    }
+
+    /// The jitter filter's lag is taken back where a predictor runs: the θ
+    /// each intent carries follows the operator's true rotation (the
+    /// synthetic operator's truth, mirrored into the hand's frame) with
+    /// almost no lag, where with "hold" it trails by the filter's measured
+    /// lag.
+    #[test]
+    fn the_jitter_filters_lag_is_taken_back_along_the_prediction() {
+        use telehand_glove::{Axis, ObjectSpec, Operator, OperatorProfile, Shape, TaskSpec};
+        let run = |predictor: PredictorKind| {
+            let mut config = Config::default().master;
+            assert!(config.jitter_cutoff_hz > 0.0, "the daemon's configuration filters");
+            config.predictor = predictor;
+            config.lookahead = Lookahead::Fixed(0);
+            let mut profile = OperatorProfile::by_name("steady").unwrap();
+            profile.tremor_amp = 0.0;
+            let task = TaskSpec { start_ns: 1_000_000_000, ..TaskSpec::new(Axis::Z).with_duration(6.0) };
+            let prompts = [(0.0, 0.35), (2.0, -0.2), (4.0, 0.1)];
+            let operator = Operator::scripted(profile, ObjectSpec::new(Shape::Cube, 0.055), task, 3, &prompts).unwrap();
+            let mut master = MasterStage::new(&config, 7, GloveInput::Recorded(Box::new(operator))).unwrap();
+            let binding = telehand_intent::Binding::dexmo_to_allegro();
+            let (mut sent, mut truth, mut filter_lags) = (Vec::new(), Vec::new(), Vec::new());
+            let mut now = 1_000_000_000;
+            while let Some((glove, intent)) = master.tick(now).unwrap() {
+                now += 10_000_000;
+                let Some(intent) = intent else { continue };
+                sent.push(intent.theta[2]);
+                truth.push(binding.mirror_rotation(&Vector3::from(glove.truth_rotation))[2]);
+                filter_lags.push(master.estimator.estimate().filter_lag_s);
+            }
+            let mean_lag = filter_lags[50..].iter().sum::<f64>() / (filter_lags.len() - 50) as f64;
+            (lag_ms(&sent, &truth, 50), mean_lag * 1e3)
+        };
+        let (hold_lag, filter_ms) = run(PredictorKind::Hold);
+        let (cv_lag, _) = run(PredictorKind::ConstantVelocity);
+        eprintln!("hold {hold_lag} ms, constant velocity {cv_lag} ms, the filter's measured lag {filter_ms:.1} ms");
+        assert!(filter_ms > 3.0, "the filter lags by {filter_ms:.1} ms");
+        assert!((hold_lag - filter_ms).abs() < 0.5 * filter_ms, "hold: {hold_lag} ms, filter {filter_ms:.1} ms");
+        assert!(cv_lag.abs() < 0.3 * filter_ms, "constant velocity: {cv_lag} ms, filter {filter_ms:.1} ms");
+    }
+
     /// Every prediction is scored when the sample it was for arrives, also
     /// when the lookahead shrinks and a later intent predicts an earlier
     /// sample than the one before it did.
