@@ -61,6 +61,12 @@ impl Estimate {
     fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_to_py(py, self.inner.velocity.as_slice())
     }
+    /// How far (s) the jitter filter's output has trailed the encoders
+    /// while they moved, over the last second; 0 without the filter.
+    #[getter]
+    fn filter_lag_s(&self) -> f64 {
+        self.inner.filter_lag_s
+    }
     fn __repr__(&self) -> String {
         let t = self.inner.theta;
         format!("Estimate(seq={}, theta=[{:.4}, {:.4}, {:.4}])", self.inner.seq, t.x, t.y, t.z)
@@ -83,9 +89,12 @@ impl IntentEstimator {
     /// reference grasp) or 'glove' (the operator's grasp as the glove
     /// measures it, as the daemon's master.estimator); `calibration`: an
     /// operator calibration file (`teleopd calibrate`) made for this glove
-    /// and `contacts`, applied to every angular velocity.
+    /// and `contacts`, applied to every angular velocity;
+    /// `jitter_cutoff_hz`, `jitter_speed_gain`, `jitter_speed_cutoff_hz`: the
+    /// encoders' jitter filter as the daemon's `master.jitter_*` keys (off
+    /// at a cutoff of 0, the default).
     #[new]
-    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None))]
+    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None, jitter_cutoff_hz = 0.0, jitter_speed_gain = 0.0, jitter_speed_cutoff_hz = 1.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         integration: &str,
@@ -95,7 +104,16 @@ impl IntentEstimator {
         hand_reference: Option<&Bound<'_, PyAny>>,
         contacts: &str,
         calibration: Option<std::path::PathBuf>,
+        jitter_cutoff_hz: f64,
+        jitter_speed_gain: f64,
+        jitter_speed_cutoff_hz: f64,
     ) -> PyResult<Self> {
+        if !(jitter_cutoff_hz >= 0.0 && jitter_speed_gain >= 0.0 && jitter_speed_cutoff_hz > 0.0) {
+            return Err(crate::errors::argument_error(format!(
+                "jitter: cutoff {jitter_cutoff_hz} Hz and speed gain {jitter_speed_gain} must be >= 0, \
+                 speed cutoff {jitter_speed_cutoff_hz} Hz > 0"
+            )));
+        }
         let contacts = match contacts {
             "paper" => telehand_intent::ContactModel::Paper,
             "glove" => telehand_intent::ContactModel::Glove,
@@ -110,8 +128,20 @@ impl IntentEstimator {
                 return Err(crate::errors::argument_error(format!("integration {other:?}: expected 'paper' or 'so3'")));
             }
         };
-        let mut cfg =
-            EstimatorConfig { integration, rotation_only, rcond, max_gap_s, contacts, ..EstimatorConfig::default() };
+        let jitter = telehand_intent::JitterConfig {
+            min_cutoff_hz: jitter_cutoff_hz,
+            speed_gain: jitter_speed_gain,
+            speed_cutoff_hz: jitter_speed_cutoff_hz,
+        };
+        let mut cfg = EstimatorConfig {
+            integration,
+            rotation_only,
+            rcond,
+            max_gap_s,
+            contacts,
+            jitter,
+            ..EstimatorConfig::default()
+        };
         if let Some(r) = hand_reference {
             cfg.hand_reference = crate::arrays::vector(r, "hand_reference", 16)?;
         }

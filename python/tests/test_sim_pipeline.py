@@ -9,7 +9,9 @@ which object × axis pairs do: O4 about x does, O4 about z does not (its
 test is an expected failure that turns into a failure once it does).
 """
 
+import math
 import os
+import tomllib
 
 import numpy as np
 import pytest
@@ -87,9 +89,12 @@ def test_deterministic_and_prediction_beats_holding():
 
 def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same_operator():
     # The reference: the crates' own bindings composed here, one call each
-    # (operator samples -> glove estimator with the shipped calibration ->
-    # the three-axis predictor asked `lookahead` ahead), fed the glove stamps
-    # the daemon's master put on its samples.
+    # (operator samples -> glove estimator with the shipped calibration and
+    # the daemon's jitter filter (config/teleopd.toml's master.jitter_*) ->
+    # the three-axis predictor asked `lookahead` ahead, every value taken the
+    # filter's measured lag further along the prediction as the master does,
+    # linear between samples), fed the glove stamps the daemon's master put
+    # on its samples.
     seed, duration, lookahead = 4, 1.0, 4
     r = teleoperate("O4", "z", duration=duration, predictor="attention-cnn", link="ideal", lookahead=lookahead,
                     seed=seed)
@@ -97,24 +102,49 @@ def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same
     size = so.size if so.shape == "cube" else 2 * so.size
     op = th.Operator(profile="steady", shape=so.shape, size=size, axis="z", duration=duration, rate=100.0,
                      seed=operator_seed(seed))
-    est = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION)
+    master = tomllib.loads((th.REPO_ROOT / "config" / "teleopd.toml").read_text())["master"]
+    assert master["jitter_cutoff_hz"] > 0
+    est = th.IntentEstimator(contacts="glove", calibration=th.CALIBRATION,
+                             jitter_cutoff_hz=master["jitter_cutoff_hz"], jitter_speed_gain=master["jitter_speed_gain"],
+                             jitter_speed_cutoff_hz=master["jitter_speed_cutoff_hz"])
     pred = th.IntentPredictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
-    theta, predicted, truth = [], [], []
+    horizon = min(pred.max_lookahead, 40)
+
+    def along(theta, x):
+        """The prediction x samples ahead (x >= 0), theta at 0; None where there is none."""
+        k = math.floor(x)
+        frac = x - k
+
+        def at(j):
+            if j == 0:
+                return theta
+            v = pred.predict(min(j, pred.max_lookahead))
+            return None if v is None else np.asarray(v)
+
+        a = at(k)
+        if a is None or frac < 1e-9:
+            return a
+        b = at(k + 1)
+        return None if b is None else a + (b - a) * frac
+
+    theta, predicted, truth, lags = [], [], [], []
     for k, t in enumerate(r.t):
         sample = op.next_sample()
         assert sample is not None
         stamp = 1_000_000_000 + round(t * 1e9)  # the simulated clock starts at 1 s
         e = est.step(th.GloveSample(seq=k, stamp_ns=stamp, encoders=sample.encoders))
         th_k = np.asarray(e.theta)
-        p_k = th_k.copy()
         pred.push(stamp, th_k)
-        v = pred.predict(lookahead)
-        if v is not None:
-            p_k = np.asarray(v)
-        theta.append(th_k)
-        predicted.append(p_k)
+        shift = min(max(e.filter_lag_s * 100.0, 0.0), float(horizon - 1))
+        now = along(th_k, shift)
+        now = th_k if now is None else now
+        p_k = along(th_k, lookahead + shift)
+        theta.append(now)
+        predicted.append(now if p_k is None else p_k)
         truth.append(th.mirror_rotation(np.asarray(sample.truth_rotation)))
+        lags.append(e.filter_lag_s)
     assert len(r.t) == round(duration * 100)
+    assert max(lags) > 0.002  # the filter ran and lagged
     np.testing.assert_allclose(r.truth, np.asarray(truth), rtol=0, atol=1e-12)
     np.testing.assert_allclose(r.estimated, np.asarray(theta), rtol=0, atol=1e-12)
     np.testing.assert_allclose(r.predicted, np.asarray(predicted), rtol=0, atol=1e-9)
