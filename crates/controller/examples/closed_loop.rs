@@ -27,23 +27,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("wood", ObjectShape::Sphere { radius: 0.035 }, 0.10),
     ];
     let axes = [("x", Vector3::x()), ("y", Vector3::y()), ("z", Vector3::z())];
-    // The daemon's controller (config/teleopd.toml) first, then the paper's.
-    let mut daemon = ControllerConfig::default();
-    daemon.resolved_rate.rate_hz = 100.0;
-    daemon.resolved_rate.eta = 8.0;
-    daemon.resolved_rate.max_angular_speed = 3.0;
-    daemon.resolved_rate.feed_forward = true;
-    daemon.resolved_rate.null_space_gain = 2.0;
-    daemon.resolved_rate.lambda_max = 0.015;
-    daemon.resolved_rate.singular_epsilon = 0.015;
-    daemon.impedance.friction_compensation = 1.0;
-    daemon.impedance.friction_velocity = 0.3;
+    // The daemon's controller, as config/teleopd.toml sets it, first; then the paper's.
+    let daemon = daemon_controller()?;
+    let rr = &daemon.resolved_rate;
+    let daemon_title = format!(
+        "the daemon's controller (config/teleopd.toml): resolved rate {} Hz (η = {}, ≤ {} rad/s{}, null space {}/s, damping {} m; the joints' friction fed forward ×{})",
+        rr.rate_hz,
+        rr.eta,
+        rr.max_angular_speed,
+        if rr.feed_forward { ", goal rate fed forward" } else { "" },
+        rr.null_space_gain,
+        rr.lambda_max,
+        daemon.impedance.friction_compensation,
+    );
     let configs = [
-        (
-            "the daemon's controller: resolved rate 100 Hz (η = 8, ≤ 3 rad/s, goal rate fed forward, null space 2/s, damping 0.015 m; the joints' friction fed forward)",
-            daemon,
-        ),
-        ("the paper's controller: resolved rate 20 Hz (η = 4, ≤ 1 rad/s)", ControllerConfig::default()),
+        (daemon_title, daemon),
+        ("the paper's controller: resolved rate 20 Hz (η = 4, ≤ 1 rad/s)".to_string(), ControllerConfig::default()),
     ];
     let mut md = String::new();
     writeln!(md, "# Controller closed loop on the Rust hand plant\n")?;
@@ -217,4 +216,22 @@ fn svg(curves: &[(String, usize, f64, RotationResult)]) -> String {
     let _ = writeln!(s, r#"<text x="{lx}" y="{}">dotted: tolerance {TOLERANCE} rad</text>"#, y + 16.0);
     s.push_str("</svg>\n");
     s
+}
+
+/// `[slave.controller]` of config/teleopd.toml, with its rates from
+/// `slave.resolved_rate_hz` and `slave.impedance_hz`, as the daemon builds it.
+fn daemon_controller() -> Result<ControllerConfig, Box<dyn std::error::Error>> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/teleopd.toml");
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let root: toml::Table = toml::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
+    let slave = root.get("slave").and_then(|v| v.as_table()).ok_or_else(|| format!("{path}: no [slave]"))?;
+    let mut config: ControllerConfig = match slave.get("controller") {
+        Some(v) => v.clone().try_into().map_err(|e| format!("{path}: slave.controller: {e}"))?,
+        None => ControllerConfig::default(),
+    };
+    let rate =
+        |key: &str| slave.get(key).and_then(|v| v.as_float()).ok_or_else(|| format!("{path}: slave.{key} missing"));
+    config.resolved_rate.rate_hz = rate("resolved_rate_hz")?;
+    config.impedance.rate_hz = rate("impedance_hz")?;
+    Ok(config)
 }

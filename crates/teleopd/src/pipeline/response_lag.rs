@@ -9,6 +9,10 @@ use nalgebra::Vector3;
 /// Step of the coarse lag search (ns).
 const COARSE_NS: u64 = 5_000_000;
 
+/// An axis is fitted only if its goal's range is at least this share of
+/// the largest axis's.
+const MIN_SHARE_OF_MAIN: f64 = 0.25;
+
 /// Online estimate of the lag `L_a` in `object_a(t) ≈ goal_a(t − L_a)`, per
 /// axis `a` of the rotation vector: a hand turns an object faster about
 /// some axes than others (fingers that must abduct are slower than
@@ -16,8 +20,11 @@ const COARSE_NS: u64 = 5_000_000;
 /// under-compensate the slow ones.
 ///
 /// Samples (goal and object rotation vectors, at the hand-state rate) are
-/// kept for `window_ns`; every `refit_ns`, for each axis whose goal moved
-/// enough in the window to tell lags apart, the lag from 0 to `max_lag_ns`
+/// kept for `window_ns`; every `refit_ns`, once they span half of it (over
+/// a shorter span a goal is nearly a ramp, whose lag cannot be told from an
+/// offset), for each axis whose goal moved
+/// enough in the window to tell lags apart (at least `min_motion`, and a
+/// quarter of the most any axis moved), the lag from 0 to `max_lag_ns`
 /// (to 1 ms, coarse to fine; the goal linearly interpolated) with the
 /// smallest variance of the difference on that axis (an offset between
 /// object and goal, such as a grasp that slipped, does not count) is found, and that axis's
@@ -27,6 +34,9 @@ const COARSE_NS: u64 = 5_000_000;
 /// the best lag above `max_unexplained` of the object's variance): an axis the
 /// operator does not turn carries only the grasp's leakage and the
 /// estimator's noise, whose best "lag" is anywhere in the search range.
+/// A best lag at the end of the range is not a measurement either: fed
+/// back, it would take the goal to the end of the predicted horizon,
+/// whose far samples the robot then trails further still.
 #[derive(Clone, Debug)]
 pub struct ResponseLag {
     samples: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
@@ -91,10 +101,14 @@ impl ResponseLag {
             self.samples.pop_front();
         }
         self.samples.push_back((t_ns, goal, object));
-        if t_ns >= self.last_fit_ns + self.refit_ns {
+        // Over a short span a goal is nearly a ramp, and a ramp's lag cannot
+        // be told from an offset: fit once half the window is there.
+        let span = t_ns - self.samples.front().map_or(t_ns, |s| s.0);
+        if t_ns >= self.last_fit_ns + self.refit_ns && 2 * span >= self.window_ns {
             self.last_fit_ns = t_ns;
+            let ranges = self.goal_ranges();
             for a in 0..3 {
-                if let Some(l) = self.fit(a) {
+                if let Some(l) = self.fit(a, &ranges) {
                     self.lag_ns[a] = if self.fits[a] == 0 { l } else { 0.5 * (self.lag_ns[a] + l) };
                     self.fits[a] += 1;
                 }
@@ -102,9 +116,20 @@ impl ResponseLag {
         }
     }
 
-    fn fit(&self, axis: usize) -> Option<f64> {
-        let (lo, hi) = self.samples.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
-        if hi - lo < self.min_motion {
+    /// The goal's range on each axis over the window.
+    fn goal_ranges(&self) -> Vector3<f64> {
+        let (lo, hi) = self
+            .samples
+            .iter()
+            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
+        if self.samples.is_empty() { Vector3::zeros() } else { hi - lo }
+    }
+
+    fn fit(&self, axis: usize, ranges: &Vector3<f64>) -> Option<f64> {
+        // An axis the goal hardly moves on next to another (the operator
+        // turns about one; the others carry the grasp's leakage, which the
+        // main motion drives) says nothing about its own lag.
+        if ranges[axis] < self.min_motion || ranges[axis] < MIN_SHARE_OF_MAIN * ranges.max() {
             return None;
         }
         // Coarse to fine: every 5 ms, then every 1 ms around the best (the
@@ -115,6 +140,11 @@ impl ResponseLag {
         let lo = best.saturating_sub(COARSE_NS - 1_000_000);
         let fine = (0..2 * COARSE_NS / 1_000_000 - 1).map(|k| lo + k * 1_000_000).filter(|&l| l <= self.max_lag_ns);
         let (lag, mse) = self.best_of(axis, fine)?;
+        // A best lag at the end of the range is no minimum: the lag is not
+        // identified (the object is not following this goal).
+        if lag + COARSE_NS > self.max_lag_ns {
+            return None;
+        }
         let n = self.samples.len() as f64;
         let mean = self.samples.iter().map(|s| s.2[axis]).sum::<f64>() / n;
         let var = self.samples.iter().map(|s| (s.2[axis] - mean).powi(2)).sum::<f64>() / n;
@@ -234,5 +264,38 @@ mod tests {
             r.push(k * 10_000_000, Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0));
         }
         assert_eq!((r.fits(), r.lag_ns()), (0, 50e6));
+    }
+
+    /// The goal turns about x; its y carries leakage (5 % of x, past
+    /// `min_motion`) that the object shows 150 ms late. Only x is fitted;
+    /// y keeps the guess.
+    #[test]
+    fn an_axis_that_only_leaks_keeps_the_guess() {
+        let mut r = ResponseLag::new(20e6);
+        let x = |t: f64| 0.3 * (2.0 * t).sin();
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            r.push(
+                1_000_000_000 + k * 10_000_000,
+                Vector3::new(x(t), 0.05 * x(t), 0.0),
+                Vector3::new(x(t - 0.03), 0.05 * x(t - 0.15), 0.0),
+            );
+        }
+        let l = r.axis_lag_ns();
+        assert!((l.x - 30e6).abs() < 2e6, "{l}");
+        assert_eq!(l.y, 20e6, "{l}");
+    }
+
+    /// An object 350 ms behind its goal, past the 200 ms searched: the best
+    /// lag in range is at its end, no measurement; the guess stays.
+    #[test]
+    fn a_lag_past_the_range_keeps_the_guess() {
+        let mut r = ResponseLag::new(20e6);
+        let x = |t: f64| 0.3 * (2.0 * t).sin();
+        for k in 0..400u64 {
+            let t = 5.0 + k as f64 * 0.01;
+            r.push(1_000_000_000 + k * 10_000_000, Vector3::new(x(t), 0.0, 0.0), Vector3::new(x(t - 0.35), 0.0, 0.0));
+        }
+        assert_eq!((r.fits(), r.lag_ns()), (0, 20e6));
     }
 }

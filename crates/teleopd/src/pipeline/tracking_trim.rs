@@ -18,15 +18,22 @@ use nalgebra::Vector3;
 /// Step of the coarse lag search (ns).
 const COARSE_NS: i64 = 5_000_000;
 
+/// An axis is fitted only if the intent's range on it is at least this
+/// share of the largest axis's.
+const MIN_SHARE_OF_MAIN: f64 = 0.25;
+
 /// Online estimate, per axis `a` of the rotation vector, of the lag `T_a`
 /// in `object_a(t) ≈ θ_a(t − T_a)` (θ: the operator's estimated intent as
 /// the intents carry it, at their glove stamps), and the trim it drives.
 ///
-/// Both series are kept for `window_ns`. Every `refit_ns`, for each axis
-/// whose intent moved at least `min_motion` in the window, the lag from
+/// Both series are kept for `window_ns`. Every `refit_ns`, once the
+/// objects span half of it, for each axis
+/// whose intent moved at least `min_motion` in the window (and a quarter
+/// of the most any axis moved), the lag from
 /// `min_lag_ns` (a lead) to `max_lag_ns` with the least variance of
 /// `object_a(t) − θ_a(t − T)` (θ interpolated; coarse 5 ms, then 1 ms) is
-/// found; if that variance is at most `max_unexplained` of the object's,
+/// found; if it is inside the range (a best lag at its end is not
+/// identified) and that variance is at most `max_unexplained` of the object's,
 /// the axis's trim moves by `gain · T_a` (an integrator: it settles where
 /// the object no longer trails), kept within ±`max_trim_ns`.
 #[derive(Clone, Debug)]
@@ -105,11 +112,24 @@ impl TrackingTrim {
             return;
         }
         push_bounded(&mut self.objects, (t_ns, rotation), self.window_ns);
-        if t_ns < self.last_fit_ns + self.refit_ns {
+        // Over a short span the intent is nearly a ramp, whose lag cannot be
+        // told from an offset: fit once half the window is there.
+        let span = t_ns - self.objects.front().map_or(t_ns, |s| s.0);
+        if t_ns < self.last_fit_ns + self.refit_ns || 2 * span < self.window_ns {
             return;
         }
         self.last_fit_ns = t_ns;
+        let (lo, hi) = self
+            .intents
+            .iter()
+            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
+        let ranges = hi - lo;
         for a in 0..3 {
+            // An axis the operator hardly turns next to another carries the
+            // grasp's leakage, which the main motion drives: no lag of its own.
+            if ranges[a] < self.min_motion || ranges[a] < MIN_SHARE_OF_MAIN * ranges.max() {
+                continue;
+            }
             if let Some(lag) = self.fit(a) {
                 self.lag_ns[a] = lag;
                 self.trim_ns[a] = (self.trim_ns[a] + self.gain * lag).clamp(-self.max_trim_ns, self.max_trim_ns);
@@ -119,17 +139,15 @@ impl TrackingTrim {
     }
 
     fn fit(&self, axis: usize) -> Option<f64> {
-        let (lo, hi) = self.intents.iter().fold((f64::MAX, f64::MIN), |(l, h), s| (l.min(s.1[axis]), h.max(s.1[axis])));
-        if hi - lo < self.min_motion {
-            return None;
-        }
         let coarse = (self.min_lag_ns / COARSE_NS..=self.max_lag_ns / COARSE_NS).map(|k| k * COARSE_NS);
         let (best, ..) = self.best_of(axis, coarse)?;
         let fine = (best - COARSE_NS..=best + COARSE_NS)
             .step_by(1_000_000)
             .filter(|l| (self.min_lag_ns..=self.max_lag_ns).contains(l));
         let (lag, unexplained) = self.best_of(axis, fine)?;
-        (unexplained <= self.max_unexplained).then_some(lag as f64)
+        // A best lag at an end of the range is no minimum: not identified.
+        let inside = lag - COARSE_NS >= self.min_lag_ns && lag + COARSE_NS <= self.max_lag_ns;
+        (inside && unexplained <= self.max_unexplained).then_some(lag as f64)
     }
 
     /// The lag among `lags` (ns) with the least variance of
@@ -251,5 +269,40 @@ mod tests {
         }
         assert_eq!(r.trim_ns(), Vector3::zeros());
         assert_eq!(r.fits(), 0);
+    }
+
+    /// The operator turns about x; y carries the grasp's leakage (5 % of
+    /// x, past `min_motion`), which the object shows 150 ms late. Only x
+    /// is fitted: leakage the main motion drives has no lag of its own.
+    #[test]
+    fn an_axis_that_only_leaks_is_not_fitted() {
+        let mut r = TrackingTrim::new(0.3);
+        let x = |t: f64| 0.3 * (2.0 * t).sin();
+        for ms in 0..3000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(x(t), 0.05 * x(t), 0.0));
+            }
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(x(t - 0.030), 0.05 * x(t - 0.150), 0.0));
+        }
+        assert!((r.lag_ns().x - 30e6).abs() < 1.5e6, "{}", r.lag_ns());
+        assert_eq!((r.lag_ns().y, r.trim_ns().y), (0.0, 0.0));
+    }
+
+    /// An object 350 ms behind the intent, past the 200 ms the search
+    /// covers: the best lag in the range is at its end, which is no
+    /// measurement, and the trim stays zero rather than run to its limit.
+    #[test]
+    fn a_lag_past_the_range_is_not_measured() {
+        let mut r = TrackingTrim::new(0.3);
+        let x = |t: f64| 0.3 * (2.0 * t).sin();
+        for ms in 0..3000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(x(t), 0.0, 0.0));
+            }
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(x(t - 0.350), 0.0, 0.0));
+        }
+        assert_eq!((r.fits(), r.trim_ns().x), (0, 0.0));
     }
 }
