@@ -1,6 +1,7 @@
 //! Closed-loop evaluation on the Rust plant: for each object, goal
-//! rotations of ±0.3 rad about the palm's x, y and z axes; resolved rate
-//! 20 Hz, impedance 333 Hz, plant 1 kHz (2 kHz substeps).
+//! rotations of ±0.3 rad about the palm's x, y and z axes, with the
+//! daemon's controller (`[slave]` of config/teleopd.toml) and the paper's
+//! (resolved rate 20 Hz); impedance 333 Hz, plant 1 kHz (2 kHz substeps).
 //!
 //! `cargo run -p telehand-controller --release --example closed_loop -- --out docs/controller-closed-loop`
 //! writes `<out>.md` (the table) and `<out>.svg` (error vs time).
