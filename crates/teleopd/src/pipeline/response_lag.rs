@@ -9,9 +9,22 @@ use nalgebra::Vector3;
 /// Step of the coarse lag search (ns).
 const COARSE_NS: u64 = 5_000_000;
 
-/// An axis is fitted only if its goal's range is at least this share of
-/// the largest axis's.
+/// An axis is fitted only if its range is at least this share of the
+/// largest axis's.
 const MIN_SHARE_OF_MAIN: f64 = 0.25;
+
+/// The axes whose series `values` moves enough to fit a lag on: a range of
+/// at least `min_motion` and at least [`MIN_SHARE_OF_MAIN`] of the largest
+/// axis's. An axis that hardly moves next to another (the operator turns
+/// about one; the others carry the grasp's leakage, which the main motion
+/// drives) says nothing about its own lag. Shared by [`ResponseLag`] and
+/// [`super::TrackingTrim`].
+pub(super) fn axes_to_fit<'a>(values: impl Iterator<Item = &'a Vector3<f64>>, min_motion: f64) -> [bool; 3] {
+    let (lo, hi) =
+        values.fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), v| (l.inf(v), h.sup(v)));
+    let range = (hi - lo).map(|r| r.max(0.0));
+    std::array::from_fn(|a| range[a] >= min_motion && range[a] >= MIN_SHARE_OF_MAIN * range.max())
+}
 
 /// Online estimate of the lag `L_a` in `object_a(t) ≈ goal_a(t − L_a)`, per
 /// axis `a` of the rotation vector: a hand turns an object faster about
@@ -106,9 +119,9 @@ impl ResponseLag {
         let span = t_ns - self.samples.front().map_or(t_ns, |s| s.0);
         if t_ns >= self.last_fit_ns + self.refit_ns && 2 * span >= self.window_ns {
             self.last_fit_ns = t_ns;
-            let ranges = self.goal_ranges();
-            for a in 0..3 {
-                if let Some(l) = self.fit(a, &ranges) {
+            let moving = axes_to_fit(self.samples.iter().map(|s| &s.1), self.min_motion);
+            for a in (0..3).filter(|&a| moving[a]) {
+                if let Some(l) = self.fit(a) {
                     self.lag_ns[a] = if self.fits[a] == 0 { l } else { 0.5 * (self.lag_ns[a] + l) };
                     self.fits[a] += 1;
                 }
@@ -116,22 +129,7 @@ impl ResponseLag {
         }
     }
 
-    /// The goal's range on each axis over the window.
-    fn goal_ranges(&self) -> Vector3<f64> {
-        let (lo, hi) = self
-            .samples
-            .iter()
-            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
-        if self.samples.is_empty() { Vector3::zeros() } else { hi - lo }
-    }
-
-    fn fit(&self, axis: usize, ranges: &Vector3<f64>) -> Option<f64> {
-        // An axis the goal hardly moves on next to another (the operator
-        // turns about one; the others carry the grasp's leakage, which the
-        // main motion drives) says nothing about its own lag.
-        if ranges[axis] < self.min_motion || ranges[axis] < MIN_SHARE_OF_MAIN * ranges.max() {
-            return None;
-        }
+    fn fit(&self, axis: usize) -> Option<f64> {
         // Coarse to fine: every 5 ms, then every 1 ms around the best (the
         // squared error is smooth in the lag for a hand's motion); a quarter
         // of the lags, so a fit costs the slave's loop well under a period.

@@ -15,12 +15,10 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 
+use super::response_lag::axes_to_fit;
+
 /// Step of the coarse lag search (ns).
 const COARSE_NS: i64 = 5_000_000;
-
-/// An axis is fitted only if the intent's range on it is at least this
-/// share of the largest axis's.
-const MIN_SHARE_OF_MAIN: f64 = 0.25;
 
 /// Online estimate, per axis `a` of the rotation vector, of the lag `T_a`
 /// in `object_a(t) ≈ θ_a(t − T_a)` (θ: the operator's estimated intent as
@@ -119,17 +117,8 @@ impl TrackingTrim {
             return;
         }
         self.last_fit_ns = t_ns;
-        let (lo, hi) = self
-            .intents
-            .iter()
-            .fold((Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)), |(l, h), s| (l.inf(&s.1), h.sup(&s.1)));
-        let ranges = hi - lo;
-        for a in 0..3 {
-            // An axis the operator hardly turns next to another carries the
-            // grasp's leakage, which the main motion drives: no lag of its own.
-            if ranges[a] < self.min_motion || ranges[a] < MIN_SHARE_OF_MAIN * ranges.max() {
-                continue;
-            }
+        let moving = axes_to_fit(self.intents.iter().map(|s| &s.1), self.min_motion);
+        for a in (0..3).filter(|&a| moving[a]) {
             if let Some(lag) = self.fit(a) {
                 self.lag_ns[a] = lag;
                 self.trim_ns[a] = (self.trim_ns[a] + self.gain * lag).clamp(-self.max_trim_ns, self.max_trim_ns);
@@ -271,6 +260,18 @@ mod tests {
         assert_eq!(r.fits(), 0);
     }
 
+    /// Feeds 3 s: intents every 10 ms at their glove stamps, objects at
+    /// 1 kHz, each a function of time (s).
+    fn feed(r: &mut TrackingTrim, intent: impl Fn(f64) -> Vector3<f64>, object: impl Fn(f64) -> Vector3<f64>) {
+        for ms in 0..3000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, intent(t));
+            }
+            r.push_object(1_000 * MS + ms * MS, object(t));
+        }
+    }
+
     /// The operator turns about x; y carries the grasp's leakage (5 % of
     /// x, past `min_motion`), which the object shows 150 ms late. Only x
     /// is fitted: leakage the main motion drives has no lag of its own.
@@ -278,13 +279,11 @@ mod tests {
     fn an_axis_that_only_leaks_is_not_fitted() {
         let mut r = TrackingTrim::new(0.3);
         let x = |t: f64| 0.3 * (2.0 * t).sin();
-        for ms in 0..3000u64 {
-            let t = ms as f64 * 1e-3;
-            if ms % 10 == 0 {
-                r.push_intent(1_000 * MS + ms * MS, Vector3::new(x(t), 0.05 * x(t), 0.0));
-            }
-            r.push_object(1_000 * MS + ms * MS, Vector3::new(x(t - 0.030), 0.05 * x(t - 0.150), 0.0));
-        }
+        feed(
+            &mut r,
+            |t| Vector3::new(x(t), 0.05 * x(t), 0.0),
+            |t| Vector3::new(x(t - 0.030), 0.05 * x(t - 0.150), 0.0),
+        );
         assert!((r.lag_ns().x - 30e6).abs() < 1.5e6, "{}", r.lag_ns());
         assert_eq!((r.lag_ns().y, r.trim_ns().y), (0.0, 0.0));
     }
@@ -296,13 +295,7 @@ mod tests {
     fn a_lag_past_the_range_is_not_measured() {
         let mut r = TrackingTrim::new(0.3);
         let x = |t: f64| 0.3 * (2.0 * t).sin();
-        for ms in 0..3000u64 {
-            let t = ms as f64 * 1e-3;
-            if ms % 10 == 0 {
-                r.push_intent(1_000 * MS + ms * MS, Vector3::new(x(t), 0.0, 0.0));
-            }
-            r.push_object(1_000 * MS + ms * MS, Vector3::new(x(t - 0.350), 0.0, 0.0));
-        }
+        feed(&mut r, |t| Vector3::new(x(t), 0.0, 0.0), |t| Vector3::new(x(t - 0.350), 0.0, 0.0));
         assert_eq!((r.fits(), r.trim_ns().x), (0, 0.0));
     }
 }
