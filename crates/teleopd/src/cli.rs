@@ -113,8 +113,9 @@ pub enum Command {
         /// Only these predictors (comma-separated).
         #[arg(long, value_delimiter = ',')]
         predictors: Option<Vec<String>>,
-        /// Only these operators (comma-separated profile names; a
-        /// personalised one as `hesitant#2034`).
+        /// Only these operators (comma-separated): a named profile
+        /// (`fast`), or a personalised one with any seed (`fast#77`; the
+        /// dataset's spread, so `hesitant#2034` is its test operator).
         #[arg(long, value_delimiter = ',')]
         operators: Option<Vec<String>>,
     },

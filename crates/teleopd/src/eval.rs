@@ -25,7 +25,7 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow};
 use nalgebra::Vector3;
 use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Operator, OperatorProfile, Shape, Split, TaskSpec};
 use telehand_intent::Binding;
@@ -94,6 +94,50 @@ pub fn operators() -> Vec<OperatorProfile> {
             .map(|(_, p)| p.clone()),
     );
     v
+}
+
+/// An operator by name: a named profile (`fast`), or a personalised one
+/// (`fast#77`: [`OperatorProfile::personalised`] with seed 77 and the
+/// dataset's spread, so `hesitant#2034` is the dataset's test operator).
+/// Any seed is allowed, which makes operators outside the grid (and every
+/// dataset) reproducible from the command line.
+pub fn operator_by_name(name: &str) -> Result<OperatorProfile> {
+    let known = || OperatorProfile::named().into_iter().map(|p| p.name).collect::<Vec<_>>().join(", ");
+    let (base, seed) = match name.split_once('#') {
+        Some((base, seed)) => {
+            let seed = seed.parse::<u64>().map_err(|e| {
+                anyhow!("operator {name:?}: the part after '#' must be a seed (an unsigned integer): {e}")
+            })?;
+            (base, Some(seed))
+        }
+        None => (name, None),
+    };
+    let profile = OperatorProfile::by_name(base)
+        .ok_or_else(|| anyhow!("operator {name:?}: unknown profile {base:?}, expected one of {}", known()))?;
+    Ok(match seed {
+        Some(seed) => profile.personalised(seed, DatasetSpec::default().spread),
+        None => profile,
+    })
+}
+
+/// The seed of one run: from the operator's and the object's places in the
+/// full grid ([`operators`], [`OBJECTS`]) and the axis, so a run keeps its
+/// seed (and its figures) in any sub-grid (`--quick`, `--operators`).
+/// Operators outside the roster take a slot from their name.
+pub fn run_seed(operator: &str, object: &str, axis: Axis) -> u64 {
+    let roster = operators();
+    let i = roster.iter().position(|p| p.name == operator).map_or_else(
+        || {
+            // FNV-1a of the name, past the roster's slots.
+            let h = operator
+                .bytes()
+                .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+            roster.len() as u64 + h % 10_000
+        },
+        |i| i as u64,
+    );
+    let j = OBJECTS.iter().position(|o| o.key == object).unwrap_or(OBJECTS.len()) as u64;
+    1000 + 97 * i + 13 * j + axis.index() as u64
 }
 
 /// One run of the grid.
@@ -411,8 +455,8 @@ pub fn grid(
 ) -> Vec<RunSpec> {
     let mut v = Vec::new();
     let mut push = |variant: Variant, link: &str, predictor: &str| {
-        for (i, op) in operators.iter().enumerate() {
-            for (j, obj) in objects.iter().enumerate() {
+        for op in operators {
+            for obj in objects {
                 for axis in Axis::ALL {
                     v.push(RunSpec {
                         operator: op.clone(),
@@ -422,7 +466,7 @@ pub fn grid(
                         predictor: predictor.to_string(),
                         variant,
                         duration_s,
-                        seed: 1000 + 97 * i as u64 + 13 * j as u64 + axis.index() as u64,
+                        seed: run_seed(&op.name, obj.key, axis),
                     });
                 }
             }
@@ -676,15 +720,7 @@ pub fn main(
     let mut predictors = predictors;
     predictors.dedup();
     let ops: Vec<OperatorProfile> = match &only.operators {
-        Some(names) => {
-            for n in names {
-                if !all_ops.iter().any(|p| &p.name == n) {
-                    let known: Vec<&str> = all_ops.iter().map(|p| p.name.as_str()).collect();
-                    bail!("--operators: unknown operator {n:?}, expected some of {}", known.join(", "));
-                }
-            }
-            ops.into_iter().filter(|p| names.contains(&p.name)).collect()
-        }
+        Some(names) => names.iter().map(|n| operator_by_name(n)).collect::<Result<_>>().context("--operators")?,
         None => ops,
     };
     let links: Vec<&str> = match &only.links {
@@ -751,4 +787,105 @@ pub fn main(
     print!("{md}");
     eprintln!("wrote {}, {}, {}", output.display(), csv_path.display(), traces_path.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth move-and-hold signal (rad) and its samples at `rate` Hz.
+    fn signal(rate: f64, from: f64, to: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..((to - from) * rate) as usize).map(|i| from + i as f64 / rate).collect();
+        let u = t.iter().map(|&t| 0.4 * (1.3 * t).sin() + 0.2 * (0.5 * t).cos().powi(3)).collect();
+        (t, u)
+    }
+
+    #[test]
+    fn the_fit_recovers_a_known_gain_lag_and_offset() {
+        let (t_u, u) = signal(100.0, 0.0, 8.0);
+        // The object: 0.85 · u(t − 37 ms) + 0.05, sampled at 333 Hz on its
+        // own clock (the analytic signal, not an interpolation of u).
+        let (t_o, _) = signal(333.0, 0.5, 7.5);
+        let o: Vec<f64> = t_o
+            .iter()
+            .map(|&t| {
+                let s = t - 0.037;
+                0.85 * (0.4 * (1.3 * s).sin() + 0.2 * (0.5 * s).cos().powi(3)) + 0.05
+            })
+            .collect();
+        let (k, lag_ms, c) = fit_gain_lag(&t_u, &u, &t_o, &o);
+        assert!((k - 0.85).abs() < 1e-3, "gain {k}");
+        assert_eq!(lag_ms, 37.0);
+        assert!((c - 0.05).abs() < 1e-3, "offset {c}");
+        // A lead (negative lag) is found too.
+        let o_early: Vec<f64> = t_o
+            .iter()
+            .map(|&t| 1.1 * (0.4 * (1.3 * (t + 0.02)).sin() + 0.2 * (0.5 * (t + 0.02)).cos().powi(3)))
+            .collect();
+        let (k, lag_ms, _) = fit_gain_lag(&t_u, &u, &t_o, &o_early);
+        assert!((k - 1.1).abs() < 1e-3, "gain {k}");
+        assert_eq!(lag_ms, -20.0);
+    }
+
+    #[test]
+    fn the_fit_of_too_few_samples_is_nan_not_a_number_made_up() {
+        let (k, lag, c) = fit_gain_lag(&[0.0], &[1.0], &[0.0, 1.0], &[1.0, 2.0]);
+        assert!(k.is_nan() && lag.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn a_personalised_operator_by_name_is_the_datasets_own() {
+        let spec = DatasetSpec::default();
+        let roster = spec.roster();
+        for want in roster.iter().filter(|p| ["hesitant#2034", "tremor#2035", "steady#2024"].contains(&p.name.as_str()))
+        {
+            let got = operator_by_name(&want.name).unwrap();
+            assert_eq!(format!("{got:?}"), format!("{want:?}"));
+        }
+        // Any seed, and a named profile as it is.
+        assert_eq!(operator_by_name("fast#77").unwrap().name, "fast#77");
+        assert_ne!(
+            format!("{:?}", operator_by_name("fast#77").unwrap()),
+            format!("{:?}", operator_by_name("fast#78").unwrap())
+        );
+        assert_eq!(
+            format!("{:?}", operator_by_name("slow").unwrap()),
+            format!("{:?}", OperatorProfile::by_name("slow").unwrap())
+        );
+    }
+
+    #[test]
+    fn a_bad_operator_name_says_what_is_wrong() {
+        let e = format!("{:#}", operator_by_name("nobody").unwrap_err());
+        assert!(e.contains("\"nobody\"") && e.contains("unknown profile") && e.contains("large-amplitude"), "{e}");
+        let e = format!("{:#}", operator_by_name("fast#soon").unwrap_err());
+        assert!(e.contains("fast#soon") && e.contains("seed"), "{e}");
+        let e = format!("{:#}", operator_by_name("quick#3").unwrap_err());
+        assert!(e.contains("\"quick\""), "{e}");
+    }
+
+    #[test]
+    fn a_run_keeps_its_seed_in_any_sub_grid() {
+        let all = operators();
+        let full = grid(&all, &OBJECTS, &["5g"], &["hold"], "hold", &[], 8.0);
+        let fast = OperatorProfile::by_name("fast").unwrap();
+        let o5 = *OBJECTS.iter().find(|o| o.key == "O5").unwrap();
+        let sub = grid(&[fast], &[o5], &["5g"], &["hold"], "hold", &[], 8.0);
+        assert_eq!(sub.len(), 3);
+        for s in &sub {
+            let f =
+                full.iter().find(|f| f.operator.name == "fast" && f.object.key == "O5" && f.axis == s.axis).unwrap();
+            assert_eq!(f.seed, s.seed);
+        }
+        // Every run of the full grid has its own seed.
+        let mut seeds: Vec<u64> = full.iter().map(|s| s.seed).collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        assert_eq!(seeds.len(), full.len());
+        // An operator outside the roster gets a slot of its own, the same
+        // every time.
+        let a = run_seed("fast#77", "O1", Axis::X);
+        assert_eq!(a, run_seed("fast#77", "O1", Axis::X));
+        assert!(full.iter().all(|s| s.seed != a));
+    }
 }
