@@ -24,10 +24,6 @@ from telehand.sim.objects import by_key  # noqa: E402
 from telehand.sim.pipeline import MUJOCO_CONFIG, operator_seed, pipeline_config, teleoperate  # noqa: E402
 
 
-class GoalNotReached(Exception):
-    """The object did not reach the operator's held goal."""
-
-
 def held_goals(r, k):
     """Per hold of the operator's true rotation turned > 0.1 rad about axis
     `k` (it stays within 10 mrad for 0.3 s or more; the estimated intent is
@@ -64,19 +60,18 @@ def test_teleoperation_over_5g_turns_the_cube_to_the_goal():
         assert abs(achieved - goal) < TOLERANCE and err < TOLERANCE, (goal, achieved, err)
 
 
-@pytest.mark.xfail(
-    raises=GoalNotReached,
-    strict=True,
-    reason="O4 about z does not reach its goal in MuJoCo (docs/sim-objects.md: 0.04 of 0.29 rad; here about 0.1)",
-)
 def test_teleoperation_over_5g_turns_the_cube_to_the_goal_about_z():
+    # About z the thumb opposes index and middle along the turn's axis: only
+    # their sideways pushes, at their lever about z, turn the cube against
+    # the contacts' torsional friction. The by-shape grasp spreads them wide
+    # for it; with the default's narrow spread the cube stayed about 0.1 of
+    # 0.29 rad short (docs/sim-objects.md of before).
     r = teleoperate("O4", "z", duration=4.0, predictor="attention-cnn", link="5g", seed=3)
     check_link(r)
     ends = held_goals(r, 2)
     assert len(ends) >= 1, "the operator held no rotation about z"
     for goal, achieved, err in ends:
-        if abs(achieved - goal) >= TOLERANCE or err >= TOLERANCE:
-            raise GoalNotReached(f"intent {goal:+.3f} rad, object {achieved:+.3f} rad, error {err:.3f} rad")
+        assert abs(achieved - goal) < TOLERANCE and err < TOLERANCE, (goal, achieved, err)
 
 
 def test_deterministic_and_prediction_beats_holding():

@@ -64,31 +64,92 @@ impl GraspSpec {
     }
 }
 
+/// How far the by-shape grasps ([`GraspSpec::for_shape`]) spread the index
+/// and middle contacts across the palm (±y): their offset from the object's
+/// centre as a share of its half-width there (a cube's half side, a
+/// sphere's or a cylinder's radius).
+pub const WIDE_TRIPOD_SPREAD: f64 = 0.8;
+
 impl GraspSpec {
-    /// The tripod for round objects (spheres, cylinders): the object 10 mm
-    /// nearer the palm (−x), the index and middle contacts turned toward
-    /// +x (direction x component 0.3) and the thumb's straight up (0).
-    /// The default tripod touches from slightly −x (every inward normal
-    /// has a +x part): a cube's flat faces do not mind, but on soft,
-    /// slipping contacts (MuJoCo's, a real hand's) it squeezes a ball or a
-    /// cylinder out of the hand (docs/sim-objects.md: 23 of 24 round-object
-    /// runs dropped with it, 1 with this one).
-    pub fn round_tripod(object: ObjectModel) -> Self {
+    /// The grasp planned for the object's shape (`slave.grasp = "by-shape"`):
+    /// [`GraspSpec::wide_cube_tripod`] for cubes, [`GraspSpec::round_tripod`]
+    /// for spheres and cylinders. Both are built for soft, slipping
+    /// contacts (MuJoCo's, a real hand's); the default
+    /// [`GraspSpec::tripod`] is the Rust plant's, whose contacts stick.
+    pub fn for_shape(object: ObjectModel) -> Self {
+        match object.shape {
+            ObjectShape::Cube { .. } => Self::wide_cube_tripod(object),
+            _ => Self::round_tripod(object),
+        }
+    }
+
+    /// The default tripod with index and middle spread wide across the top
+    /// face ([`WIDE_TRIPOD_SPREAD`] of the half side each way).
+    ///
+    /// The thumb opposes index and middle along the palm's z, so a turn
+    /// about z spins every contact about its normal. Only the index's and
+    /// middle's sideways pushes, at their lever about z (their y offset from
+    /// the centre), can overcome the contacts' torsional friction. The
+    /// default's offset (0.45 of the half side) leaves a cube about z
+    /// 300-490 ms behind the operator in MuJoCo (docs/fidelity-mujoco.md).
+    pub fn wide_cube_tripod(object: ObjectModel) -> Self {
         let mut spec = Self::tripod(object);
-        spec.centre[0] -= 0.01;
         for (finger, direction) in &mut spec.contacts {
-            direction[0] = if *finger == Finger::Thumb { 0.0 } else { 0.3 };
+            if *finger != Finger::Thumb {
+                // The ray (x, y, 1) leaves the top face at y · side / 2.
+                direction[1] = direction[1].signum() * WIDE_TRIPOD_SPREAD * direction[2];
+            }
         }
         spec
     }
 
-    /// [`GraspSpec::round_tripod`] for spheres and cylinders, the default
-    /// [`GraspSpec::tripod`] for cubes.
-    pub fn tripod_for_shape(object: ObjectModel) -> Self {
-        match object.shape {
-            ObjectShape::Cube { .. } => Self::tripod(object),
-            _ => Self::round_tripod(object),
+    /// The tripod for round objects (spheres, cylinders):
+    /// - the object 10 mm nearer the palm (−x), the index and middle
+    ///   contacts turned toward +x (direction x component 0.3) and the
+    ///   thumb's straight up (0). The default tripod touches from slightly
+    ///   −x (every inward normal has a +x part): on soft, slipping contacts
+    ///   that squeezes a ball out of the hand (docs/sim-objects.md: 23 of
+    ///   24 round-object runs dropped with it);
+    /// - a cylinder lies across the fingers (its axis along the palm's y,
+    ///   as in the default) when the spread contacts, and the fingertip
+    ///   spheres on them, fit within its length: [`WIDE_TRIPOD_SPREAD`] of
+    ///   the radius plus the tip radius at most half the length. A shorter
+    ///   one lies along the fingers (its axis along the palm's x), so the
+    ///   three fingertips wrap its round section as they wrap a ball's:
+    ///   across, a short cylinder's contacts sit near its rims, and 44-50 mm
+    ///   cylinders as long as wide dropped about every axis. Along the
+    ///   fingers, a long one reaches into the palm (the 70-90 mm cylinders
+    ///   of docs/sim-objects.md dropped or stalled on 7 of their 12 runs);
+    /// - index and middle spread wide, [`WIDE_TRIPOD_SPREAD`] of the radius
+    ///   each way across the palm, for the lever about z that
+    ///   [`GraspSpec::wide_cube_tripod`] explains.
+    pub fn round_tripod(object: ObjectModel) -> Self {
+        let mut spec = Self::tripod(object);
+        spec.centre[0] -= 0.01;
+        // Index and middle point along (0.3, ±y, 1); y puts the contact
+        // `s` of the radius off the centre across the palm. On a ball the
+        // ray leaves at r (0.3, y, 1) / |(0.3, y, 1)|; on a cylinder across
+        // the fingers where its x-z part reaches r (y r / |(0.3, 1)|); on
+        // one along them where its y-z part does (y r / |(y, 1)|).
+        let s = WIDE_TRIPOD_SPREAD;
+        let xz = (1.0f64 + 0.3 * 0.3).sqrt();
+        let y = match object.shape {
+            ObjectShape::Cylinder { radius, height } if s * radius + spec.tip_radius <= 0.5 * height => s * xz,
+            ObjectShape::Cylinder { .. } => {
+                spec.orientation = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
+                s / (1.0 - s * s).sqrt()
+            }
+            _ => s * xz / (1.0 - s * s).sqrt(),
+        };
+        for (finger, direction) in &mut spec.contacts {
+            if *finger == Finger::Thumb {
+                direction[0] = 0.0;
+            } else {
+                direction[0] = 0.3;
+                direction[1] = direction[1].signum() * y;
+            }
         }
+        spec
     }
 }
 

@@ -80,7 +80,7 @@ pub use controller_config::ControllerConfig;
 pub use error::{ControllerError, Result};
 pub use finger::Finger;
 pub use finger_chain::FingerChain;
-pub use grasp::{Grasp, GraspSpec, TIP_RADIUS};
+pub use grasp::{Grasp, GraspSpec, TIP_RADIUS, WIDE_TRIPOD_SPREAD};
 pub use grasp_force_config::{GraspForceConfig, GraspForceMethod};
 pub use grasp_force_solver::{GraspForceSolver, min_norm_contact_forces};
 pub use grasp_force_status::GraspForceStatus;

@@ -47,13 +47,13 @@ HOLD_MIN = 0.3
 HOLD_EPS = 0.01
 
 def grasp_spec(obj: SimObject, inset: float = INSET) -> dict:
-    """The simulation's grasp of `obj` (a ``Grasp.build`` spec): the
-    controller's default tripod for cubes, its round-object tripod
-    (``Grasp.round_tripod_spec``: touching from +x, the object 10 mm nearer
-    the palm) for spheres and cylinders, as the daemon's
-    ``slave.grasp = "by-shape"`` plans them."""
+    """The simulation's grasp of `obj` (a ``Grasp.build`` spec): the grasp
+    the daemon's ``slave.grasp = "by-shape"`` plans (``Grasp.for_shape_spec``:
+    a wide tripod on a cube; on a sphere or cylinder the round-object
+    tripod, touching from +x, the object 10 mm nearer the palm, a cylinder
+    along the fingers)."""
     model = obj.object_model(inset)
-    return th.Grasp.tripod_spec(model) if obj.shape == "cube" else th.Grasp.round_tripod_spec(model)
+    return th.Grasp.for_shape_spec(model)
 
 
 def operator_goal(obj: SimObject, axis: str, duration: float, seed: int = 0, profile: str = "steady"):
@@ -149,8 +149,9 @@ def table(results: list[Result], duration: float, wall: float) -> str:
         f"({wall:.0f} s on this machine).",
         "",
         "The Allegro hand (urdf/allegro_hand_right.urdf, fixed base, gravity along the fingers) holds each object in a "
-        "tripod grasp (thumb, index, middle; the controller's default for cubes, the round-object variant of "
-        "`evaluate.grasp_spec` for spheres and cylinders) and rotates it about the palm-frame x, y and z axes toward the "
+        "tripod grasp (thumb, index, middle; the daemon's `slave.grasp = \"by-shape\"`, `GraspSpec::for_shape`: "
+        "index and middle spread wide across the palm, and for spheres and cylinders touching from +x with the "
+        "object 10 mm nearer the palm, a cylinder lying along the fingers) and rotates it about the palm-frame x, y and z axes toward the "
         "synthetic operator's goal (profile `steady`, its true object rotation, move-and-wait with the paper's human "
         f"profile) for {duration:.0f} s. The Rust controller (resolved rate 20 Hz, impedance 333 Hz, grasp forces) runs "
         "through the bindings at 1 kHz on MuJoCo's joint state and the simulated object pose (the paper's camera T); "

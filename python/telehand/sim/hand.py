@@ -44,7 +44,7 @@ class TorqueHand:
     plans on it (`inset` m inside the surface). `start_q`: these URDF
     joints start at these angles instead of the grasp's (a real hand as it
     was left). `grasp`: the slave's `slave.grasp`, "tripod" (every shape)
-    or "by-shape" (the round-object tripod for spheres and cylinders)."""
+    or "by-shape" (the grasp planned for the shape, `Grasp.for_shape_spec`)."""
 
     def __init__(
         self,
@@ -57,8 +57,7 @@ class TorqueHand:
         if grasp not in ("tripod", "by-shape"):
             raise ValueError(f"slave.grasp: must be \"tripod\" or \"by-shape\", got {grasp!r}")
         obj, model = slave_object(shape, size, inset)
-        round_object = grasp == "by-shape" and shape != "cube"
-        spec = th.Grasp.round_tripod_spec(model) if round_object else th.Grasp.tripod_spec(model)
+        spec = th.Grasp.for_shape_spec(model) if grasp == "by-shape" else th.Grasp.tripod_spec(model)
         self.sim = Simulation(obj, grasp_spec=spec, solref=(0.002, 1.0))
         m = self.sim.scene.model
         b = self.sim.scene.obj_body

@@ -55,9 +55,10 @@ impl ClockKind {
 pub enum GraspKind {
     /// The controller's default tripod for every shape.
     Tripod,
-    /// The round-object tripod for spheres and cylinders, the default for
-    /// cubes (`telehand_controller::GraspSpec::tripod_for_shape`): for
-    /// soft, slipping contacts (MuJoCo's, a real hand's).
+    /// The grasp planned for the shape
+    /// (`telehand_controller::GraspSpec::for_shape`): a wide tripod on a
+    /// cube, the round-object tripod on a sphere or cylinder; for soft,
+    /// slipping contacts (MuJoCo's, a real hand's).
     ByShape,
 }
 
@@ -109,7 +110,8 @@ pub struct SlaveConfig {
     #[serde(default)]
     pub grasp_inset_m: f64,
     /// "tripod": the controller's default tripod for every shape;
-    /// "by-shape": the round-object tripod for spheres and cylinders.
+    /// "by-shape": the grasp planned for the shape (a wide tripod on a
+    /// cube, the round-object tripod on a sphere or cylinder).
     #[serde(default = "default_grasp")]
     pub grasp: GraspKind,
     /// The robot's response lag (goal to object) that the delay

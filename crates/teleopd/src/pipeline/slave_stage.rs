@@ -115,7 +115,7 @@ impl SlaveStage {
         let object = object_model(config.shape, config.size_m, config.grasp_inset_m);
         let spec = match config.grasp {
             GraspKind::Tripod => GraspSpec::tripod(object),
-            GraspKind::ByShape => GraspSpec::tripod_for_shape(object),
+            GraspKind::ByShape => GraspSpec::for_shape(object),
         };
         let grasp = Grasp::build(&model, &spec).context("grasp")?;
         let mut cc: ControllerConfig = config.controller.clone();
