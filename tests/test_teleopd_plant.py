@@ -118,7 +118,9 @@ def grasp_pose():
              **tomllib.loads((ROOT / "config" / "teleopd-mujoco.toml").read_text()).get("slave", {})}
     _, model = slave_object(slave["shape"], slave["size_m"], slave.get("grasp_inset_m", 0.0))
     hand = th.Model.from_urdf(th.ALLEGRO_URDF)
-    return np.array(th.Grasp.tripod(hand, model).q_ref), slave
+    by_shape = slave.get("grasp", "tripod") == "by-shape"
+    spec = th.Grasp.for_shape_spec(model) if by_shape else th.Grasp.tripod_spec(model)
+    return np.array(th.Grasp.build(hand, spec).q_ref), slave
 
 
 def test_safe_start_refuses_a_hand_far_from_the_start_pose(tmp_path, teleopd):
