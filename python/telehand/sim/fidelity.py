@@ -111,10 +111,10 @@ def main(argv: list[str] | None = None) -> None:
             "`telehand.sim.hand`), in the grasp the slave plans (`slave.grasp = \"by-shape\"`, `GraspSpec::for_shape`: index and middle "
             "spread wide across the palm, 0.8 of the object's half-width each way, for the lever a turn about z "
             "needs against the contacts' torsional friction; spheres and cylinders touched from +x with the object "
-            "10 mm nearer the palm, a cylinder lying along the fingers). With the default tripod for every shape, "
+            "10 mm nearer the palm, a cylinder as long as wide lying along the fingers). With the default tripod for every shape, "
             "every cylinder and sphere left the grasp (8 of 36 runs held and reached every hold, 24 dropped); with "
-            "the narrower by-shape grasp of before (index and middle 0.45 apart, cylinders across the fingers) 15 "
-            "of 36 did, 10 dropped, and cubes about z lagged 220-490 ms."
+            "the narrower by-shape grasp of before (index and middle 0.45 of the half-width to either side, cylinders across the fingers) 15 "
+            "of 36 did, 10 dropped, and cubes about z lagged 235-490 ms."
         ),
         "",
         f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
