@@ -86,12 +86,19 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--profile", default="steady")
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
     args = ap.parse_args(argv)
-    objs = [o.key for o in OBJECTS] if args.objects == "all" else args.objects.split(",")
+    keys = [o.key for o in OBJECTS]
+    objs = keys if args.objects == "all" else args.objects.split(",")
+    unknown = [k for k in objs if k not in keys]
+    if unknown:
+        ap.error(f"--objects: unknown {', '.join(unknown)} (the objects are {', '.join(keys)})")
     started = time.time()
     rows = []
-    for i, key in enumerate(objs):
+    for key in objs:
         for j, axis in enumerate(AXES):
-            rows.append(score(key, axis, args.duration, args.predictor, args.link, args.profile, seed=31 * i + j))
+            # The seed from the object's place in the catalogue, so a subset
+            # reproduces the full table's rows.
+            seed = 31 * keys.index(key) + j
+            rows.append(score(key, axis, args.duration, args.predictor, args.link, args.profile, seed=seed))
             print(rows[-1], flush=True)
     took = time.time() - started
     full = [r for r in rows if not r["dropped"] and r["holds"] > 0 and r["holds_reached"] == r["holds"]]
