@@ -60,6 +60,28 @@ impl ObjectShape {
         }
     }
 
+    /// The outward unit normal of the surface where it is nearest to `p`, a
+    /// point outside the solid (its own frame): the direction from the
+    /// solid's closest point to `p`. A point inside (or on the surface)
+    /// takes the normal where the ray from the centre through it leaves.
+    pub fn normal_towards(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let closest = match *self {
+            ObjectShape::Sphere { radius } => {
+                let n = p.norm();
+                if n > radius { p * (radius / n) } else { *p }
+            }
+            ObjectShape::Cube { side } => p.map(|x| x.clamp(-0.5 * side, 0.5 * side)),
+            ObjectShape::Cylinder { radius, height } => {
+                let rxy = (p.x * p.x + p.y * p.y).sqrt();
+                let s = if rxy > radius { radius / rxy } else { 1.0 };
+                Vector3::new(p.x * s, p.y * s, p.z.clamp(-0.5 * height, 0.5 * height))
+            }
+        };
+        let d = p - closest;
+        let n = d.norm();
+        if n > 1e-9 { d / n } else { self.ray_exit(p).1 }
+    }
+
     /// The rotational inertia of a solid of this shape and `mass` about its
     /// centre, in its own frame (kg·m²).
     pub fn inertia(&self, mass: f64) -> Matrix3<f64> {
@@ -92,5 +114,35 @@ impl ObjectShape {
             ObjectShape::Cylinder { radius, height } => ok(radius) && ok(height),
             ObjectShape::Sphere { radius } => ok(radius),
         }
+    }
+}
+
+#[cfg(test)]
+mod normal_tests {
+    use super::*;
+
+    fn close(a: Vector3<f64>, b: Vector3<f64>) -> bool {
+        (a - b).norm() < 1e-12
+    }
+
+    #[test]
+    fn the_normal_towards_a_point_is_the_nearest_surfaces() {
+        let s = 1.0 / 2f64.sqrt();
+        let ball = ObjectShape::Sphere { radius: 0.03 };
+        assert!(close(ball.normal_towards(&Vector3::new(0.0, 0.04, 0.04)), Vector3::new(0.0, s, s)));
+        let cube = ObjectShape::Cube { side: 0.05 };
+        // Over a face (anywhere above it), over an edge, at a corner.
+        assert!(close(cube.normal_towards(&Vector3::new(0.02, -0.024, 0.037)), Vector3::z()));
+        assert!(close(cube.normal_towards(&Vector3::new(0.0, 0.035, 0.035)), Vector3::new(0.0, s, s)));
+        let corner = cube.normal_towards(&Vector3::new(0.03, 0.03, 0.03));
+        assert!(close(corner, Vector3::repeat(1.0 / 3f64.sqrt())));
+        let cylinder = ObjectShape::Cylinder { radius: 0.02, height: 0.06 };
+        // Beside the round side (radial, whatever the height within it),
+        // above a cap, beyond a rim.
+        assert!(close(cylinder.normal_towards(&Vector3::new(0.0, -0.03, 0.029)), -Vector3::y()));
+        assert!(close(cylinder.normal_towards(&Vector3::new(0.01, 0.005, 0.04)), Vector3::z()));
+        assert!(close(cylinder.normal_towards(&Vector3::new(0.03, 0.0, 0.04)), Vector3::new(s, 0.0, s)));
+        // A point inside falls back to the ray from the centre.
+        assert!(close(cube.normal_towards(&Vector3::new(0.001, 0.0, 0.0)), Vector3::x()));
     }
 }

@@ -1,12 +1,13 @@
 //! The resolved-rate loop: the paper's Algorithm 1.
 
 use nalgebra::{DMatrix, Vector3};
-use telehand_kinematics::spatial::{Se3, so3::log_so3};
+use telehand_kinematics::spatial::{Se3, skew, so3::log_so3};
 use telehand_kinematics::{Data, Model, frames_forward_kinematics};
 
 use crate::error::{ControllerError, Result, check_finite, check_len};
 use crate::finger_chain::{FingerChain, adaptive_damping, damped_solve};
 use crate::grasp::Grasp;
+use crate::object_shape::ObjectShape;
 use crate::resolved_rate_config::ResolvedRateConfig;
 use crate::resolved_rate_output::ResolvedRateOutput;
 
@@ -32,6 +33,10 @@ pub struct ResolvedRate {
     mid: Vec<f64>,
     qdot: Vec<f64>,
     out: ResolvedRateOutput,
+    /// The object's shape and the fingertip radius, for the contact points
+    /// ([`ResolvedRateConfig::rolling_contacts`]).
+    shape: ObjectShape,
+    tip_radius: f64,
 }
 
 impl ResolvedRate {
@@ -60,6 +65,8 @@ impl ResolvedRate {
             vmax,
             mid,
             qdot: vec![0.0; nv],
+            shape: grasp.object.shape,
+            tip_radius: grasp.tip_radius,
             out,
         })
     }
@@ -149,8 +156,20 @@ impl ResolvedRate {
         for chain in &self.chains {
             // $_RH = J_o $_o: v_i = v_o + ω_o × (p_i − p_o).
             let p = chain.tip_position(&self.data);
-            let mut vi = v + w.cross(&(p - object.translation));
             let mut j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
+            let mut vi = if c.rolling_contacts {
+                // The contact point c, a tip radius from the tip centre
+                // toward the object's nearest surface; the finger-fixed
+                // point there moves with `J_v + ω_f × (c − p)`.
+                let local = object.rotation.transpose() * (p - object.translation);
+                let normal = object.rotation * self.shape.normal_towards(&local);
+                let contact = p - normal * self.tip_radius;
+                let j_w = self.jbuf.fixed_view::<3, 4>(3, 0).into_owned();
+                j -= skew(&(contact - p)) * j_w;
+                v + w.cross(&(contact - object.translation))
+            } else {
+                v + w.cross(&(p - object.translation))
+            };
             // Joint limits by active set: a joint this step would carry past
             // its limit goes only as far as the limit and leaves the solve;
             // the finger's other joints (four for three tip directions) make

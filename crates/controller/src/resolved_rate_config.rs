@@ -37,6 +37,16 @@ pub struct ResolvedRateConfig {
     /// so no finger curls into a limit it then cannot leave. The paper has
     /// none (0).
     pub null_space_gain: f64,
+    /// Move each finger's contact point with the object, not its fingertip
+    /// sphere's centre: the finger-fixed point where the sphere touches
+    /// the object's surface gets the object's velocity there,
+    /// `(J_v − [c − p_tip]× J_ω) q̇ = v + ω × (c − p_o)`. That is the
+    /// kinematics of fingertips that roll on the object (MuJoCo's contacts,
+    /// which resist spin but not rolling; a real hand's hard fingertips).
+    /// Moving the tip centres with the object (false, the paper's) treats
+    /// them as glued to it, which over a rolling contact turns a ball
+    /// further than asked.
+    pub rolling_contacts: bool,
 }
 
 impl Default for ResolvedRateConfig {
@@ -53,6 +63,7 @@ impl Default for ResolvedRateConfig {
             position_margin: 0.01,
             feed_forward: false,
             null_space_gain: 0.0,
+            rolling_contacts: false,
         }
     }
 }

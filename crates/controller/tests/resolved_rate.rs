@@ -185,3 +185,46 @@ fn a_joint_on_its_limit_leaves_the_solve_and_the_finger_still_follows() {
     }
     assert!(checked > 0, "no direction pushed the distal joint onto its limit");
 }
+
+/// With `rolling_contacts`, each finger moves its contact point with the
+/// object: the finger-fixed point where its tip sphere touches the ball
+/// (the grasp's own contact, placed by the grasp builder, carried through
+/// the finger's forward kinematics) moves by `ω × (c − p_o)`, the object's
+/// rigid motion there. Without it, the tip centre does, and the contact
+/// point moves otherwise.
+#[test]
+fn rolling_contacts_move_each_contact_point_with_the_object() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let object = grasp.reference_pose;
+    let w = Vector3::new(0.02, -0.03, 0.05);
+    let goal = Se3::new(exp_so3(&w) * object.rotation, object.translation);
+    let mut data = Data::new(&model);
+    frames_forward_kinematics(&model, &mut data, &grasp.q_ref).unwrap();
+    for rolling in [true, false] {
+        let cfg = ResolvedRateConfig { rolling_contacts: rolling, ..undamped() };
+        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
+        let q0 = rr.output().q_des.clone();
+        let out = rr.step(&model, &grasp.q_ref, &object, &goal, 1.0).unwrap().clone();
+        let wv = out.orientation_error_world;
+        // The joint step per unit time (η = 1, dt = 1), applied a little.
+        let s = 1e-5;
+        let q1: Vec<f64> = (0..model.nv).map(|i| grasp.q_ref[i] + s * (out.q_des[i] - q0[i])).collect();
+        let mut moved = Data::new(&model);
+        frames_forward_kinematics(&model, &mut moved, &q1).unwrap();
+        let mut worst: f64 = 0.0;
+        for c in &grasp.contacts {
+            let chain = FingerChain::new(&model, c.finger).unwrap();
+            let contact = object.transform_point(&c.point);
+            let on_finger = data.omf[chain.tip].inverse().transform_point(&contact);
+            let velocity = (moved.omf[chain.tip].transform_point(&on_finger) - contact) / s;
+            let rigid = wv.cross(&(contact - object.translation));
+            worst = worst.max((velocity - rigid).norm() / rigid.norm());
+        }
+        if rolling {
+            assert!(worst < 1e-3, "contact point off the object's motion by {worst} (relative)");
+        } else {
+            assert!(worst > 0.05, "the tip-centre model should not move the contact point rigidly ({worst})");
+        }
+    }
+}
