@@ -143,14 +143,6 @@ impl Grasp {
     fn tripod_spec<'py>(py: Python<'py>, object: &ObjectModel) -> PyResult<Bound<'py, PyAny>> {
         config_to(py, &c::GraspSpec::tripod(object.inner))
     }
-    /// The round-object tripod's spec (`GraspSpec::round_tripod`: the
-    /// object 10 mm nearer the palm, index and middle touching from +x and
-    /// spread wide, a cylinder along the fingers), as `tripod_spec` gives
-    /// it.
-    #[staticmethod]
-    fn round_tripod_spec<'py>(py: Python<'py>, object: &ObjectModel) -> PyResult<Bound<'py, PyAny>> {
-        config_to(py, &c::GraspSpec::round_tripod(object.inner))
-    }
     /// The spec of the grasp planned for the object's shape
     /// (`GraspSpec::for_shape`, the daemon's `slave.grasp = "by-shape"`: a
     /// wide tripod on a cube, the round-object tripod on a sphere or

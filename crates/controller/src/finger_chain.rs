@@ -1,6 +1,7 @@
 //! One finger's place in the model.
 
 use nalgebra::{DMatrix, Matrix3, Matrix3x4, Vector3};
+use telehand_kinematics::spatial::skew;
 use telehand_kinematics::{Data, FrameId, Model, ReferenceFrame, frame_chain_jacobian};
 
 use crate::error::{ControllerError, Result};
@@ -64,6 +65,23 @@ impl FingerChain {
     pub fn tip_jacobian(&self, model: &Model, data: &Data, buf: &mut DMatrix<f64>) -> Result<Matrix3x4<f64>> {
         frame_chain_jacobian(model, data, self.tip, ReferenceFrame::LocalWorldAligned, buf.as_view_mut())?;
         Ok(buf.fixed_view::<3, 4>(0, 0).into_owned())
+    }
+
+    /// The 3 x 4 positional Jacobian of the finger-fixed point at `point`
+    /// (world) on the tip's link: `J_v − [point − p_tip]× J_ω`, from the
+    /// last frame placements; `buf` is a 6 x 4 workspace.
+    #[inline]
+    pub fn point_jacobian(
+        &self,
+        model: &Model,
+        data: &Data,
+        point: &Vector3<f64>,
+        buf: &mut DMatrix<f64>,
+    ) -> Result<Matrix3x4<f64>> {
+        frame_chain_jacobian(model, data, self.tip, ReferenceFrame::LocalWorldAligned, buf.as_view_mut())?;
+        let j_v: Matrix3x4<f64> = buf.fixed_view::<3, 4>(0, 0).into_owned();
+        let j_w: Matrix3x4<f64> = buf.fixed_view::<3, 4>(3, 0).into_owned();
+        Ok(j_v - skew(&(point - self.tip_position(data))) * j_w)
     }
 }
 

@@ -91,7 +91,7 @@ impl GraspSpec {
     /// middle's sideways pushes, at their lever about z (their y offset from
     /// the centre), can overcome the contacts' torsional friction. The
     /// default's offset (0.45 of the half side) leaves a cube about z
-    /// 300-490 ms behind the operator in MuJoCo (docs/fidelity-mujoco.md).
+    /// 235-490 ms behind the operator in MuJoCo (docs/fidelity-mujoco.md).
     pub fn wide_cube_tripod(object: ObjectModel) -> Self {
         let mut spec = Self::tripod(object);
         for (finger, direction) in &mut spec.contacts {

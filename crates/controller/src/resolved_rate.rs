@@ -1,7 +1,7 @@
 //! The resolved-rate loop: the paper's Algorithm 1.
 
 use nalgebra::{DMatrix, Vector3};
-use telehand_kinematics::spatial::{Se3, skew, so3::log_so3};
+use telehand_kinematics::spatial::{Se3, so3::log_so3};
 use telehand_kinematics::{Data, Model, frames_forward_kinematics};
 
 use crate::error::{ControllerError, Result, check_finite, check_len};
@@ -155,21 +155,17 @@ impl ResolvedRate {
         let mut smin_all = f64::INFINITY;
         for chain in &self.chains {
             // $_RH = J_o $_o: v_i = v_o + ω_o × (p_i − p_o).
+            // With rolling contacts the point is the contact, a tip radius
+            // from the tip centre toward the object's nearest surface.
             let p = chain.tip_position(&self.data);
-            let mut j = chain.tip_jacobian(model, &self.data, &mut self.jbuf)?;
-            let mut vi = if c.rolling_contacts {
-                // The contact point c, a tip radius from the tip centre
-                // toward the object's nearest surface; the finger-fixed
-                // point there moves with `J_v + ω_f × (c − p)`.
+            let (point, mut j) = if c.rolling_contacts {
                 let local = object.rotation.transpose() * (p - object.translation);
-                let normal = object.rotation * self.shape.normal_towards(&local);
-                let contact = p - normal * self.tip_radius;
-                let j_w = self.jbuf.fixed_view::<3, 4>(3, 0).into_owned();
-                j -= skew(&(contact - p)) * j_w;
-                v + w.cross(&(contact - object.translation))
+                let contact = p - object.rotation * self.shape.normal_towards(&local) * self.tip_radius;
+                (contact, chain.point_jacobian(model, &self.data, &contact, &mut self.jbuf)?)
             } else {
-                v + w.cross(&(p - object.translation))
+                (p, chain.tip_jacobian(model, &self.data, &mut self.jbuf)?)
             };
+            let mut vi = v + w.cross(&(point - object.translation));
             // Joint limits by active set: a joint this step would carry past
             // its limit goes only as far as the limit and leaves the solve;
             // the finger's other joints (four for three tip directions) make
