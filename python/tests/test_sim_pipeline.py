@@ -4,9 +4,9 @@ link -> its slave (the Rust controller) -> the simulated hand.
 
 The object must reach the operator's goal, not merely move: while the
 operator holds a rotation (away from zero), the object's rotation is within
-`evaluate.TOLERANCE` (0.05 rad) of the intent the robot was sent. docs/sim-objects.md shows
-which object × axis pairs do: O4 about x does, O4 about z does not (its
-test is an expected failure that turns into a failure once it does).
+`evaluate.TOLERANCE` (0.05 rad) of the intent the robot was sent
+(docs/fidelity-mujoco.md: every object about every axis, through this
+loop).
 """
 
 import math
@@ -72,6 +72,24 @@ def test_teleoperation_over_5g_turns_the_cube_to_the_goal_about_z():
     assert len(ends) >= 1, "the operator held no rotation about z"
     for goal, achieved, err in ends:
         assert abs(achieved - goal) < TOLERANCE and err < TOLERANCE, (goal, achieved, err)
+
+
+def test_the_cube_follows_the_operator_about_z_with_slip_compensation():
+    # Soft fingertips slip and yield: MuJoCo's cube about z turns by about
+    # half of each commanded rotation, so with the feedforward alone it
+    # trailed the operator by 96-195 ms (eta 4 closes the rest slowly).
+    # Slip compensation measures that share and divides the command by it.
+    # Scored against the operator's true rotation with the fit of
+    # docs/fidelity.md (o(t) = k u(t - L) + c).
+    from telehand.sim.fidelity import fit_gain_lag
+
+    r = teleoperate("O4", "z", duration=6.0, predictor="attention-cnn", link="5g", seed=5)
+    assert not r.summary["dropped"]
+    k, lag_ms = fit_gain_lag(r.t, r.truth[:, 2], r.t, r.achieved[:, 2])
+    assert 0.85 <= k <= 1.15 and lag_ms <= 80, (k, lag_ms)
+    with open(MUJOCO_CONFIG, "rb") as f:
+        rr = tomllib.load(f)["slave"]["controller"]["resolved_rate"]
+    assert rr["slip_compensation_s"] > 0
 
 
 def test_deterministic_and_prediction_beats_holding():

@@ -70,6 +70,18 @@ impl GraspSpec {
 /// sphere's or a cylinder's radius).
 pub const WIDE_TRIPOD_SPREAD: f64 = 0.8;
 
+/// How much nearer the palm (−x) [`GraspSpec::round_tripod`] holds an
+/// object than the default tripod (m): a ball, or a cylinder across the
+/// fingers; a cylinder along them sits [`ALONG_CYLINDER_PALM_SHIFT`] nearer
+/// still.
+pub const ROUND_PALM_SHIFT: f64 = 0.01;
+
+/// The further shift toward the palm of a cylinder lying along the fingers
+/// (m). At [`ROUND_PALM_SHIFT`] alone, MuJoCo's 60 mm cylinder left the
+/// grasp about y and missed holds about z through the whole pipeline; 4
+/// and 8 mm further each held it (docs/fidelity-mujoco.md).
+pub const ALONG_CYLINDER_PALM_SHIFT: f64 = 0.008;
+
 impl GraspSpec {
     /// The grasp planned for the object's shape (`slave.grasp = "by-shape"`):
     /// [`GraspSpec::wide_cube_tripod`] for cubes, [`GraspSpec::round_tripod`]
@@ -104,7 +116,7 @@ impl GraspSpec {
     }
 
     /// The tripod for round objects (spheres, cylinders):
-    /// - the object 10 mm nearer the palm (−x), the index and middle
+    /// - the object [`ROUND_PALM_SHIFT`] nearer the palm (−x), the index and middle
     ///   contacts turned toward +x (direction x component 0.3) and the
     ///   thumb's straight up (0). The default tripod touches from slightly
     ///   −x (every inward normal has a +x part): on soft, slipping contacts
@@ -119,13 +131,14 @@ impl GraspSpec {
     ///   across, a short cylinder's contacts sit near its rims, and 44-50 mm
     ///   cylinders as long as wide dropped about every axis. Along the
     ///   fingers, a long one reaches into the palm (the 70-90 mm cylinders
-    ///   of docs/sim-objects.md dropped or stalled on 7 of their 12 runs);
+    ///   of docs/sim-objects.md dropped or stalled on 7 of their 12 runs),
+    ///   and it sits [`ALONG_CYLINDER_PALM_SHIFT`] nearer the palm still;
     /// - index and middle spread wide, [`WIDE_TRIPOD_SPREAD`] of the radius
     ///   each way across the palm, for the lever about z that
     ///   [`GraspSpec::wide_cube_tripod`] explains.
     pub fn round_tripod(object: ObjectModel) -> Self {
         let mut spec = Self::tripod(object);
-        spec.centre[0] -= 0.01;
+        spec.centre[0] -= ROUND_PALM_SHIFT;
         // Index and middle point along (0.3, ±y, 1); y puts the contact
         // `s` of the radius off the centre across the palm. On a ball the
         // ray leaves at r (0.3, y, 1) / |(0.3, y, 1)|; on a cylinder across
@@ -137,6 +150,7 @@ impl GraspSpec {
             ObjectShape::Cylinder { radius, height } if s * radius + spec.tip_radius <= 0.5 * height => s * xz,
             ObjectShape::Cylinder { .. } => {
                 spec.orientation = [0.0, std::f64::consts::FRAC_PI_2, 0.0];
+                spec.centre[0] -= ALONG_CYLINDER_PALM_SHIFT;
                 s / (1.0 - s * s).sqrt()
             }
             _ => s * xz / (1.0 - s * s).sqrt(),

@@ -10,6 +10,7 @@ use crate::grasp::Grasp;
 use crate::object_shape::ObjectShape;
 use crate::resolved_rate_config::ResolvedRateConfig;
 use crate::resolved_rate_output::ResolvedRateOutput;
+use crate::slip_compensation::SlipCompensation;
 
 /// Algorithm 1: from the object pose `T` and the goal `T_o`, the object
 /// twist, the fingertip twists through `J_o`, joint rates through the damped
@@ -37,6 +38,9 @@ pub struct ResolvedRate {
     /// ([`ResolvedRateConfig::rolling_contacts`]).
     shape: ObjectShape,
     tip_radius: f64,
+    /// The share of each commanded axis the object realises
+    /// ([`ResolvedRateConfig::slip_compensation_s`]).
+    slip: SlipCompensation,
 }
 
 impl ResolvedRate {
@@ -55,6 +59,7 @@ impl ResolvedRate {
         for i in 0..nv {
             out.q_des[i] = grasp.q_ref[i].clamp(lower[i], upper[i]);
         }
+        let slip = SlipCompensation::new(config.slip_compensation_s);
         Ok(Self {
             config,
             chains,
@@ -67,6 +72,7 @@ impl ResolvedRate {
             qdot: vec![0.0; nv],
             shape: grasp.object.shape,
             tip_radius: grasp.tip_radius,
+            slip,
             out,
         })
     }
@@ -81,10 +87,12 @@ impl ResolvedRate {
         &self.out
     }
 
-    /// Sets `q_des` (clamped to the limits) and zeroes `q̇_des`.
+    /// Sets `q_des` (clamped to the limits), zeroes `q̇_des` and forgets the
+    /// measured slip.
     pub fn reset(&mut self, q_des: &[f64]) -> Result<()> {
         check_len("q_des", self.out.q_des.len(), q_des.len())?;
         check_finite("q_des", q_des)?;
+        self.slip.reset();
         for i in 0..q_des.len() {
             self.out.q_des[i] = q_des[i].clamp(self.lower[i], self.upper[i]);
             self.out.qd_des[i] = 0.0;
@@ -96,6 +104,7 @@ impl ResolvedRate {
     pub fn hold(&mut self) -> &ResolvedRateOutput {
         self.out.qd_des.iter_mut().for_each(|v| *v = 0.0);
         self.out.object_twist = [0.0; 6];
+        self.slip.pause();
         &self.out
     }
 
@@ -141,6 +150,10 @@ impl ResolvedRate {
         if c.feed_forward {
             w += goal_rate;
         }
+        // What the object did with the last command, and this one scaled
+        // to make up the share it does not realise.
+        self.slip.update(&object.rotation, dt);
+        w = self.slip.compensate(&w);
         let wn = w.norm();
         if wn > c.max_angular_speed {
             w *= c.max_angular_speed / wn;
@@ -246,6 +259,8 @@ impl ResolvedRate {
         self.out.orientation_error_world = e_world;
         self.out.position_error = goal.translation - object.translation;
         self.out.object_twist = [v.x, v.y, v.z, w.x, w.y, w.z];
+        self.out.realised_share = self.slip.realised();
+        self.slip.sent(&object.rotation, &(w * scale * alpha));
         self.out.min_singular_value = smin_all;
         self.out.limited = limited;
         Ok(&self.out)

@@ -47,6 +47,15 @@ pub struct ResolvedRateConfig {
     /// them as glued to it, which over a rolling contact turns a ball
     /// further than asked.
     pub rolling_contacts: bool,
+    /// Slip compensation (s; 0: off, the paper's). Soft fingertips slip and
+    /// fingers yield under load, so the object turns by only a share `r` of
+    /// the commanded rotation, and the error feedback closes the rest at
+    /// `η`: a moving goal is trailed by `(1 − r)/(r η)`. With a time
+    /// constant here, `r` is measured online per world axis (least squares
+    /// of the object's measured rate on the command that produced it,
+    /// forgetting over this many seconds) and the commanded twist is
+    /// divided by it, within [0.5, 1.5].
+    pub slip_compensation_s: f64,
 }
 
 impl Default for ResolvedRateConfig {
@@ -64,6 +73,7 @@ impl Default for ResolvedRateConfig {
             feed_forward: false,
             null_space_gain: 0.0,
             rolling_contacts: false,
+            slip_compensation_s: 0.0,
         }
     }
 }
@@ -80,7 +90,9 @@ impl ResolvedRateConfig {
             && pos(self.velocity_fraction)
             && self.position_margin >= 0.0
             && self.null_space_gain.is_finite()
-            && self.null_space_gain >= 0.0)
+            && self.null_space_gain >= 0.0
+            && self.slip_compensation_s.is_finite()
+            && self.slip_compensation_s >= 0.0)
         {
             return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
         }

@@ -21,6 +21,11 @@ pub struct ResolvedRateOutput {
     /// The smallest fingertip-Jacobian singular value over the touching
     /// fingers (m).
     pub min_singular_value: f64,
+    /// The share of the commanded object rotation the object realises, per
+    /// world axis, as [`crate::ResolvedRateConfig::slip_compensation_s`]
+    /// measures it (1 where not measured, or off); the command was divided
+    /// by it.
+    pub realised_share: Vector3<f64>,
     /// Whether a velocity or position limit cut the command.
     pub limited: bool,
     /// The first joint (`v` index) whose position limit stopped the step.
@@ -37,6 +42,7 @@ impl ResolvedRateOutput {
             position_error: Vector3::zeros(),
             object_twist: [0.0; 6],
             min_singular_value: 0.0,
+            realised_share: Vector3::repeat(1.0),
             limited: false,
             limiting_joint: None,
         }

@@ -1,7 +1,10 @@
 mod common;
 
 use nalgebra::Vector3;
-use telehand_controller::{Finger, Grasp, GraspSpec, ObjectModel, ObjectShape, TIP_RADIUS, WIDE_TRIPOD_SPREAD};
+use telehand_controller::{
+    ALONG_CYLINDER_PALM_SHIFT, Finger, Grasp, GraspSpec, ObjectModel, ObjectShape, TIP_RADIUS, WIDE_TRIPOD_SPREAD,
+};
+use telehand_kinematics::spatial::so3::exp_so3;
 
 /// The catalogue's sizes (docs/fidelity.md: 44-60 mm) and a few beyond.
 const SIZES: [f64; 6] = [0.04, 0.044, 0.05, 0.054, 0.06, 0.065];
@@ -10,7 +13,8 @@ const SIZES: [f64; 6] = [0.04, 0.044, 0.05, 0.054, 0.06, 0.065];
 /// catalogue's sizes (the fingertips reach their contacts) and touches
 /// from the other side than the default: the index's and middle's outward
 /// normals have no −x part (a ball's a +x part), where the default
-/// tripod's point to −x; the object sits 10 mm nearer the palm.
+/// tripod's point to −x; the object sits 10 mm nearer the palm, a cylinder
+/// lying along the fingers (its axis along the palm's x) 18 mm.
 #[test]
 fn the_round_tripod_touches_round_objects_from_plus_x() {
     let model = common::model();
@@ -20,9 +24,15 @@ fn the_round_tripod_touches_round_objects_from_plus_x() {
         {
             let object = ObjectModel::new(shape, 0.05, ObjectModel::friction_for("plastic"));
             let (default, round) = (GraspSpec::tripod(object), GraspSpec::round_tripod(object));
-            assert!((default.centre[0] - round.centre[0] - 0.01).abs() < 1e-12);
+            let along = (exp_so3(&Vector3::from(round.orientation)) * Vector3::z()).x.abs() > 0.5;
+            let shift = if along { 0.01 + ALONG_CYLINDER_PALM_SHIFT } else { 0.01 };
+            assert!((default.centre[0] - round.centre[0] - shift).abs() < 1e-12, "{shape:?}");
+            assert!(
+                along == (!ball_shape(&shape) && WIDE_TRIPOD_SPREAD * size / 2.0 + TIP_RADIUS > size / 2.0),
+                "{shape:?}"
+            );
             assert_eq!(GraspSpec::for_shape(object).contacts, round.contacts);
-            let ball = matches!(shape, ObjectShape::Sphere { .. });
+            let ball = ball_shape(&shape);
             for (spec, is_round) in [(default, false), (round, true)] {
                 let grasp = Grasp::build(&model, &spec).unwrap_or_else(|e| panic!("{shape:?}: {e}"));
                 for c in grasp.contacts.iter().filter(|c| c.finger != Finger::Thumb) {
@@ -99,4 +109,8 @@ fn the_by_shape_grasps_spread_index_and_middle_wide() {
             }
         }
     }
+}
+
+fn ball_shape(shape: &ObjectShape) -> bool {
+    matches!(shape, ObjectShape::Sphere { .. })
 }

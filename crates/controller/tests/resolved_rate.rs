@@ -228,3 +228,43 @@ fn rolling_contacts_move_each_contact_point_with_the_object() {
         }
     }
 }
+
+/// A hand whose object turns by only half of the commanded rotation (soft
+/// fingertips that slip) trails a goal turning at ω by the analytic
+/// `(1 − r) ω / (r η)` with the feedforward alone; with slip compensation
+/// the loop measures r and the object follows the ramp with almost no
+/// error.
+#[test]
+fn slip_compensation_cancels_the_lag_of_an_object_that_slips() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let (share, omega, eta, dt) = (0.5, 0.3, 4.0, 0.01);
+    let analytic = (1.0 - share) * omega / (share * eta);
+    let mut errors = vec![];
+    for slip in [0.0, 1.0] {
+        let cfg = ResolvedRateConfig {
+            eta,
+            feed_forward: true,
+            max_angular_speed: 3.0,
+            slip_compensation_s: slip,
+            ..Default::default()
+        };
+        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
+        let start = grasp.reference_pose;
+        let mut object = start;
+        let rate = Vector3::new(0.0, 0.0, omega);
+        for k in 0..400 {
+            let goal = Se3::new(exp_so3(&(rate * (k as f64 * dt))) * start.rotation, start.translation);
+            let out = rr.step_with_rate(&model, &grasp.q_ref, &object, &goal, &rate, dt).unwrap();
+            let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
+            object.rotation = exp_so3(&(w * share * dt)) * object.rotation;
+        }
+        let goal = Se3::new(exp_so3(&(rate * (400.0 * dt))) * start.rotation, start.translation);
+        errors.push(log_so3(&(object.rotation.transpose() * goal.rotation)).z);
+        if slip > 0.0 {
+            assert!((rr.output().realised_share.z - share).abs() < 0.02, "{:?}", rr.output().realised_share);
+        }
+    }
+    assert!((errors[0] - analytic).abs() < 0.05 * analytic, "trails {} rad, analytic {analytic}", errors[0]);
+    assert!(errors[1].abs() < 0.05 * analytic, "with slip compensation trails {} rad", errors[1]);
+}

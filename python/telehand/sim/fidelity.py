@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `python -m telehand.sim.fidelity --out {args.out}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
-        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, goal rate fed forward, eta 4, at most 1 rad/s, rolling contacts, "
+        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, goal rate fed forward, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
         "the MuJoCo gains, the grasp planned 3 mm inside), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
@@ -118,10 +118,10 @@ def main(argv: list[str] | None = None) -> None:
             "`telehand.sim.hand`), in the grasp the slave plans (`slave.grasp = \"by-shape\"`, `GraspSpec::for_shape`: index and middle "
             "spread wide across the palm, 0.8 of the object's half-width each way, for the lever a turn about z "
             "needs against the contacts' torsional friction; spheres and cylinders touched from +x with the object "
-            "10 mm nearer the palm, a cylinder as long as wide lying along the fingers). With the default tripod for every shape, "
+            "10 mm nearer the palm, a cylinder as long as wide lying along the fingers 18 mm nearer). With the default tripod for every shape, "
             "every cylinder and sphere left the grasp (8 of 36 runs held and reached every hold, 24 dropped); with "
             "the narrower by-shape grasp of before (index and middle 0.45 of the half-width to either side, cylinders across the fingers) 15 "
-            "of 36 did, 10 dropped, and cubes about z lagged 235-490 ms."
+            "of 36 did, 10 dropped, and cubes about z lagged 235-490 ms. With the wide grasp but the speed capped at 1 rad/s, no slip compensation and every round object 10 mm nearer the palm, 34 did, the 60 mm cylinder dropped about y, and the lag median was 48 ms (cubes about z 96-195 ms, every object about y 44-81 ms)."
         ),
         "",
         f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
