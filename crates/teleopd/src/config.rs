@@ -291,6 +291,10 @@ mod tests {
                 "config/x.toml: slave.controller.resolved_rate.eta: must be > 0, got -4",
             ),
             (
+                "[slave.controller.resolved_rate]\nslip_compensation_s = -1.0",
+                "config/x.toml: slave.controller.resolved_rate.slip_compensation_s: must be >= 0, got -1",
+            ),
+            (
                 "[slave.controller.resolved_rate]\nvelocity_fraction = 1.5",
                 "config/x.toml: slave.controller.resolved_rate.velocity_fraction: must be in (0, 1], got 1.5",
             ),

@@ -270,6 +270,7 @@ fn check_controller(c: &ControllerConfig) -> Result<()> {
     check::fraction(&key("velocity_fraction"), rr.velocity_fraction)?;
     check::non_negative(&key("position_margin"), rr.position_margin)?;
     check::non_negative(&key("null_space_gain"), rr.null_space_gain)?;
+    check::non_negative(&key("slip_compensation_s"), rr.slip_compensation_s)?;
     let imp = &c.impedance;
     for (i, (k, d)) in imp.stiffness.iter().zip(&imp.damping).enumerate() {
         check::non_negative(&format!("slave.controller.impedance.stiffness[{i}]"), *k)?;
