@@ -7,8 +7,8 @@ use telehand_kinematics::spatial::so3::log_so3;
 
 /// The realised share is kept within these bounds: a command is at most
 /// doubled, and cut to no less than two thirds.
-pub(crate) const MIN_REALISED: f64 = 0.5;
-pub(crate) const MAX_REALISED: f64 = 1.5;
+const MIN_REALISED: f64 = 0.5;
+const MAX_REALISED: f64 = 1.5;
 
 /// An axis's share is estimated only once its commanded rate, averaged over
 /// the forgetting window, is at least this (rad/s): a still goal says
@@ -52,11 +52,9 @@ impl SlipCompensation {
     }
 
     /// Updates the estimate with the object's rotation `r` now (world),
-    /// `dt` after the step that sent the last command ([`Self::sent`]).
+    /// `dt` after the step that sent the last command ([`Self::sent`]; off,
+    /// none is recorded and nothing is measured).
     pub(crate) fn update(&mut self, r: &Matrix3<f64>, dt: f64) {
-        if self.tau <= 0.0 {
-            return;
-        }
         let Some((r0, sent)) = self.previous.take() else { return };
         let measured = log_so3(&(r * r0.transpose())) / dt;
         let keep = (-dt / self.tau).exp();
