@@ -3,7 +3,9 @@
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use telehand_kinematics::linalg::pseudo_inverse;
 use telehand_kinematics::spatial::{exp_so3, log_so3, skew};
-use telehand_kinematics::{Data, FrameId, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
+use telehand_kinematics::{
+    Data, FrameId, JointId, JointKind, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics,
+};
 use telehand_msgs::{GLOVE_ENCODERS, GloveSample};
 
 use crate::rodrigues::rodrigues;
@@ -23,6 +25,39 @@ pub const GLOVE_TIPS: [&str; 5] = ["index_tip", "middle_tip", "ring_tip", "littl
 /// Rows of the glove-measured object Jacobian: three per fingertip.
 const TIP_ROWS: usize = 3 * GLOVE_TIPS.len();
 
+/// The object the glove holds, as the estimator tracks it (glove frame,
+/// unmirrored, uncalibrated): the contacts where the fingertips were when
+/// it was grasped, rigidly moved by the integrated twist.
+#[derive(Clone, Debug)]
+struct Held {
+    /// The reference point (the contacts' centroid at the grasp), now.
+    point: Vector3<f64>,
+    /// The rotation since the grasp.
+    rotation: Matrix3<f64>,
+    /// The contacts relative to the reference point at the grasp.
+    contacts: [Vector3<f64>; 5],
+}
+
+impl Held {
+    fn contact(&self, c: usize) -> Vector3<f64> {
+        self.point + self.rotation * self.contacts[c]
+    }
+}
+
+/// Fingertip speeds stay within this factor of the contact's (either way):
+/// beyond it the held contact and the glove disagree, and the model, not
+/// the motion, is wrong.
+const REACH_SCALE_BOUND: f64 = 2.0;
+
+/// A fingertip this far (m) from its held contact, along the directions
+/// its chain can move, counts half in the fit: a finger on its stops, or
+/// off the object, no longer measures the contact's motion.
+const TRACKING_M: f64 = 0.005;
+
+/// Two joint axes closer than this (m) meet: a 2-DoF finger on them keeps
+/// its fingertip on a sphere about the meeting point.
+const CONCURRENT_AXES_M: f64 = 1e-4;
+
 /// [`ContactModel::Glove`]: the glove's own kinematics and the buffers of
 /// the per-sample least-squares fit.
 #[derive(Clone, Debug)]
@@ -30,6 +65,9 @@ struct GloveGrasp {
     model: Model,
     data: Data,
     tips: [FrameId; 5],
+    /// Each tip's chain: the joints that move it, root first.
+    chains: [Vec<JointId>; 5],
+    held: Option<Held>,
     jac: DMatrix<f64>,
     q_mid: Vec<f64>,
     /// Joint limits, and the band inside them where a joint rests on its
@@ -55,10 +93,13 @@ impl GloveGrasp {
             lower[i] = j.limits.lower;
             upper[i] = j.limits.upper;
         }
+        let chains = tips.map(|t| glove.frame_support(t).to_vec());
         Ok(Self {
             model: glove.clone(),
             data: Data::new(glove),
             tips,
+            chains,
+            held: None,
             jac: DMatrix::zeros(6, glove.nv),
             q_mid: vec![0.0; glove.nv],
             lower,
@@ -69,11 +110,98 @@ impl GloveGrasp {
         })
     }
 
+    /// Whether glove joint `i` rests on its stop in both readings.
+    fn on_stop(&self, prev: &[f64; GLOVE_ENCODERS], now: &[f64; GLOVE_ENCODERS], i: usize) -> bool {
+        let band = self.stop_band;
+        let at_lower = prev[i] <= self.lower[i] + band && now[i] <= self.lower[i] + band;
+        let at_upper = prev[i] >= self.upper[i] - band && now[i] >= self.upper[i] - band;
+        at_lower || at_upper
+    }
+
+    /// How fast fingertip `c` moves for a unit speed of its contact, along
+    /// the surface its chain can reach. A finger whose two free joints
+    /// meet in a point (a Dexmo finger: split and bend at the knuckle)
+    /// keeps its tip on a sphere about that point, so it measures the
+    /// contact's direction from the knuckle, not its distance: when the
+    /// contact moves off that sphere (an object turned far), the tip moves
+    /// `ρ / |contact − knuckle|` as fast as the contact across it. One free
+    /// revolute joint: a circle about its axis, and the same ratio of
+    /// distances from the axis. Any other chain: 1.
+    fn reach_scale(
+        &self,
+        c: usize,
+        contact: &Vector3<f64>,
+        prev: &[f64; GLOVE_ENCODERS],
+        now: &[f64; GLOVE_ENCODERS],
+    ) -> f64 {
+        let tip = self.data.omf[self.tips[c]].translation;
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); 2];
+        let mut free = 0;
+        for &j in &self.chains[c] {
+            let joint = &self.model.joints[j];
+            let JointKind::Revolute { axis } = joint.kind else {
+                if matches!(joint.kind, JointKind::Universe) {
+                    continue;
+                }
+                return 1.0;
+            };
+            if self.on_stop(prev, now, joint.idx_v) {
+                continue;
+            }
+            if free == axes.len() {
+                return 1.0;
+            }
+            let frame = &self.data.omi[j];
+            axes[free] = (frame.translation, frame.rotation * axis);
+            free += 1;
+        }
+        let ratio = |reach: f64, dist: f64| {
+            if dist > 1e-6 { (reach / dist).clamp(1.0 / REACH_SCALE_BOUND, REACH_SCALE_BOUND) } else { 1.0 }
+        };
+        match free {
+            1 => {
+                let (o, a) = axes[0];
+                let across = |x: &Vector3<f64>| {
+                    let r = x - o;
+                    (r - a * a.dot(&r)).norm()
+                };
+                ratio(across(&tip), across(contact))
+            }
+            2 => {
+                // The closest points of the two axis lines.
+                let ((o1, a1), (o2, a2)) = (axes[0], axes[1]);
+                let n = a1.cross(&a2);
+                if n.norm_squared() < 1e-12 {
+                    return 1.0;
+                }
+                let w = o2 - o1;
+                let s = w.cross(&a2).dot(&n) / n.norm_squared();
+                let t = w.cross(&a1).dot(&n) / n.norm_squared();
+                let (p1, p2) = (o1 + a1 * s, o2 + a2 * t);
+                if (p1 - p2).norm() > CONCURRENT_AXES_M {
+                    return 1.0;
+                }
+                let knuckle = 0.5 * (p1 + p2);
+                ratio((tip - knuckle).norm(), (contact - knuckle).norm())
+            }
+            _ => 1.0,
+        }
+    }
+
+    /// Forgets the held object: the next twist grasps it where the
+    /// fingertips are.
+    fn release(&mut self) {
+        self.held = None;
+    }
+
     /// The operator's object twist `[v; ω]` (hand frame) from two
     /// successive encoder readings `dt` apart: fingertip positions and
     /// Jacobians at the midpoint configuration, fingertip velocities
-    /// `J_c q̇`, and the least-squares rigid twist `v_c = v + ω × (r_c − p̄)`
-    /// (the centroid p̄ only shifts v, never ω).
+    /// `J_c q̇`, and the least-squares rigid twist of the held contacts,
+    /// `v_c = s_c P_c (v + ω × (r_c − p))`: `r_c` the contact where the
+    /// fingertip was at the grasp, moved with the object; `P_c` the
+    /// projection onto the span of the chain's Jacobian; `s_c` the
+    /// [`Self::reach_scale`] (the reference point p only shifts v, never ω).
     fn twist(
         &mut self,
         prev: &[f64; GLOVE_ENCODERS],
@@ -85,7 +213,14 @@ impl GloveGrasp {
             self.q_mid[i] = 0.5 * (prev[i] + now[i]);
         }
         frames_forward_kinematics(&self.model, &mut self.data, &self.q_mid)?;
-        let centroid = self.tips.iter().map(|&f| self.data.omf[f].translation).sum::<Vector3<f64>>() / 5.0;
+        let held = match self.held.take() {
+            Some(h) => h,
+            None => {
+                let tips = self.tips.map(|f| self.data.omf[f].translation);
+                let point = tips.iter().sum::<Vector3<f64>>() / 5.0;
+                Held { point, rotation: Matrix3::identity(), contacts: tips.map(|t| t - point) }
+            }
+        };
         let mut a = SMatrix::<f64, TIP_ROWS, 6>::zeros();
         let mut b = SVector::<f64, TIP_ROWS>::zeros();
         for (c, &f) in self.tips.iter().enumerate() {
@@ -94,10 +229,7 @@ impl GloveGrasp {
             // object past it: its column leaves the span, so the direction
             // it would have measured is not read as "no motion".
             for i in 0..GLOVE_ENCODERS {
-                let band = self.stop_band;
-                let at_lower = prev[i] <= self.lower[i] + band && now[i] <= self.lower[i] + band;
-                let at_upper = prev[i] >= self.upper[i] - band && now[i] >= self.upper[i] - band;
-                if at_lower || at_upper {
+                if self.on_stop(prev, now, i) {
                     self.jac.column_mut(i).fill(0.0);
                 }
             }
@@ -117,24 +249,30 @@ impl GloveGrasp {
                     proj += u * u.transpose();
                 }
             }
+            let contact = held.contact(c);
+            let off = (proj * (contact - self.data.omf[f].translation)).norm() / TRACKING_M;
+            let weight = 1.0 / (1.0 + off * off);
+            let scale = self.reach_scale(c, &contact, prev, now);
             let mut row = SMatrix::<f64, 3, 6>::zeros();
             row.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
-            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(self.data.omf[f].translation - centroid))));
-            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(proj * row));
+            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(contact - held.point))));
+            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(weight * scale * proj * row));
             for r in 0..3 {
                 let mut v = 0.0;
                 for i in 0..GLOVE_ENCODERS {
                     v += lin[(r, i)] * (now[i] - prev[i]);
                 }
-                b[3 * c + r] = v / dt;
+                b[3 * c + r] = weight * v / dt;
             }
         }
         let svd = a.svd(true, true);
         let smax = svd.singular_values.max();
         let x =
             svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
-        let v = self.mirror_vector.component_mul(&Vector3::new(x[0], x[1], x[2]));
-        let w = self.mirror_rotation.component_mul(&Vector3::new(x[3], x[4], x[5]));
+        let (v, w) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+        self.held = Some(Held { point: held.point + v * dt, rotation: exp_so3(&(w * dt)) * held.rotation, ..held });
+        let v = self.mirror_vector.component_mul(&v);
+        let w = self.mirror_rotation.component_mul(&w);
         Ok([v.x, v.y, v.z, w.x, w.y, w.z])
     }
 }
@@ -349,6 +487,9 @@ impl IntentEstimator {
         self.displacement = Vector3::zeros();
         self.last = None;
         self.jitter.reset();
+        if let Some(g) = self.glove_grasp.as_mut() {
+            g.release();
+        }
         self.estimate = Estimate::default();
     }
 

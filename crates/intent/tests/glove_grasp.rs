@@ -45,6 +45,48 @@ fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// Turned far (±0.6 rad, twice the test above), the contacts leave the
+/// sphere a 2-DoF Dexmo finger keeps its tip on (split and bend meet at the
+/// knuckle), so the tip crosses it slower or faster than the contact moves:
+/// read as a rigid motion of the tips, the estimate's gain drifted with the
+/// angle (0.95-1.26 on this catalogue). The glove grasp scales each finger
+/// by the ratio of the distances from its knuckle, of its tip and of its
+/// held contact. Scored as above; the one pair allowed to miss is where
+/// the thumb rests on two of its stops (then only four fingertips in a row
+/// measure the turn about the palm's x).
+#[test]
+fn the_glove_grasp_keeps_its_gain_on_large_turns() {
+    let binding = Binding::dexmo_to_allegro();
+    let mut profile = OperatorProfile::by_name("steady").unwrap();
+    profile.noise_std = 0.0;
+    profile.tremor_amp = 0.0;
+    let prompts = [(0.5, 0.6), (3.0, 0.0), (5.5, -0.6), (8.0, 0.0)];
+    let mut failures = Vec::new();
+    let mut pairs = 0;
+    for object in ObjectSpec::catalogue() {
+        for axis in Axis::ALL {
+            let task = TaskSpec::new(axis).with_duration(10.5);
+            let mut op = Operator::scripted(profile.clone(), object, task, 7, &prompts).unwrap();
+            let config = EstimatorConfig { contacts: ContactModel::Glove, ..Default::default() };
+            let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
+            let i = axis.index();
+            let (mut et, mut tt) = (0.0, 0.0);
+            while let Some(s) = op.step().unwrap() {
+                let e = est.step(&s).unwrap().theta;
+                let t = binding.mirror_rotation(&Vector3::from(s.truth_rotation));
+                et += e[i] * t[i];
+                tt += t[i] * t[i];
+            }
+            let k = et / tt;
+            pairs += 1;
+            if !(0.97..=1.03).contains(&k) {
+                failures.push(format!("{} about {}: gain {k:.3}", object.name(), axis.name()));
+            }
+        }
+    }
+    assert!(failures.len() <= 1, "{} of {pairs} pairs off: {failures:#?}", failures.len());
+}
+
 /// Encoder noise on a still-and-moving hand: the noisy operator's encoders
 /// read three times the usual noise (6 mrad). Unfiltered, the glove grasp's
 /// configuration-dependent map rectifies it into drift about the axes the
