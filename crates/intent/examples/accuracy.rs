@@ -6,15 +6,22 @@
 
 use nalgebra::Vector3;
 use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Sequence, Split};
-use telehand_intent::{Binding, ContactModel, EstimatorConfig, Integration, IntentEstimator};
+use telehand_intent::{Binding, ContactModel, EstimatorConfig, Integration, IntentEstimator, JitterConfig};
+
+/// The daemon's encoder jitter filter (`master.jitter_*` in config/teleopd.toml).
+const DAEMON_JITTER: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
 
 /// Estimated θ (hand frame) and true θ (mirrored into the hand frame,
 /// relative to the first sample) per sample.
-fn estimate(seq: &Sequence, variant: (Integration, ContactModel)) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+fn estimate(
+    seq: &Sequence,
+    variant: (Integration, ContactModel, JitterConfig),
+) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
     let binding = Binding::dexmo_to_allegro();
-    let (integration, contacts) = variant;
+    let (integration, contacts, jitter) = variant;
     let mut est =
-        IntentEstimator::dexmo_allegro(EstimatorConfig { integration, contacts, ..Default::default() }).unwrap();
+        IntentEstimator::dexmo_allegro(EstimatorConfig { integration, contacts, jitter, ..Default::default() })
+            .unwrap();
     let t0 = binding.mirror_rotation(&Vector3::from(seq.samples[0].truth_rotation));
     let mut e = Vec::with_capacity(seq.samples.len());
     let mut t = Vec::with_capacity(seq.samples.len());
@@ -43,15 +50,16 @@ fn main() {
     let objects = ObjectSpec::catalogue();
     let roster = spec.roster();
     let variants = [
-        (Integration::Paper, ContactModel::Paper),
-        (Integration::So3, ContactModel::Paper),
-        (Integration::Paper, ContactModel::Glove),
+        (Integration::Paper, ContactModel::Paper, JitterConfig::OFF),
+        (Integration::So3, ContactModel::Paper, JitterConfig::OFF),
+        (Integration::Paper, ContactModel::Glove, JitterConfig::OFF),
+        (Integration::Paper, ContactModel::Glove, DAEMON_JITTER),
     ];
-    let names = ["paper", "SO(3)", "glove grasp"];
+    let names = ["paper", "SO(3)", "glove grasp", "glove grasp, filtered"];
 
     // Per-axis calibration gain, fitted on the TRAIN operators and objects
     // only: k = Σ e·t / Σ e² (through the origin).
-    let mut gains = [[0.0f64; 3]; 3];
+    let mut gains = [[0.0f64; 3]; 4];
     for (v, &integ) in variants.iter().enumerate() {
         let mut num = [0.0; 3];
         let mut den = [0.0; 3];
@@ -72,7 +80,7 @@ fn main() {
     // and the raw (uncalibrated) correlation.
     let test_objects: Vec<usize> = (0..objects.len()).filter(|&j| Split::of_object(j) == Split::Test).collect();
     let mut rows = Vec::new();
-    let mut overall = [[(0.0f64, 0.0f64); 3]; 3]; // (Σ err², Σ amp² · n)
+    let mut overall = [[(0.0f64, 0.0f64); 3]; 4]; // (Σ err², Σ amp² · n)
     for &j in &test_objects {
         for axis in Axis::ALL {
             let a = axis.index();
@@ -135,12 +143,13 @@ fn main() {
     md.push_str(
         "\nPer test object and axis: **err** = RMS(k·θ_est − θ_true) / amplitude (amplitude = max − min of the \
          true angle, mean over the sequences); **leak** = RMS of the calibrated estimate on the two other axes / \
-         amplitude; **corr** = correlation of the raw estimate with the truth on the task axis.\n\n",
+         amplitude; **corr** = correlation of the raw estimate with the truth on the task axis. *Filtered*: the \
+         glove grasp behind the daemon's encoder jitter filter (`master.jitter_*`: 1 Hz, speed gain 15).\n\n",
     );
     md.push_str(
-        "| object | axis | seqs | paper err | paper leak | paper corr | SO(3) err | SO(3) leak | SO(3) corr | glove err | glove leak | glove corr |\n",
+        "| object | axis | seqs | paper err | paper leak | paper corr | SO(3) err | SO(3) leak | SO(3) corr | glove err | glove leak | glove corr | filtered err | filtered leak | filtered corr |\n",
     );
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (obj, ax, n, c) in &rows {
         md.push_str(&format!("| {obj} | {ax} | {n} |"));
         for cell in c {

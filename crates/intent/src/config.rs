@@ -39,7 +39,10 @@ pub enum ContactModel {
     /// fingertip positions and velocities from the glove's kinematics at
     /// the current encoders (all five tips), `[v; ω]` by least squares over
     /// the rigid-body contact model, then mirrored into the hand's frame.
-    /// The contacts are wherever the operator's fingertips are, so the
+    /// Each 2-DoF finger measures its contact's direction from the knuckle;
+    /// the contacts held since the grasp give the distance (docs/intent.md,
+    /// "Glove grasp"). The contacts are wherever the operator's fingertips
+    /// were at the grasp, so the
     /// object's size and shape need not be known; θ is the operator's
     /// rotation (up to the glove's projection, which calibration removes).
     Glove,

@@ -27,20 +27,23 @@ const TIP_ROWS: usize = 3 * GLOVE_TIPS.len();
 
 /// The object the glove holds, as the estimator tracks it (glove frame,
 /// unmirrored, uncalibrated): the contacts where the fingertips were when
-/// it was grasped, rigidly moved by the integrated twist.
+/// it was grasped, turned by the integrated rotation about their centroid
+/// then. It turns but does not move: a translation integrated from the
+/// twists random-walks with the encoders' noise (the palm holds the object
+/// in place; the estimate is rotation-only by default).
 #[derive(Clone, Debug)]
 struct Held {
-    /// The reference point (the contacts' centroid at the grasp), now.
-    point: Vector3<f64>,
+    /// The contacts' centroid at the grasp.
+    centre: Vector3<f64>,
     /// The rotation since the grasp.
     rotation: Matrix3<f64>,
-    /// The contacts relative to the reference point at the grasp.
+    /// The contacts relative to the centre at the grasp.
     contacts: [Vector3<f64>; 5],
 }
 
 impl Held {
     fn contact(&self, c: usize) -> Vector3<f64> {
-        self.point + self.rotation * self.contacts[c]
+        self.centre + self.rotation * self.contacts[c]
     }
 }
 
@@ -68,6 +71,12 @@ struct GloveGrasp {
     /// Each tip's chain: the joints that move it, root first.
     chains: [Vec<JointId>; 5],
     held: Option<Held>,
+    /// Per fingertip, this sample: the projection onto its chain's span,
+    /// its reach scale, the contact as measured and its weight.
+    proj: [Matrix3<f64>; 5],
+    scale: [f64; 5],
+    contact: [Vector3<f64>; 5],
+    weight: [f64; 5],
     jac: DMatrix<f64>,
     q_mid: Vec<f64>,
     /// Joint limits, and the band inside them where a joint rests on its
@@ -100,6 +109,10 @@ impl GloveGrasp {
             tips,
             chains,
             held: None,
+            proj: [Matrix3::zeros(); 5],
+            scale: [1.0; 5],
+            contact: [Vector3::zeros(); 5],
+            weight: [1.0; 5],
             jac: DMatrix::zeros(6, glove.nv),
             q_mid: vec![0.0; glove.nv],
             lower,
@@ -118,74 +131,80 @@ impl GloveGrasp {
         at_lower || at_upper
     }
 
-    /// How fast fingertip `c` moves for a unit speed of its contact, along
-    /// the surface its chain can reach. A finger whose two free joints
+    /// Fingertip `c`'s reach: how fast it moves for a unit speed of its
+    /// contact along the surface its chain can reach, and where along the
+    /// glove's measurement that contact is. A finger whose two free joints
     /// meet in a point (a Dexmo finger: split and bend at the knuckle)
     /// keeps its tip on a sphere about that point, so it measures the
-    /// contact's direction from the knuckle, not its distance: when the
-    /// contact moves off that sphere (an object turned far), the tip moves
-    /// `ρ / |contact − knuckle|` as fast as the contact across it. One free
-    /// revolute joint: a circle about its axis, and the same ratio of
-    /// distances from the axis. Any other chain: 1.
-    fn reach_scale(
+    /// contact's *direction* from the knuckle, not its distance: a contact
+    /// turned off that sphere (an object turned far) moves the tip at
+    /// `ρ / |contact − knuckle|` of its speed across it, and the contact
+    /// lies on the ray through the tip at the held contact's distance. One
+    /// free revolute joint: a circle about its axis and the same ratio of
+    /// distances from the axis. Any other chain: 1, at the tip.
+    fn reach(
         &self,
         c: usize,
-        contact: &Vector3<f64>,
+        held: &Vector3<f64>,
         prev: &[f64; GLOVE_ENCODERS],
         now: &[f64; GLOVE_ENCODERS],
-    ) -> f64 {
+    ) -> (f64, Vector3<f64>) {
         let tip = self.data.omf[self.tips[c]].translation;
+        let at_tip = (1.0, tip);
         let mut axes = [(Vector3::zeros(), Vector3::zeros()); 2];
         let mut free = 0;
         for &j in &self.chains[c] {
             let joint = &self.model.joints[j];
-            let JointKind::Revolute { axis } = joint.kind else {
-                if matches!(joint.kind, JointKind::Universe) {
-                    continue;
-                }
-                return 1.0;
+            let axis = match joint.kind {
+                JointKind::Universe => continue,
+                JointKind::Revolute { axis } => axis,
+                JointKind::Prismatic { .. } => return at_tip,
             };
             if self.on_stop(prev, now, joint.idx_v) {
                 continue;
             }
             if free == axes.len() {
-                return 1.0;
+                return at_tip;
             }
             let frame = &self.data.omi[j];
             axes[free] = (frame.translation, frame.rotation * axis);
             free += 1;
         }
-        let ratio = |reach: f64, dist: f64| {
-            if dist > 1e-6 { (reach / dist).clamp(1.0 / REACH_SCALE_BOUND, REACH_SCALE_BOUND) } else { 1.0 }
-        };
-        match free {
+        // The centre the tip turns about (the knuckle, or the foot of the
+        // tip on the one axis) and the held contact's distance from it
+        // across the same surface.
+        let (centre, contact_centre) = match free {
             1 => {
                 let (o, a) = axes[0];
-                let across = |x: &Vector3<f64>| {
-                    let r = x - o;
-                    (r - a * a.dot(&r)).norm()
-                };
-                ratio(across(&tip), across(contact))
+                let foot = |x: &Vector3<f64>| o + a * a.dot(&(x - o));
+                (foot(&tip), foot(held))
             }
             2 => {
                 // The closest points of the two axis lines.
                 let ((o1, a1), (o2, a2)) = (axes[0], axes[1]);
                 let n = a1.cross(&a2);
                 if n.norm_squared() < 1e-12 {
-                    return 1.0;
+                    return at_tip;
                 }
                 let w = o2 - o1;
-                let s = w.cross(&a2).dot(&n) / n.norm_squared();
-                let t = w.cross(&a1).dot(&n) / n.norm_squared();
-                let (p1, p2) = (o1 + a1 * s, o2 + a2 * t);
+                let (p1, p2) = (
+                    o1 + a1 * (w.cross(&a2).dot(&n) / n.norm_squared()),
+                    o2 + a2 * (w.cross(&a1).dot(&n) / n.norm_squared()),
+                );
                 if (p1 - p2).norm() > CONCURRENT_AXES_M {
-                    return 1.0;
+                    return at_tip;
                 }
                 let knuckle = 0.5 * (p1 + p2);
-                ratio((tip - knuckle).norm(), (contact - knuckle).norm())
+                (knuckle, knuckle)
             }
-            _ => 1.0,
+            _ => return at_tip,
+        };
+        let (reach, dist) = ((tip - centre).norm(), (held - contact_centre).norm());
+        if !(reach > 1e-6 && dist > 1e-6) {
+            return at_tip;
         }
+        let scale = (reach / dist).clamp(1.0 / REACH_SCALE_BOUND, REACH_SCALE_BOUND);
+        (scale, centre + (tip - centre) / scale)
     }
 
     /// Forgets the held object: the next twist grasps it where the
@@ -197,11 +216,11 @@ impl GloveGrasp {
     /// The operator's object twist `[v; ω]` (hand frame) from two
     /// successive encoder readings `dt` apart: fingertip positions and
     /// Jacobians at the midpoint configuration, fingertip velocities
-    /// `J_c q̇`, and the least-squares rigid twist of the held contacts,
-    /// `v_c = s_c P_c (v + ω × (r_c − p))`: `r_c` the contact where the
-    /// fingertip was at the grasp, moved with the object; `P_c` the
-    /// projection onto the span of the chain's Jacobian; `s_c` the
-    /// [`Self::reach_scale`] (the reference point p only shifts v, never ω).
+    /// `J_c q̇`, and the weighted least-squares rigid twist
+    /// `v_c = w_c s_c P_c (v + ω × (p_c − p̄))`: `p_c` the fingertip, `p̄`
+    /// their centroid (it only shifts v, never ω); `P_c` the projection onto
+    /// the span of the chain's Jacobian; `s_c` the [`Self::reach_scale`] of
+    /// the held contact `r_c`; `w_c` less where the tip has left `r_c`.
     fn twist(
         &mut self,
         prev: &[f64; GLOVE_ENCODERS],
@@ -217,8 +236,8 @@ impl GloveGrasp {
             Some(h) => h,
             None => {
                 let tips = self.tips.map(|f| self.data.omf[f].translation);
-                let point = tips.iter().sum::<Vector3<f64>>() / 5.0;
-                Held { point, rotation: Matrix3::identity(), contacts: tips.map(|t| t - point) }
+                let centre = tips.iter().sum::<Vector3<f64>>() / 5.0;
+                Held { centre, rotation: Matrix3::identity(), contacts: tips.map(|t| t - centre) }
             }
         };
         let mut a = SMatrix::<f64, TIP_ROWS, 6>::zeros();
@@ -249,28 +268,33 @@ impl GloveGrasp {
                     proj += u * u.transpose();
                 }
             }
-            let contact = held.contact(c);
-            let off = (proj * (contact - self.data.omf[f].translation)).norm() / TRACKING_M;
-            let weight = 1.0 / (1.0 + off * off);
-            let scale = self.reach_scale(c, &contact, prev, now);
-            let mut row = SMatrix::<f64, 3, 6>::zeros();
-            row.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
-            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(contact - held.point))));
-            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(weight * scale * proj * row));
+            let held_contact = held.contact(c);
+            let off = (proj * (held_contact - self.data.omf[f].translation)).norm() / TRACKING_M;
+            self.weight[c] = 1.0 / (1.0 + off * off);
+            (self.scale[c], self.contact[c]) = self.reach(c, &held_contact, prev, now);
+            self.proj[c] = proj;
             for r in 0..3 {
                 let mut v = 0.0;
                 for i in 0..GLOVE_ENCODERS {
                     v += lin[(r, i)] * (now[i] - prev[i]);
                 }
-                b[3 * c + r] = weight * v / dt;
+                b[3 * c + r] = self.weight[c] * v / dt;
             }
+        }
+        // The lever arms: the contacts as the glove measures them now.
+        let centroid = self.contact.iter().sum::<Vector3<f64>>() / 5.0;
+        for c in 0..self.tips.len() {
+            let mut row = SMatrix::<f64, 3, 6>::zeros();
+            row.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(self.contact[c] - centroid))));
+            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(self.weight[c] * self.scale[c] * self.proj[c] * row));
         }
         let svd = a.svd(true, true);
         let smax = svd.singular_values.max();
         let x =
             svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
         let (v, w) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
-        self.held = Some(Held { point: held.point + v * dt, rotation: exp_so3(&(w * dt)) * held.rotation, ..held });
+        self.held = Some(Held { rotation: exp_so3(&(w * dt)) * held.rotation, ..held });
         let v = self.mirror_vector.component_mul(&v);
         let w = self.mirror_rotation.component_mul(&w);
         Ok([v.x, v.y, v.z, w.x, w.y, w.z])
