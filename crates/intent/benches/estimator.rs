@@ -1,14 +1,27 @@
-//! One estimator step (paper and SO(3) variants) beside one synthetic
-//! glove sample, measured in the same run.
+//! One estimator step (paper and SO(3) variants, and the daemon's default:
+//! the glove grasp, bare and behind the encoders' jitter filter) beside
+//! one synthetic glove sample, measured in the same run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use telehand_intent::{EstimatorConfig, GLOVE_NEUTRAL, Integration, IntentEstimator};
+use telehand_intent::{ContactModel, EstimatorConfig, GLOVE_NEUTRAL, Integration, IntentEstimator, JitterConfig};
 use telehand_msgs::{GloveSample, Header};
 
+/// The daemon's encoder jitter filter (`master.jitter_*` in config/teleopd.toml).
+const DAEMON_JITTER: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
+
 fn bench(c: &mut Criterion) {
-    for (name, integration) in [("estimator_step_paper", Integration::Paper), ("estimator_step_so3", Integration::So3)]
-    {
-        let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { integration, ..Default::default() }).unwrap();
+    let paper = EstimatorConfig::default();
+    let variants = [
+        ("estimator_step_paper", EstimatorConfig { integration: Integration::Paper, ..paper.clone() }),
+        ("estimator_step_so3", EstimatorConfig { integration: Integration::So3, ..paper.clone() }),
+        ("estimator_step_glove", EstimatorConfig { contacts: ContactModel::Glove, ..paper.clone() }),
+        (
+            "estimator_step_glove_filtered",
+            EstimatorConfig { contacts: ContactModel::Glove, jitter: DAEMON_JITTER, ..paper.clone() },
+        ),
+    ];
+    for (name, config) in variants {
+        let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
         let mut s = GloveSample { encoders: GLOVE_NEUTRAL, ..Default::default() };
         let mut k = 0u64;
         c.bench_function(name, |b| {
