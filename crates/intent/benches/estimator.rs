@@ -6,9 +6,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use telehand_intent::{ContactModel, EstimatorConfig, GLOVE_NEUTRAL, Integration, IntentEstimator, JitterConfig};
 use telehand_msgs::{GloveSample, Header};
 
-/// The daemon's encoder jitter filter (`master.jitter_*` in config/teleopd.toml).
-const DAEMON_JITTER: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
-
 fn bench(c: &mut Criterion) {
     let paper = EstimatorConfig::default();
     let variants = [
@@ -17,7 +14,7 @@ fn bench(c: &mut Criterion) {
         ("estimator_step_glove", EstimatorConfig { contacts: ContactModel::Glove, ..paper.clone() }),
         (
             "estimator_step_glove_filtered",
-            EstimatorConfig { contacts: ContactModel::Glove, jitter: DAEMON_JITTER, ..paper.clone() },
+            EstimatorConfig { contacts: ContactModel::Glove, jitter: JitterConfig::TELEOPD, ..paper.clone() },
         ),
     ];
     for (name, config) in variants {

@@ -8,9 +8,6 @@ use nalgebra::Vector3;
 use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Sequence, Split};
 use telehand_intent::{Binding, ContactModel, EstimatorConfig, Integration, IntentEstimator, JitterConfig};
 
-/// The daemon's encoder jitter filter (`master.jitter_*` in config/teleopd.toml).
-const DAEMON_JITTER: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
-
 /// Estimated θ (hand frame) and true θ (mirrored into the hand frame,
 /// relative to the first sample) per sample.
 fn estimate(
@@ -53,7 +50,7 @@ fn main() {
         (Integration::Paper, ContactModel::Paper, JitterConfig::OFF),
         (Integration::So3, ContactModel::Paper, JitterConfig::OFF),
         (Integration::Paper, ContactModel::Glove, JitterConfig::OFF),
-        (Integration::Paper, ContactModel::Glove, DAEMON_JITTER),
+        (Integration::Paper, ContactModel::Glove, JitterConfig::TELEOPD),
     ];
     let names = ["paper", "SO(3)", "glove grasp", "glove grasp, filtered"];
 

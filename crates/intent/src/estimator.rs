@@ -71,12 +71,6 @@ struct GloveGrasp {
     /// Each tip's chain: the joints that move it, root first.
     chains: [Vec<JointId>; 5],
     held: Option<Held>,
-    /// Per fingertip, this sample: the projection onto its chain's span,
-    /// its reach scale, the contact as measured and its weight.
-    proj: [Matrix3<f64>; 5],
-    scale: [f64; 5],
-    contact: [Vector3<f64>; 5],
-    weight: [f64; 5],
     jac: DMatrix<f64>,
     q_mid: Vec<f64>,
     /// Joint limits, and the band inside them where a joint rests on its
@@ -109,10 +103,6 @@ impl GloveGrasp {
             tips,
             chains,
             held: None,
-            proj: [Matrix3::zeros(); 5],
-            scale: [1.0; 5],
-            contact: [Vector3::zeros(); 5],
-            weight: [1.0; 5],
             jac: DMatrix::zeros(6, glove.nv),
             q_mid: vec![0.0; glove.nv],
             lower,
@@ -219,8 +209,8 @@ impl GloveGrasp {
     /// `J_c q̇`, and the weighted least-squares rigid twist
     /// `v_c = w_c s_c P_c (v + ω × (p_c − p̄))`: `p_c` the fingertip, `p̄`
     /// their centroid (it only shifts v, never ω); `P_c` the projection onto
-    /// the span of the chain's Jacobian; `s_c` the [`Self::reach_scale`] of
-    /// the held contact `r_c`; `w_c` less where the tip has left `r_c`.
+    /// the span of the chain's Jacobian; `s_c` the [`Self::reach`] of the
+    /// held contact; `w_c` less where the tip has left it.
     fn twist(
         &mut self,
         prev: &[f64; GLOVE_ENCODERS],
@@ -242,6 +232,12 @@ impl GloveGrasp {
         };
         let mut a = SMatrix::<f64, TIP_ROWS, 6>::zeros();
         let mut b = SVector::<f64, TIP_ROWS>::zeros();
+        // Per fingertip: the projection onto its chain's span, its reach
+        // scale, its contact as measured and its weight.
+        let mut proj = [Matrix3::zeros(); 5];
+        let mut scale = [1.0; 5];
+        let mut contact = [Vector3::zeros(); 5];
+        let mut weight = [1.0; 5];
         for (c, &f) in self.tips.iter().enumerate() {
             frame_jacobian(&self.model, &self.data, f, ReferenceFrame::LocalWorldAligned, self.jac.as_view_mut())?;
             // A joint resting on its stop in both readings cannot follow the
@@ -261,33 +257,31 @@ impl GloveGrasp {
             let jjt: Matrix3<f64> = lin * lin.transpose();
             let eig = jjt.symmetric_eigen();
             let top = eig.eigenvalues.max();
-            let mut proj = Matrix3::zeros();
             for k in 0..3 {
                 if eig.eigenvalues[k] > 1e-3 * top {
                     let u = eig.eigenvectors.column(k);
-                    proj += u * u.transpose();
+                    proj[c] += u * u.transpose();
                 }
             }
             let held_contact = held.contact(c);
-            let off = (proj * (held_contact - self.data.omf[f].translation)).norm() / TRACKING_M;
-            self.weight[c] = 1.0 / (1.0 + off * off);
-            (self.scale[c], self.contact[c]) = self.reach(c, &held_contact, prev, now);
-            self.proj[c] = proj;
+            let off = (proj[c] * (held_contact - self.data.omf[f].translation)).norm() / TRACKING_M;
+            weight[c] = 1.0 / (1.0 + off * off);
+            (scale[c], contact[c]) = self.reach(c, &held_contact, prev, now);
             for r in 0..3 {
                 let mut v = 0.0;
                 for i in 0..GLOVE_ENCODERS {
                     v += lin[(r, i)] * (now[i] - prev[i]);
                 }
-                b[3 * c + r] = self.weight[c] * v / dt;
+                b[3 * c + r] = weight[c] * v / dt;
             }
         }
         // The lever arms: the contacts as the glove measures them now.
-        let centroid = self.contact.iter().sum::<Vector3<f64>>() / 5.0;
-        for c in 0..self.tips.len() {
+        let centroid = contact.iter().sum::<Vector3<f64>>() / 5.0;
+        for c in 0..contact.len() {
             let mut row = SMatrix::<f64, 3, 6>::zeros();
             row.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
-            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(self.contact[c] - centroid))));
-            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(self.weight[c] * self.scale[c] * self.proj[c] * row));
+            row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(contact[c] - centroid))));
+            a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(weight[c] * scale[c] * proj[c] * row));
         }
         let svd = a.svd(true, true);
         let smax = svd.singular_values.max();

@@ -42,6 +42,11 @@ impl JitterConfig {
     /// No filter (the paper's estimator).
     pub const OFF: JitterConfig = JitterConfig { min_cutoff_hz: 0.0, speed_gain: 0.0, speed_cutoff_hz: 1.0 };
 
+    /// The filter the daemon ships (`master.jitter_*` in config/teleopd.toml;
+    /// `teleopd`'s configuration tests hold the two equal): 1 Hz still,
+    /// rising by 15 Hz per rad/s.
+    pub const TELEOPD: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
+
     /// Whether the filter runs.
     pub fn is_on(&self) -> bool {
         self.min_cutoff_hz > 0.0

@@ -9,34 +9,41 @@ use nalgebra::Vector3;
 use telehand_glove::{Axis, ObjectSpec, Operator, OperatorProfile, TaskSpec};
 use telehand_intent::{Binding, ContactModel, EstimatorConfig, IntentEstimator};
 
-#[test]
-fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
+/// The noise- and tremor-free steady operator turns `object` about `axis`
+/// through `(t, angle)` prompts; returns the raw glove-grasp estimate's
+/// least-squares gain on the truth (mirrored into the hand frame) and its
+/// largest rotation about the other two axes (rad).
+fn raw_gain_and_leak(object: ObjectSpec, axis: Axis, prompts: &[(f64, f64)]) -> (f64, f64) {
     let binding = Binding::dexmo_to_allegro();
     let mut profile = OperatorProfile::by_name("steady").unwrap();
     // Noise and tremor off: this checks the geometry, not the filtering.
     profile.noise_std = 0.0;
     profile.tremor_amp = 0.0;
+    let task = TaskSpec::new(axis).with_duration(10.5);
+    let mut op = Operator::scripted(profile, object, task, 7, prompts).unwrap();
+    let config = EstimatorConfig { contacts: ContactModel::Glove, ..Default::default() };
+    let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
+    let i = axis.index();
+    let (mut et, mut tt, mut leak) = (0.0, 0.0, 0.0f64);
+    while let Some(s) = op.step().unwrap() {
+        let e = est.step(&s).unwrap().theta;
+        let t = binding.mirror_rotation(&Vector3::from(s.truth_rotation));
+        et += e[i] * t[i];
+        tt += t[i] * t[i];
+        for j in (0..3).filter(|&j| j != i) {
+            leak = leak.max(e[j].abs());
+        }
+    }
+    (et / tt, leak)
+}
+
+#[test]
+fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
     let prompts = [(0.5, 0.3), (3.0, 0.0), (5.5, -0.3), (8.0, 0.0)];
     let mut failures = Vec::new();
     for object in ObjectSpec::catalogue() {
         for axis in Axis::ALL {
-            let task = TaskSpec::new(axis).with_duration(10.5);
-            let mut op = Operator::scripted(profile.clone(), object, task, 7, &prompts).unwrap();
-            let config = EstimatorConfig { contacts: ContactModel::Glove, ..Default::default() };
-            let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
-            let i = axis.index();
-            let (mut et, mut tt, mut leak) = (0.0, 0.0, 0.0f64);
-            while let Some(s) = op.step().unwrap() {
-                let e = est.step(&s).unwrap().theta;
-                let t = binding.mirror_rotation(&Vector3::from(s.truth_rotation));
-                et += e[i] * t[i];
-                tt += t[i] * t[i];
-                for j in (0..3).filter(|&j| j != i) {
-                    leak = leak.max(e[j].abs());
-                }
-            }
-            // Least-squares gain of the estimate on the truth.
-            let k = et / tt;
+            let (k, leak) = raw_gain_and_leak(object, axis, &prompts);
             if !(0.95..=1.1).contains(&k) || leak > 0.05 {
                 failures.push(format!("{} about {}: gain {k:.3}, leak {leak:.3} rad", object.name(), axis.name()));
             }
@@ -57,28 +64,12 @@ fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
 /// only four fingertips in a row measure the turn about the palm's x).
 #[test]
 fn the_glove_grasp_keeps_its_gain_on_large_turns() {
-    let binding = Binding::dexmo_to_allegro();
-    let mut profile = OperatorProfile::by_name("steady").unwrap();
-    profile.noise_std = 0.0;
-    profile.tremor_amp = 0.0;
     let prompts = [(0.5, 0.6), (3.0, 0.0), (5.5, -0.6), (8.0, 0.0)];
     let mut failures = Vec::new();
     let mut pairs = 0;
     for object in ObjectSpec::catalogue() {
         for axis in Axis::ALL {
-            let task = TaskSpec::new(axis).with_duration(10.5);
-            let mut op = Operator::scripted(profile.clone(), object, task, 7, &prompts).unwrap();
-            let config = EstimatorConfig { contacts: ContactModel::Glove, ..Default::default() };
-            let mut est = IntentEstimator::dexmo_allegro(config).unwrap();
-            let i = axis.index();
-            let (mut et, mut tt) = (0.0, 0.0);
-            while let Some(s) = op.step().unwrap() {
-                let e = est.step(&s).unwrap().theta;
-                let t = binding.mirror_rotation(&Vector3::from(s.truth_rotation));
-                et += e[i] * t[i];
-                tt += t[i] * t[i];
-            }
-            let k = et / tt;
+            let (k, _) = raw_gain_and_leak(object, axis, &prompts);
             pairs += 1;
             if !(0.95..=1.05).contains(&k) {
                 failures.push(format!("{} about {}: gain {k:.3}", object.name(), axis.name()));
@@ -120,7 +111,7 @@ fn the_jitter_filter_keeps_noise_from_drifting_the_other_axes() {
         }
         (sum2 / n as f64).sqrt()
     };
-    let filter = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
+    let filter = JitterConfig::TELEOPD;
     let clean = off_axis_rms(0.0, JitterConfig::OFF);
     let raw = off_axis_rms(0.006, JitterConfig::OFF);
     let filtered = off_axis_rms(0.006, filter);

@@ -442,7 +442,11 @@ mod tests {
         use telehand_glove::{Axis, ObjectSpec, Operator, OperatorProfile, Shape, TaskSpec};
         let run = |predictor: PredictorKind| {
             let mut config = Config::default().master;
-            assert!(config.jitter_cutoff_hz > 0.0, "the daemon's configuration filters");
+            assert_eq!(
+                config.estimator_config().jitter,
+                telehand_intent::JitterConfig::TELEOPD,
+                "the daemon's configuration filters as JitterConfig::TELEOPD says"
+            );
             config.predictor = predictor;
             config.lookahead = Lookahead::Fixed(0);
             let mut profile = OperatorProfile::by_name("steady").unwrap();
