@@ -34,6 +34,9 @@ const IK_ITERATIONS: usize = 3;
 const IK_SETTLE: usize = 60;
 /// DLS damping (m): small against fingertip Jacobian entries of about 0.05.
 const IK_LAMBDA: f64 = 0.01;
+/// Largest DLS damping (m) of a chain whose iterations stopped reducing
+/// its error.
+const IK_MAX_LAMBDA: f64 = 1.0;
 /// Largest joint step of one IK iteration (rad).
 const IK_MAX_STEP: f64 = 0.05;
 
@@ -51,7 +54,8 @@ struct Move {
 /// [`OperatorProfile`]'s move-and-wait motion. Each sample's encoders come
 /// from an inverse-kinematics fit of the glove model
 /// (`urdf/dexmo_glove_left.urdf`) to the rotated contact points (a few
-/// damped-least-squares iterations per chain, warm-started, bounded by the
+/// damped-least-squares iterations per chain, warm-started, the damping
+/// raised where an iteration did not reduce the error, bounded by the
 /// joint limits: a joint the fit would push past its stop rests on it and
 /// the rest of the chain fits; with two joints per finger this is a
 /// least-squares fit, so the glove sees a projection of the motion, as a
@@ -86,6 +90,10 @@ pub struct Operator {
     jac: Vec<DMatrix<f64>>,
     dls: Vec<DampedLeastSquares>,
     dq: Vec<f64>,
+    /// Each chain's damping (Levenberg-Marquardt: raised where an
+    /// iteration did not reduce the chain's error, lowered toward
+    /// [`IK_LAMBDA`] where it did).
+    lambda: [f64; 5],
     q: [f64; GLOVE_ENCODERS],
     lower: [f64; GLOVE_ENCODERS],
     upper: [f64; GLOVE_ENCODERS],
@@ -154,6 +162,7 @@ impl Operator {
             jac,
             dls,
             dq: vec![0.0; 3],
+            lambda: [IK_LAMBDA; 5],
             q: GLOVE_REFERENCE,
             lower,
             upper,
@@ -285,11 +294,25 @@ impl Operator {
     /// Fits the glove to the contacts rotated by `angle` about the axis.
     fn solve(&mut self, angle: f64, iterations: usize) -> Result<()> {
         let r = exp_so3(&(self.axis * angle));
+        let mut last_err = [f64::INFINITY; 5];
         for _ in 0..iterations {
             frames_forward_kinematics(&self.model, &mut self.data, &self.q)?;
             for c in 0..5 {
                 let target = self.centre + r * self.contacts[c];
                 let e = target - self.data.omf[self.tips[c]].translation;
+                // Where the target is out of reach, a lightly damped step can
+                // overshoot the least-squares fit and flip between two
+                // configurations sample after sample (a thumb chattered
+                // by 0.04 rad at every sample while the object was still):
+                // an iteration that did not reduce the error raises the
+                // damping, one that did lowers it.
+                let en = e.norm();
+                self.lambda[c] = if en < last_err[c] {
+                    (0.5 * self.lambda[c]).max(IK_LAMBDA)
+                } else {
+                    (4.0 * self.lambda[c]).min(IK_MAX_LAMBDA)
+                };
+                last_err[c] = en;
                 frame_chain_jacobian(
                     &self.model,
                     &self.data,
@@ -305,8 +328,23 @@ impl Operator {
                 // of the error (a finger on its stop is a shorter chain).
                 let mut e = e;
                 let mut fixed = 0usize;
+                // A joint resting on its stop whose descent direction
+                // (`J_iᵀ e`) points into the stop stays there: released, the
+                // damped step of the whole chain can move it off the stop
+                // and the next iteration back on, a cycle of a few samples
+                // (a thumb that cannot reach its target chattered on its
+                // stop at 10-20 rad/s).
+                for (i, &iv) in self.chains[c].iter().enumerate() {
+                    let g = self.jac[c].fixed_view::<3, 1>(0, i).dot(&e);
+                    let at_lower = self.q[iv] <= self.lower[iv] && g < 0.0;
+                    let at_upper = self.q[iv] >= self.upper[iv] && g > 0.0;
+                    if at_lower || at_upper {
+                        self.jac[c].column_mut(i).fill(0.0);
+                        fixed |= 1 << i;
+                    }
+                }
                 for _ in 0..=n {
-                    self.dls[c].solve(self.jac[c].rows(0, 3), e.as_slice(), IK_LAMBDA, &mut self.dq)?;
+                    self.dls[c].solve(self.jac[c].rows(0, 3), e.as_slice(), self.lambda[c], &mut self.dq)?;
                     let over = self.chains[c].iter().enumerate().find(|&(i, &iv)| {
                         fixed & (1 << i) == 0 && !(self.lower[iv]..=self.upper[iv]).contains(&(self.q[iv] + self.dq[i]))
                     });

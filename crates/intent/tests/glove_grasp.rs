@@ -59,9 +59,10 @@ fn the_glove_grasp_recovers_the_operators_rotation_on_every_object_and_axis() {
 /// angle (0.90-1.26 on this catalogue, 14 of 36 pairs outside 0.95-1.05).
 /// The glove grasp scales each finger by the ratio of the distances from
 /// its knuckle of its tip and of its held contact, and takes the contact on
-/// the tip's ray at the held contact's distance. Scored as above; the one
-/// pair allowed to miss is where the thumb rests on two of its stops (then
-/// only four fingertips in a row measure the turn about the palm's x).
+/// the tip's ray at the held contact's distance. Scored as above, every
+/// pair (the 85 mm sphere about x missed at 0.93 while the synthetic
+/// thumb chattered on its stops, before the operator's IK kept a joint on
+/// its stop and damped its steps: crates/glove/tests/operator.rs).
 #[test]
 fn the_glove_grasp_keeps_its_gain_on_large_turns() {
     let prompts = [(0.5, 0.6), (3.0, 0.0), (5.5, -0.6), (8.0, 0.0)];
@@ -76,7 +77,7 @@ fn the_glove_grasp_keeps_its_gain_on_large_turns() {
             }
         }
     }
-    assert!(failures.len() <= 1, "{} of {pairs} pairs off: {failures:#?}", failures.len());
+    assert!(failures.is_empty(), "{} of {pairs} pairs off: {failures:#?}", failures.len());
 }
 
 /// Encoder noise on a still-and-moving hand: the noisy operator's encoders
