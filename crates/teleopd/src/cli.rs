@@ -118,5 +118,11 @@ pub enum Command {
         /// dataset's spread, so `hesitant#2034` is its test operator).
         #[arg(long, value_delimiter = ',')]
         operators: Option<Vec<String>>,
+        /// Only these objects (comma-separated keys, O1-O12).
+        #[arg(long, value_delimiter = ',')]
+        objects: Option<Vec<String>>,
+        /// Only these axes (comma-separated: x, y, z).
+        #[arg(long, value_delimiter = ',')]
+        axes: Option<Vec<String>>,
     },
 }

@@ -688,6 +688,45 @@ pub struct Only {
     pub predictors: Option<Vec<String>>,
     /// Operator profiles to keep (by name).
     pub operators: Option<Vec<String>>,
+    /// Objects to keep (keys, `O1`-`O12`).
+    pub objects: Option<Vec<String>>,
+    /// Axes to keep (`x`, `y`, `z`).
+    pub axes: Option<Vec<String>>,
+}
+
+impl Only {
+    fn restricts(&self) -> bool {
+        self.links.is_some()
+            || self.predictors.is_some()
+            || self.operators.is_some()
+            || self.objects.is_some()
+            || self.axes.is_some()
+    }
+}
+
+/// The objects of `among` named by `keys` (`--objects`), in that order.
+fn objects_by_key(among: &[EvalObject], keys: &[String]) -> Result<Vec<EvalObject>> {
+    keys.iter()
+        .map(|k| {
+            among.iter().find(|o| o.key == k.as_str()).copied().ok_or_else(|| {
+                let known: Vec<&str> = among.iter().map(|o| o.key).collect();
+                anyhow::anyhow!("--objects: unknown object {k:?} (the objects are {})", known.join(", "))
+            })
+        })
+        .collect()
+}
+
+/// The axes named `x`, `y` or `z` (`--axes`).
+fn axes_by_name(names: &[String]) -> Result<Vec<Axis>> {
+    names
+        .iter()
+        .map(|n| {
+            Axis::ALL
+                .into_iter()
+                .find(|a| a.name() == n.as_str())
+                .ok_or_else(|| anyhow::anyhow!("--axes: unknown axis {n:?} (x, y or z)"))
+        })
+        .collect()
 }
 
 pub fn main(
@@ -731,9 +770,17 @@ pub fn main(
         Some(p) => p.iter().map(String::as_str).collect(),
         None => predictors,
     };
-    let paper: &[&str] =
-        if only.links.is_some() || only.predictors.is_some() || only.operators.is_some() { &[] } else { &["5g"] };
-    let specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
+    let objects = match &only.objects {
+        Some(keys) => objects_by_key(&objects, keys)?,
+        None => objects,
+    };
+    let axes = match &only.axes {
+        Some(names) => axes_by_name(names)?,
+        None => Axis::ALL.to_vec(),
+    };
+    let paper: &[&str] = if only.restricts() { &[] } else { &["5g"] };
+    let mut specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
+    specs.retain(|s| axes.contains(&s.axis));
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!("eval: {} runs on {threads} threads", specs.len());
     let started = std::time::Instant::now();
@@ -862,6 +909,18 @@ mod tests {
         assert!(e.contains("fast#soon") && e.contains("seed"), "{e}");
         let e = format!("{:#}", operator_by_name("quick#3").unwrap_err());
         assert!(e.contains("\"quick\""), "{e}");
+    }
+
+    #[test]
+    fn objects_and_axes_are_picked_by_name_and_a_bad_one_says_what_is_wrong() {
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let picked = objects_by_key(&OBJECTS, &names(&["O10", "O2"])).unwrap();
+        assert_eq!(picked.iter().map(|o| o.key).collect::<Vec<_>>(), ["O10", "O2"]);
+        let e = format!("{:#}", objects_by_key(&OBJECTS, &names(&["O13"])).unwrap_err());
+        assert!(e.contains("--objects") && e.contains("\"O13\"") && e.contains("O12"), "{e}");
+        assert_eq!(axes_by_name(&names(&["z", "x"])).unwrap(), [Axis::Z, Axis::X]);
+        let e = format!("{:#}", axes_by_name(&names(&["w"])).unwrap_err());
+        assert!(e.contains("--axes") && e.contains("\"w\""), "{e}");
     }
 
     #[test]
