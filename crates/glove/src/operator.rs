@@ -292,6 +292,7 @@ impl Operator {
     }
 
     /// Fits the glove to the contacts rotated by `angle` about the axis.
+    #[allow(clippy::needless_range_loop)]
     fn solve(&mut self, angle: f64, iterations: usize) -> Result<()> {
         let r = exp_so3(&(self.axis * angle));
         let mut last_err = [f64::INFINITY; 5];

@@ -283,10 +283,23 @@ impl GloveGrasp {
             row.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&(contact[c] - centroid))));
             a.fixed_view_mut::<3, 6>(3 * c, 0).copy_from(&(weight[c] * scale[c] * proj[c] * row));
         }
-        let svd = a.svd(true, true);
-        let smax = svd.singular_values.max();
-        let x =
-            svd.solve(&b, rcond * smax).map_err(|why| IntentError::Config { what: "glove grasp", why: why.into() })?;
+        // The least-squares twist by the pseudo-inverse of `a`, through the
+        // eigen decomposition of `aᵀa` (6 x 6; its eigenvalues are the
+        // squared singular values of `a`, so the rank threshold `rcond`
+        // relative to the largest singular value is `rcond²` relative to
+        // the largest eigenvalue). A third of the cost of the 15 x 6 SVD.
+        let ata = a.transpose() * a;
+        let atb = a.transpose() * b;
+        let eig = ata.symmetric_eigen();
+        let floor = rcond * rcond * eig.eigenvalues.max();
+        let mut x = SVector::<f64, 6>::zeros();
+        for k in 0..6 {
+            let l = eig.eigenvalues[k];
+            if l > floor {
+                let u = eig.eigenvectors.column(k);
+                x += u * (u.dot(&atb) / l);
+            }
+        }
         let (v, w) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
         self.held = Some(Held { rotation: exp_so3(&(w * dt)) * held.rotation, ..held });
         let v = self.mirror_vector.component_mul(&v);
