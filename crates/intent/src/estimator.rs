@@ -287,7 +287,8 @@ impl GloveGrasp {
         // eigen decomposition of `aᵀa` (6 x 6; its eigenvalues are the
         // squared singular values of `a`, so the rank threshold `rcond`
         // relative to the largest singular value is `rcond²` relative to
-        // the largest eigenvalue). A third of the cost of the 15 x 6 SVD.
+        // the largest eigenvalue). The step is 1.38 x faster than with the
+        // 15 x 6 SVD (BENCHMARKS.md).
         let ata = a.transpose() * a;
         let atb = a.transpose() * b;
         let eig = ata.symmetric_eigen();
