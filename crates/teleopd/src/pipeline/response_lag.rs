@@ -13,6 +13,17 @@ const COARSE_NS: u64 = 5_000_000;
 /// largest axis's.
 const MIN_SHARE_OF_MAIN: f64 = 0.25;
 
+/// A goal that moves faster than this between two samples (rad/s, on any
+/// axis) has stepped: a new grasp starts the operator's intent from zero
+/// again, or the link came back after a gap. No hand follows a step as a
+/// delayed copy of it (the Allegro's joints turn at 7 rad/s, its object
+/// slower), so the samples around one measure the speed limit, not a lag.
+const GOAL_STEP_RAD_PER_S: f64 = 10.0;
+
+/// After a step of the goal, samples are not taken for this long (ns): the
+/// hand's slew back to the goal and its settling are no lag either.
+const SETTLE_NS: u64 = 300_000_000;
+
 /// The axes whose series `values` moves enough to fit a lag on: a range of
 /// at least `min_motion` and at least [`MIN_SHARE_OF_MAIN`] of the largest
 /// axis's. An axis that hardly moves next to another (the operator turns
@@ -50,6 +61,12 @@ pub(super) fn axes_to_fit<'a>(values: impl Iterator<Item = &'a Vector3<f64>>, mi
 /// A best lag at the end of the range is not a measurement either: fed
 /// back, it would take the goal to the end of the predicted horizon,
 /// whose far samples the robot then trails further still.
+///
+/// A step of the goal (faster than [`GOAL_STEP_RAD_PER_S`]: a new grasp, a
+/// link back after a gap) forgets the samples, and none is taken for
+/// [`SETTLE_NS`] after it: fitted across a step, the hand's slew back read
+/// as a lag of 90 ms and more, on an axis the operator was no longer
+/// turning, and that axis kept it until it was turned again.
 #[derive(Clone, Debug)]
 pub struct ResponseLag {
     samples: VecDeque<(u64, Vector3<f64>, Vector3<f64>)>,
@@ -59,6 +76,10 @@ pub struct ResponseLag {
     min_motion: f64,
     max_unexplained: f64,
     last_fit_ns: u64,
+    /// The goal at the latest sample pushed (taken or not), to tell a step.
+    last_goal: Option<(u64, Vector3<f64>)>,
+    /// No sample is taken before this (ns): the settling after a step.
+    settle_until_ns: u64,
     lag_ns: Vector3<f64>,
     fits: [u64; 3],
 }
@@ -74,6 +95,8 @@ impl ResponseLag {
             min_motion: 0.02,
             max_unexplained: 0.25,
             last_fit_ns: 0,
+            last_goal: None,
+            settle_until_ns: 0,
             lag_ns: Vector3::repeat(initial_ns.max(0.0)),
             fits: [0; 3],
         }
@@ -100,11 +123,22 @@ impl ResponseLag {
     /// Forgets the samples (a new grasp), keeping the estimate.
     pub fn clear(&mut self) {
         self.samples.clear();
+        self.last_goal = None;
     }
 
     /// One sample at `t_ns`: the goal in force and the measured object.
     pub fn push(&mut self, t_ns: u64, goal: Vector3<f64>, object: Vector3<f64>) {
-        if self.samples.back().is_some_and(|s| s.0 >= t_ns) {
+        if self.last_goal.is_some_and(|(t, _)| t >= t_ns) {
+            return;
+        }
+        if let Some((t, g)) = self.last_goal.replace((t_ns, goal)) {
+            let rate = (goal - g).amax() / ((t_ns - t) as f64 * 1e-9);
+            if rate > GOAL_STEP_RAD_PER_S {
+                self.samples.clear();
+                self.settle_until_ns = t_ns + SETTLE_NS;
+            }
+        }
+        if t_ns < self.settle_until_ns {
             return;
         }
         while self.samples.front().is_some_and(|s| s.0 + self.window_ns < t_ns) {
@@ -282,6 +316,32 @@ mod tests {
         let l = r.axis_lag_ns();
         assert!((l.x - 30e6).abs() < 2e6, "{l}");
         assert_eq!(l.y, 20e6, "{l}");
+    }
+
+    /// The operator turns about x, then starts again from zero about y (a
+    /// new grasp: the goal's x steps back 0.3 rad at once). The hand
+    /// follows 15 ms late, but no faster than 3 rad/s, so its x slews back
+    /// over 100 ms. That slew is no lag: x keeps its 15 ms through the y
+    /// task, and y is measured at its own 10 ms.
+    #[test]
+    fn a_step_of_the_goal_is_not_read_as_lag() {
+        let mut r = ResponseLag::new(20e6);
+        let turn = |t: f64| 0.3 * (2.0 * t).sin();
+        let step_at = 4.0;
+        let goal = |t: f64| {
+            if t < step_at { Vector3::new(0.3 + turn(t), 0.0, 0.0) } else { Vector3::new(0.0, turn(t - step_at), 0.0) }
+        };
+        let mut object = Vector3::<f64>::zeros();
+        for k in 0..900u64 {
+            let t = k as f64 * 0.01;
+            let x = goal(t - 0.015).x;
+            object.x += (x - object.x).clamp(-0.03, 0.03);
+            object.y = goal(t - 0.010).y;
+            r.push(1_000_000_000 + k * 10_000_000, goal(t), object);
+        }
+        let l = r.axis_lag_ns();
+        assert!((l.x - 15e6).abs() < 2e6 && (l.y - 10e6).abs() < 2e6, "{l}");
+        assert!((r.lag_ns() - 15e6).abs() < 2e6, "{}", r.lag_ns());
     }
 
     /// An object 350 ms behind its goal, past the 200 ms searched: the best
