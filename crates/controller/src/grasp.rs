@@ -40,7 +40,7 @@ pub struct GraspSpec {
 impl GraspSpec {
     /// The default precision grasp: **thumb, index and middle** (the ring
     /// finger stays at its seed posture, off the object), object centred
-    /// in front of the palm at `(0.105, 0.035, 0.02)` m. Index and middle touch
+    /// in front of the palm at [`TRIPOD_CENTRE`]. Index and middle touch
     /// from above (+z, slightly spread in y), the thumb from below. A
     /// cylinder lies with its axis along the palm's y axis (across the
     /// fingers), so the fingertips touch its curved side.
@@ -51,7 +51,7 @@ impl GraspSpec {
         };
         Self {
             object,
-            centre: [0.105, 0.035, 0.02],
+            centre: TRIPOD_CENTRE,
             orientation,
             contacts: vec![
                 (Finger::Index, [-0.15, 0.45, 1.0]),
@@ -64,16 +64,37 @@ impl GraspSpec {
     }
 }
 
+/// The object centre of [`GraspSpec::tripod`] in the palm frame (m): where
+/// the tripod turns the objects furthest. 15 mm nearer the palm than the
+/// first choice (0.105 m, which kept every joint at its reference furthest
+/// from its limits), the fingers turn 44-70 mm cubes, spheres and
+/// cylinders ±0.7 rad about every axis on the Rust plant; from 0.105 m,
+/// index and middle stretch to a singularity from 0.5 rad about y (a
+/// 60 mm cube turned 0.7 rad ended 0.37 rad short; 18 of the 42 turns of
+/// `tests/closed_loop.rs::the_tripod_turns_its_objects_0_7_rad_about_every_axis`
+/// missed).
+pub const TRIPOD_CENTRE: [f64; 3] = [0.090, 0.035, 0.02];
+
 /// How far the by-shape grasps ([`GraspSpec::for_shape`]) spread the index
 /// and middle contacts across the palm (±y): their offset from the object's
 /// centre as a share of its half-width there (a cube's half side, a
 /// sphere's or a cylinder's radius).
 pub const WIDE_TRIPOD_SPREAD: f64 = 0.8;
 
-/// How much nearer the palm (−x) [`GraspSpec::round_tripod`] holds an
-/// object than the default tripod (m): a ball, or a cylinder across the
-/// fingers; a cylinder along them sits [`ALONG_CYLINDER_PALM_SHIFT`] nearer
-/// still.
+/// The object centre of the by-shape grasps ([`GraspSpec::for_shape`]) in
+/// the palm frame (m), before [`ROUND_PALM_SHIFT`]: the tripod's first
+/// centre, 15 mm further from the palm than [`TRIPOD_CENTRE`]. In MuJoCo
+/// the tripod's centre was worse: with the goal fed directly
+/// (docs/sim-objects.md) 31 of 36 runs reached the goal and 5 dropped (the
+/// 45 mm cube and the 50 mm cylinder about y and z), against 35 and 1, and
+/// through the whole pipeline (docs/fidelity-mujoco.md) the 50 mm ball
+/// dropped about z where balls sat there.
+pub const BY_SHAPE_CENTRE: [f64; 3] = [0.105, 0.035, 0.02];
+
+/// How much nearer the palm (−x) than [`BY_SHAPE_CENTRE`]
+/// [`GraspSpec::round_tripod`] holds an object (m): a ball, or a cylinder
+/// across the fingers; a cylinder along them sits
+/// [`ALONG_CYLINDER_PALM_SHIFT`] nearer still.
 pub const ROUND_PALM_SHIFT: f64 = 0.01;
 
 /// The further shift toward the palm of a cylinder lying along the fingers
@@ -95,8 +116,9 @@ impl GraspSpec {
         }
     }
 
-    /// The default tripod with index and middle spread wide across the top
-    /// face ([`WIDE_TRIPOD_SPREAD`] of the half side each way).
+    /// The default tripod at [`BY_SHAPE_CENTRE`] with index and middle
+    /// spread wide across the top face ([`WIDE_TRIPOD_SPREAD`] of the half
+    /// side each way).
     ///
     /// The thumb opposes index and middle along the palm's z, so a turn
     /// about z spins every contact about its normal. Only the index's and
@@ -106,6 +128,7 @@ impl GraspSpec {
     /// 235-490 ms behind the operator in MuJoCo (docs/fidelity-mujoco.md).
     pub fn wide_cube_tripod(object: ObjectModel) -> Self {
         let mut spec = Self::tripod(object);
+        spec.centre = BY_SHAPE_CENTRE;
         for (finger, direction) in &mut spec.contacts {
             if *finger != Finger::Thumb {
                 // The ray (x, y, 1) leaves the top face at y · side / 2.
@@ -116,8 +139,8 @@ impl GraspSpec {
     }
 
     /// The tripod for round objects (spheres, cylinders):
-    /// - the object [`ROUND_PALM_SHIFT`] nearer the palm (−x), the index and middle
-    ///   contacts turned toward +x (direction x component 0.3) and the
+    /// - the object [`ROUND_PALM_SHIFT`] nearer the palm (−x) than
+    ///   [`BY_SHAPE_CENTRE`], the index and middle contacts turned toward +x (direction x component 0.3) and the
     ///   thumb's straight up (0). The default tripod touches from slightly
     ///   −x (every inward normal has a +x part): on soft, slipping contacts
     ///   that squeezes a ball out of the hand (docs/sim-objects.md: 23 of
@@ -138,6 +161,7 @@ impl GraspSpec {
     ///   [`GraspSpec::wide_cube_tripod`] explains.
     pub fn round_tripod(object: ObjectModel) -> Self {
         let mut spec = Self::tripod(object);
+        spec.centre = BY_SHAPE_CENTRE;
         spec.centre[0] -= ROUND_PALM_SHIFT;
         // Index and middle point along (0.3, ±y, 1); y puts the contact
         // `s` of the radius off the centre across the palm. On a ball the

@@ -81,7 +81,10 @@ pub use controller_config::ControllerConfig;
 pub use error::{ControllerError, Result};
 pub use finger::Finger;
 pub use finger_chain::FingerChain;
-pub use grasp::{ALONG_CYLINDER_PALM_SHIFT, Grasp, GraspSpec, ROUND_PALM_SHIFT, TIP_RADIUS, WIDE_TRIPOD_SPREAD};
+pub use grasp::{
+    ALONG_CYLINDER_PALM_SHIFT, BY_SHAPE_CENTRE, Grasp, GraspSpec, ROUND_PALM_SHIFT, TIP_RADIUS, TRIPOD_CENTRE,
+    WIDE_TRIPOD_SPREAD,
+};
 pub use grasp_force_config::{GraspForceConfig, GraspForceMethod};
 pub use grasp_force_solver::{GraspForceSolver, min_norm_contact_forces};
 pub use grasp_force_status::GraspForceStatus;

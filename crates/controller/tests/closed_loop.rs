@@ -4,7 +4,8 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use telehand_controller::{
-    ControllerConfig, HandController, HandPlant, Impedance, ImpedanceConfig, PlantConfig, RotationTrial,
+    ControllerConfig, Grasp, HandController, HandPlant, Impedance, ImpedanceConfig, ObjectModel, ObjectShape,
+    PlantConfig, RotationTrial,
 };
 use telehand_kinematics::spatial::{Se3, so3::exp_so3};
 
@@ -164,4 +165,52 @@ fn friction_feed_forward_cancels_the_ramp_error_of_joint_friction() {
     assert!((none - expected).abs() < 0.2 * expected, "uncompensated {none} vs (b v + f_c)/K = {expected}");
     assert!((half - 0.5 * expected).abs() < 0.2 * expected, "half compensated {half} vs {}", 0.5 * expected);
     assert!(full.abs() < 0.1 * expected, "compensated {full} vs uncompensated {expected}");
+}
+
+/// The reference tripod's workspace: with the daemon's resolved rate
+/// (config/teleopd.toml: 100 Hz, η = 24, the goal's rate fed forward,
+/// ≤ 4 rad/s, damping 0.015 m; friction fed forward), the plant turns
+/// cubes, spheres and cylinders of 44-70 mm 0.7 rad either way about each
+/// palm axis and holds them there: within 0.02 rad of the goal, the centre
+/// within 3 mm of where it was. From the first centre (0.105 m from the
+/// palm) 18 of these 42 turns missed, 15 of them about y, where index and
+/// middle stretch to a singularity: a 60 mm cube ended 0.37 rad short.
+#[test]
+fn the_tripod_turns_its_objects_0_7_rad_about_every_axis() {
+    let model = common::model();
+    let mut controller = ControllerConfig::default();
+    let rr = &mut controller.resolved_rate;
+    (rr.rate_hz, rr.eta, rr.feed_forward, rr.max_angular_speed) = (100.0, 24.0, true, 4.0);
+    (rr.null_space_gain, rr.lambda_max, rr.singular_epsilon) = (2.0, 0.015, 0.015);
+    controller.impedance.friction_compensation = 1.0;
+    let objects = [
+        ObjectShape::Cube { side: 0.045 },
+        ObjectShape::Cube { side: 0.06 },
+        ObjectShape::Cube { side: 0.07 },
+        ObjectShape::Sphere { radius: 0.03 },
+        ObjectShape::Sphere { radius: 0.035 },
+        ObjectShape::Cylinder { radius: 0.022, height: 0.044 },
+        ObjectShape::Cylinder { radius: 0.035, height: 0.07 },
+    ];
+    let mut misses = Vec::new();
+    for shape in objects {
+        let grasp = Grasp::tripod(&model, ObjectModel::new(shape, 0.05, 0.5)).unwrap();
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            for angle in [-0.7, 0.7] {
+                let mut trial = RotationTrial::new(axis, angle);
+                trial.duration = 2.0;
+                trial.controller = controller.clone();
+                let r = trial.run(&model, &grasp).unwrap();
+                if r.final_error > 0.02 || r.final_position_error > 0.003 || r.limits_violated {
+                    misses.push(format!(
+                        "{} about {axis:?} by {angle}: {:.3} rad, {:.1} mm",
+                        shape.label(),
+                        r.final_error,
+                        r.final_position_error * 1e3
+                    ));
+                }
+            }
+        }
+    }
+    assert!(misses.is_empty(), "{misses:#?}");
 }

@@ -2,7 +2,8 @@ mod common;
 
 use nalgebra::Vector3;
 use telehand_controller::{
-    ALONG_CYLINDER_PALM_SHIFT, Finger, Grasp, GraspSpec, ObjectModel, ObjectShape, TIP_RADIUS, WIDE_TRIPOD_SPREAD,
+    ALONG_CYLINDER_PALM_SHIFT, BY_SHAPE_CENTRE, Finger, Grasp, GraspSpec, ObjectModel, ObjectShape, TIP_RADIUS,
+    WIDE_TRIPOD_SPREAD,
 };
 use telehand_kinematics::spatial::so3::exp_so3;
 
@@ -13,8 +14,9 @@ const SIZES: [f64; 6] = [0.04, 0.044, 0.05, 0.054, 0.06, 0.065];
 /// catalogue's sizes (the fingertips reach their contacts) and touches
 /// from the other side than the default: the index's and middle's outward
 /// normals have no −x part (a ball's a +x part), where the default
-/// tripod's point to −x; the object sits 10 mm nearer the palm, a cylinder
-/// lying along the fingers (its axis along the palm's x) 18 mm.
+/// tripod's point to −x; the object sits 10 mm nearer the palm than
+/// `BY_SHAPE_CENTRE`, a cylinder lying along the fingers (its axis along
+/// the palm's x) 18 mm.
 #[test]
 fn the_round_tripod_touches_round_objects_from_plus_x() {
     let model = common::model();
@@ -26,7 +28,7 @@ fn the_round_tripod_touches_round_objects_from_plus_x() {
             let (default, round) = (GraspSpec::tripod(object), GraspSpec::round_tripod(object));
             let along = (exp_so3(&Vector3::from(round.orientation)) * Vector3::z()).x.abs() > 0.5;
             let shift = if along { 0.01 + ALONG_CYLINDER_PALM_SHIFT } else { 0.01 };
-            assert!((default.centre[0] - round.centre[0] - shift).abs() < 1e-12, "{shape:?}");
+            assert!((BY_SHAPE_CENTRE[0] - round.centre[0] - shift).abs() < 1e-12, "{shape:?}");
             assert!(
                 along == (!ball_shape(&shape) && WIDE_TRIPOD_SPREAD * size / 2.0 + TIP_RADIUS > size / 2.0),
                 "{shape:?}"
