@@ -22,6 +22,15 @@
 //! motion the rigid motion the operator made: a per-encoder cutoff lags
 //! each joint by its own amount, which reads as a rotation about the other
 //! axes.
+//!
+//! With a speed floor (`speed_floor_rise`), the cutoff rises with the speed
+//! *above* the speed the encoders show at rest. The rate that sets the
+//! cutoff is the input leaving the output, so on a still hand it is the
+//! noise's own: 6 mrad of noise on eleven encoders reads about 0.2 rad/s,
+//! which held the noisy operator's filter near 3.7 Hz instead of 1 Hz and
+//! let its noise through. The floor follows the speed down at once and up
+//! by at most `speed_floor_rise` per second, so it settles on the noise's
+//! speed while the hand rests and stays there through a motion.
 
 use serde::{Deserialize, Serialize};
 
@@ -36,16 +45,23 @@ pub struct JitterConfig {
     pub speed_gain: f64,
     /// Cutoff (Hz) of the rate estimate that sets the cutoff.
     pub speed_cutoff_hz: f64,
+    /// How fast (rad/s per second) the speed floor may rise: the cutoff
+    /// rises with the speed above a floor that follows the speed down at
+    /// once and up at this rate (see the module's text); 0: no floor.
+    pub speed_floor_rise: f64,
 }
 
 impl JitterConfig {
     /// No filter (the paper's estimator).
-    pub const OFF: JitterConfig = JitterConfig { min_cutoff_hz: 0.0, speed_gain: 0.0, speed_cutoff_hz: 1.0 };
+    pub const OFF: JitterConfig =
+        JitterConfig { min_cutoff_hz: 0.0, speed_gain: 0.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
 
     /// The filter the daemon ships (`master.jitter_*` in config/teleopd.toml;
     /// `teleopd`'s configuration tests hold the two equal): 1 Hz still,
-    /// rising by 15 Hz per rad/s.
-    pub const TELEOPD: JitterConfig = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0 };
+    /// rising by 15 Hz per rad/s above the speed floor, which rises by at
+    /// most 0.05 rad/s per second.
+    pub const TELEOPD: JitterConfig =
+        JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.05 };
 
     /// Whether the filter runs.
     pub fn is_on(&self) -> bool {
@@ -76,6 +92,8 @@ pub struct JitterFilter<const N: usize> {
     /// `ẏ·ẏ` for [`JitterFilter::measured_lag_s`].
     lag_num: f64,
     lag_den: f64,
+    /// The speed floor (rad/s; `None` before the first rate).
+    floor: Option<f64>,
 }
 
 /// The window (s, an exponential forgetting time) over which
@@ -85,7 +103,15 @@ pub const LAG_WINDOW_S: f64 = 1.0;
 impl<const N: usize> JitterFilter<N> {
     /// A filter that starts at its first sample.
     pub fn new(config: JitterConfig) -> Self {
-        Self { config, value: None, rate: [0.0; N], cutoff_hz: config.min_cutoff_hz, lag_num: 0.0, lag_den: 0.0 }
+        Self {
+            config,
+            value: None,
+            rate: [0.0; N],
+            cutoff_hz: config.min_cutoff_hz,
+            lag_num: 0.0,
+            lag_den: 0.0,
+            floor: None,
+        }
     }
 
     /// Forget the past: the next sample is taken as it is (the measured
@@ -94,6 +120,7 @@ impl<const N: usize> JitterFilter<N> {
         self.value = None;
         self.rate = [0.0; N];
         self.cutoff_hz = self.config.min_cutoff_hz;
+        self.floor = None;
     }
 
     /// How far (s) the output has trailed the input over the last
@@ -139,7 +166,15 @@ impl<const N: usize> JitterFilter<N> {
                 self.rate[i] += a_rate * (r - self.rate[i]);
                 speed2 += self.rate[i] * self.rate[i];
             }
-            self.cutoff_hz = self.config.min_cutoff_hz + self.config.speed_gain * speed2.sqrt();
+            let speed = speed2.sqrt();
+            let moving = if self.config.speed_floor_rise > 0.0 {
+                let floor = self.floor.map_or(speed, |f| speed.min(f + self.config.speed_floor_rise * dt));
+                self.floor = Some(floor);
+                speed - floor
+            } else {
+                speed
+            };
+            self.cutoff_hz = self.config.min_cutoff_hz + self.config.speed_gain * moving;
             let a = alpha(self.cutoff_hz, dt);
             let keep = (-dt / LAG_WINDOW_S).exp();
             let (mut num, mut den) = (0.0, 0.0);
@@ -169,7 +204,12 @@ mod tests {
     #[test]
     fn without_speed_gain_the_step_response_is_the_one_pole_s() {
         let fc = 3.0;
-        let mut f = JitterFilter::<2>::new(JitterConfig { min_cutoff_hz: fc, speed_gain: 0.0, speed_cutoff_hz: 1.0 });
+        let mut f = JitterFilter::<2>::new(JitterConfig {
+            min_cutoff_hz: fc,
+            speed_gain: 0.0,
+            speed_cutoff_hz: 1.0,
+            speed_floor_rise: 0.0,
+        });
         f.step(&[0.0, 0.0], DT);
         for k in 1..=100 {
             let y = f.step(&[1.0, -2.0], DT);
@@ -185,7 +225,7 @@ mod tests {
     /// and the ramp raises the cutoff by `speed_gain` per rad/s.
     #[test]
     fn a_ramp_lags_by_the_cutoffs_time_constant() {
-        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 10.0, speed_cutoff_hz: 1.0 };
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 10.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
         let mut f = JitterFilter::<1>::new(cfg);
         let v = 0.5; // rad/s
         let mut y = [0.0];
@@ -208,7 +248,12 @@ mod tests {
     #[test]
     fn the_measured_lag_is_the_group_delay_of_a_sinusoid() {
         let fc = 5.0;
-        let mut f = JitterFilter::<1>::new(JitterConfig { min_cutoff_hz: fc, speed_gain: 0.0, speed_cutoff_hz: 1.0 });
+        let mut f = JitterFilter::<1>::new(JitterConfig {
+            min_cutoff_hz: fc,
+            speed_gain: 0.0,
+            speed_cutoff_hz: 1.0,
+            speed_floor_rise: 0.0,
+        });
         let hz = 0.5;
         for k in 0..3000 {
             f.step(&[(std::f64::consts::TAU * hz * k as f64 * DT).sin()], DT);
@@ -225,7 +270,7 @@ mod tests {
     fn still_hands_noise_shrinks_as_the_one_pole_predicts() {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
-        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 0.0, speed_cutoff_hz: 1.0 };
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 0.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
         let mut f = JitterFilter::<1>::new(cfg);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let sigma = 0.006;
@@ -242,6 +287,48 @@ mod tests {
         let a = alpha(1.0, DT);
         let want = sigma * sigma * a / (2.0 - a);
         assert!((var / want - 1.0).abs() < 0.15, "variance {var:e} vs {want:e}");
+    }
+
+    /// Eleven still encoders with 6 mrad of white noise, then a ramp of
+    /// 0.5 rad/s on all of them. Without a speed floor the noise alone
+    /// reads as speed and holds the cutoff over 3 Hz, not its 1 Hz; with
+    /// one, the still hand's cutoff is at least 1 Hz lower (3.7 → 2.1 Hz
+    /// here: the floor sits at the low end of the noise's speed, which
+    /// wanders above it), and the ramp still opens the filter, to at least
+    /// three quarters of the cutoff it gets without the floor.
+    #[test]
+    fn the_speed_floor_keeps_noise_from_opening_the_filter() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let run = |rise: f64| {
+            let cfg = JitterConfig { speed_floor_rise: rise, ..JitterConfig::TELEOPD };
+            let mut f = JitterFilter::<11>::new(cfg);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+            let (mut still, mut moving) = (0.0, 0.0);
+            for k in 0..600 {
+                let ramp = if k >= 400 { 0.5 * (k - 400) as f64 * DT } else { 0.0 };
+                let x: [f64; 11] = std::array::from_fn(|_| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    ramp + 0.006 * z
+                });
+                f.step(&x, DT);
+                if (200..400).contains(&k) {
+                    still += f.cutoff_hz() / 200.0;
+                }
+                if k >= 500 {
+                    moving += f.cutoff_hz() / 100.0;
+                }
+            }
+            (still, moving)
+        };
+        let (still_plain, moving_plain) = run(0.0);
+        let (still_floor, moving_floor) = run(0.05);
+        assert!(still_plain > 3.0, "without a floor the noise held the cutoff at {still_plain:.2} Hz");
+        assert!(still_floor < still_plain - 1.0, "with the floor {still_floor:.2} Hz, without {still_plain:.2} Hz");
+        assert!(
+            moving_floor > 0.75 * moving_plain,
+            "ramp: {moving_floor:.1} Hz with the floor, {moving_plain:.1} without"
+        );
     }
 
     #[test]

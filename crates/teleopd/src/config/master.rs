@@ -194,6 +194,9 @@ pub struct MasterConfig {
     /// Cutoff of the rate estimate that sets the filter's cutoff (Hz).
     #[serde(default = "default_jitter_speed_cutoff_hz")]
     pub jitter_speed_cutoff_hz: f64,
+    /// How fast the filter's speed floor may rise (rad/s per s); 0: none.
+    #[serde(default)]
+    pub jitter_speed_floor_rise: f64,
     /// Where glove samples come from.
     #[serde(default)]
     pub glove_source: GloveSourceKind,
@@ -253,6 +256,7 @@ impl MasterConfig {
                 min_cutoff_hz: self.jitter_cutoff_hz,
                 speed_gain: self.jitter_speed_gain,
                 speed_cutoff_hz: self.jitter_speed_cutoff_hz,
+                speed_floor_rise: self.jitter_speed_floor_rise,
             },
             ..telehand_intent::EstimatorConfig::default()
         }
@@ -328,6 +332,7 @@ impl MasterConfig {
         check::non_negative("master.jitter_cutoff_hz", self.jitter_cutoff_hz)?;
         check::non_negative("master.jitter_speed_gain", self.jitter_speed_gain)?;
         check::positive("master.jitter_speed_cutoff_hz", self.jitter_speed_cutoff_hz)?;
+        check::non_negative("master.jitter_speed_floor_rise", self.jitter_speed_floor_rise)?;
         if self.glove_source == GloveSourceKind::Udp {
             check::socket_address("master.udp_bind", &self.udp_bind)?;
         }
