@@ -91,8 +91,8 @@ impl IntentEstimator {
     /// operator calibration file (`teleopd calibrate`) made for this glove
     /// and `contacts`, applied to every angular velocity;
     /// `jitter_cutoff_hz`, `jitter_speed_gain`, `jitter_speed_cutoff_hz`,
-    /// `jitter_speed_floor_rise`: the encoders' jitter filter as the daemon's `master.jitter_*` keys (off
-    /// at a cutoff of 0, the default).
+    /// `jitter_speed_floor_rise`: the encoders' jitter filter as the
+    /// daemon's `master.jitter_*` keys (off at a cutoff of 0, the default).
     #[new]
     #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None, jitter_cutoff_hz = 0.0, jitter_speed_gain = 0.0, jitter_speed_cutoff_hz = 1.0, jitter_speed_floor_rise = 0.0))]
     #[allow(clippy::too_many_arguments)]

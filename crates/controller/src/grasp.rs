@@ -45,13 +45,19 @@ impl GraspSpec {
     /// cylinder lies with its axis along the palm's y axis (across the
     /// fingers), so the fingertips touch its curved side.
     pub fn tripod(object: ObjectModel) -> Self {
+        Self::tripod_at(object, TRIPOD_CENTRE)
+    }
+
+    /// [`GraspSpec::tripod`] with the object centred at `centre` (palm
+    /// frame, m).
+    fn tripod_at(object: ObjectModel, centre: [f64; 3]) -> Self {
         let orientation = match object.shape {
             ObjectShape::Cylinder { .. } => [-std::f64::consts::FRAC_PI_2, 0.0, 0.0],
             _ => [0.0; 3],
         };
         Self {
             object,
-            centre: TRIPOD_CENTRE,
+            centre,
             orientation,
             contacts: vec![
                 (Finger::Index, [-0.15, 0.45, 1.0]),
@@ -127,8 +133,7 @@ impl GraspSpec {
     /// default's offset (0.45 of the half side) leaves a cube about z
     /// 235-490 ms behind the operator in MuJoCo (docs/fidelity-mujoco.md).
     pub fn wide_cube_tripod(object: ObjectModel) -> Self {
-        let mut spec = Self::tripod(object);
-        spec.centre = BY_SHAPE_CENTRE;
+        let mut spec = Self::tripod_at(object, BY_SHAPE_CENTRE);
         for (finger, direction) in &mut spec.contacts {
             if *finger != Finger::Thumb {
                 // The ray (x, y, 1) leaves the top face at y · side / 2.
@@ -140,8 +145,8 @@ impl GraspSpec {
 
     /// The tripod for round objects (spheres, cylinders):
     /// - the object [`ROUND_PALM_SHIFT`] nearer the palm (−x) than
-    ///   [`BY_SHAPE_CENTRE`], the index and middle contacts turned toward +x (direction x component 0.3) and the
-    ///   thumb's straight up (0). The default tripod touches from slightly
+    ///   [`BY_SHAPE_CENTRE`], the index and middle contacts turned toward
+    ///   +x (direction x component 0.3) and the thumb's straight up (0). The default tripod touches from slightly
     ///   −x (every inward normal has a +x part): on soft, slipping contacts
     ///   that squeezes a ball out of the hand (docs/sim-objects.md: 23 of
     ///   24 round-object runs dropped with it);
@@ -160,8 +165,7 @@ impl GraspSpec {
     ///   each way across the palm, for the lever about z that
     ///   [`GraspSpec::wide_cube_tripod`] explains.
     pub fn round_tripod(object: ObjectModel) -> Self {
-        let mut spec = Self::tripod(object);
-        spec.centre = BY_SHAPE_CENTRE;
+        let mut spec = Self::tripod_at(object, BY_SHAPE_CENTRE);
         spec.centre[0] -= ROUND_PALM_SHIFT;
         // Index and middle point along (0.3, ±y, 1); y puts the contact
         // `s` of the radius off the centre across the palm. On a ball the
