@@ -148,7 +148,7 @@ impl ResolvedRate {
         }
         let mut w = e_world * c.eta;
         if c.feed_forward {
-            w += goal_rate;
+            w += goal_rate * feed_forward_share(&e_world, goal_rate, c.feed_forward_lead_rad);
         }
         // What the object did with the last command, and this one scaled
         // to make up the share it does not realise.
@@ -265,4 +265,17 @@ impl ResolvedRate {
         self.out.limited = limited;
         Ok(&self.out)
     }
+}
+
+/// The share of the goal's rate fed forward: 1 while the object trails its
+/// goal (or is level with it) along that rate, falling to 0 as it leads by
+/// `lead_rad` (`error` is the goal less the object, as a rotation vector;
+/// `lead_rad` 0: always 1).
+fn feed_forward_share(error: &Vector3<f64>, goal_rate: &Vector3<f64>, lead_rad: f64) -> f64 {
+    let speed = goal_rate.norm();
+    if lead_rad <= 0.0 || speed == 0.0 {
+        return 1.0;
+    }
+    let lead = -error.dot(goal_rate) / speed;
+    (1.0 - lead / lead_rad).clamp(0.0, 1.0)
 }

@@ -31,6 +31,14 @@ pub struct ResolvedRateConfig {
     /// (`ω = ω_goal + η · log(Rᵀ R_o)`), so a moving goal is followed
     /// without the first-order lag `1/η`; the paper has none (false).
     pub feed_forward: bool,
+    /// With [`ResolvedRateConfig::feed_forward`]: how far (rad) the object
+    /// may lead its goal along the goal's rate before that rate is
+    /// withheld. The fed-forward share falls from 1 (the object trails or
+    /// is level) to 0 (it leads by this much), so a rate that goes on past
+    /// the goal's stop (a predicted trajectory runs on, or the estimate's
+    /// rate arrives late) does not carry the object further past it while
+    /// the error feedback brings it back. 0: always fed forward.
+    pub feed_forward_lead_rad: f64,
     /// Each finger's fourth joint is redundant for its tip's three
     /// directions: its null space pulls the joints toward the middle of
     /// their ranges at this rate (1/s; `q̇ += (I − J⁺J)·k·(q_mid − q_des)`),
@@ -71,6 +79,7 @@ impl Default for ResolvedRateConfig {
             velocity_fraction: 1.0,
             position_margin: 0.01,
             feed_forward: false,
+            feed_forward_lead_rad: 0.0,
             null_space_gain: 0.0,
             rolling_contacts: false,
             slip_compensation_s: 0.0,
@@ -89,6 +98,8 @@ impl ResolvedRateConfig {
             && pos(self.singular_epsilon)
             && pos(self.velocity_fraction)
             && self.position_margin >= 0.0
+            && self.feed_forward_lead_rad.is_finite()
+            && self.feed_forward_lead_rad >= 0.0
             && self.null_space_gain.is_finite()
             && self.null_space_gain >= 0.0
             && self.slip_compensation_s.is_finite()

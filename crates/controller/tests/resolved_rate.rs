@@ -268,3 +268,58 @@ fn slip_compensation_cancels_the_lag_of_an_object_that_slips() {
     assert!((errors[0] - analytic).abs() < 0.05 * analytic, "trails {} rad, analytic {analytic}", errors[0]);
     assert!(errors[1].abs() < 0.05 * analytic, "with slip compensation trails {} rad", errors[1]);
 }
+
+/// A goal that turns at ω and stops, whose rate arrives `d` late (the
+/// windowed estimate's, or a predicted trajectory that runs on past the
+/// stop): fed forward whole, it carries an object that realises every
+/// command past the stop by the analytic `(ω/η)(1 − e^(−η d))`; with
+/// `feed_forward_lead_rad = b` the object may lead by at most the balance
+/// `ω/(η + ω/b)` of the rate's share against the error feedback. On the
+/// ramp itself (the object trailing) nothing changes.
+#[test]
+fn a_late_rate_does_not_carry_the_object_past_the_goals_stop() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let (omega, eta, late, dt, band) = (1.0, 24.0, 0.05, 0.0005, 0.005);
+    let stop = 0.2;
+    let mut peaks = vec![];
+    let mut trailing = vec![];
+    for lead in [0.0, band] {
+        let cfg = ResolvedRateConfig {
+            eta,
+            feed_forward: true,
+            feed_forward_lead_rad: lead,
+            max_angular_speed: 4.0,
+            ..Default::default()
+        };
+        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
+        let start = grasp.reference_pose;
+        let mut object = start;
+        let (mut peak, mut at_stop) = (0.0f64, 0.0);
+        for k in 0..(0.5 / dt) as usize {
+            let t = k as f64 * dt;
+            let angle = omega * t.min(stop);
+            let goal = Se3::new(exp_so3(&(Vector3::z() * angle)) * start.rotation, start.translation);
+            let rate = if t < stop + late { Vector3::z() * omega } else { Vector3::zeros() };
+            let out = rr.step_with_rate(&model, &grasp.q_ref, &object, &goal, &rate, dt).unwrap();
+            let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
+            object.rotation = exp_so3(&(w * dt)) * object.rotation;
+            let turned = log_so3(&(object.rotation * start.rotation.transpose())).z;
+            if (t - stop).abs() < dt / 2.0 {
+                at_stop = angle - turned;
+            }
+            peak = peak.max(turned - omega * stop);
+        }
+        peaks.push(peak);
+        trailing.push(at_stop);
+    }
+    let analytic = omega / eta * (1.0 - (-eta * late).exp());
+    assert!((peaks[0] - analytic).abs() < 0.05 * analytic, "overshoot {} rad, analytic {analytic}", peaks[0]);
+    let balance = omega / (eta + omega / band);
+    assert!(
+        peaks[1] < 1.05 * balance,
+        "with the lead band the object passes the stop by {} rad (balance {balance})",
+        peaks[1]
+    );
+    assert!((trailing[0] - trailing[1]).abs() < 1e-9, "the ramp is followed differently: {trailing:?}");
+}

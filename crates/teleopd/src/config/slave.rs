@@ -127,6 +127,14 @@ pub struct SlaveConfig {
     /// robot's own lag.
     #[serde(default = "default_lag_trim_gain")]
     pub lag_trim_gain: f64,
+    /// The rate fed forward to the controller along a predicted trajectory:
+    /// the least-squares slope of the goals the slave applied over this
+    /// window (ms, `pipeline::GoalRate`), which moves with each intent's
+    /// revision of the prediction, not only along the latest trajectory; 0:
+    /// the trajectory's slope at the goal's sample. Without a trajectory
+    /// (hold), the intent's own rate either way.
+    #[serde(default)]
+    pub goal_rate_window_ms: f64,
     /// "shared": the master's and slave's clocks agree (one host, or PTP),
     /// so each intent's delay is read from its stamp; "independent": from
     /// the master's own estimate.
@@ -230,6 +238,7 @@ impl SlaveConfig {
         check::positive("slave.plant_timeout_ms", self.plant_timeout_ms)?;
         check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
         check::probability("slave.lag_trim_gain", self.lag_trim_gain)?;
+        check::non_negative("slave.goal_rate_window_ms", self.goal_rate_window_ms)?;
         if !(self.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.grasp_inset_m)) {
             bail!("slave.grasp_inset_m: must be in [0, 0.01) m, got {}", self.grasp_inset_m);
         }

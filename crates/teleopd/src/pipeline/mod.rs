@@ -3,6 +3,7 @@
 //! in one thread on a simulated clock.
 
 mod framed;
+mod goal_rate;
 mod haptics;
 mod link_stage;
 mod master_stage;
@@ -11,6 +12,7 @@ mod slave_stage;
 mod tracking_trim;
 
 pub use framed::Framed;
+pub use goal_rate::GoalRate;
 pub use haptics::{FeedbackRenderer, GLOVE_FINGER_SOURCE, HapticMapping};
 pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor};

@@ -14,7 +14,7 @@ use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Inten
 
 use crate::clock::Window;
 use crate::config::{ClockKind, GraspKind, PlantKind, Resource, SlaveConfig};
-use crate::pipeline::{ResponseLag, TrackingTrim};
+use crate::pipeline::{GoalRate, ResponseLag, TrackingTrim};
 
 /// Where the hand's measured state comes from.
 enum Plant {
@@ -52,6 +52,8 @@ pub struct SlaveStage {
     /// The object's lag behind the operator's intent, measured online, and
     /// the extra reach that cancels it (shared clock only).
     pub tracking_trim: TrackingTrim,
+    /// The rate the applied goal moves at (`slave.goal_rate_window_ms`).
+    goal_rate: GoalRate,
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -144,6 +146,7 @@ impl SlaveStage {
             goal_theta: Vector3::zeros(),
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
+            goal_rate: GoalRate::new((config.goal_rate_window_ms * 1e6) as u64),
             tracking_trim: TrackingTrim::new(config.lag_trim_gain),
             state_seq: 0,
             command_seq: 0,
@@ -221,6 +224,7 @@ impl SlaveStage {
         }
         let t = self.seconds(now);
         let (goal, rate, ahead) = self.goal_from(intent, now, now);
+        let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
         let pose = self.goal_pose(&goal);
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
@@ -239,6 +243,21 @@ impl SlaveStage {
             self.latency_ms.push((now - intent.header.stamp_ns) as f64 * 1e-6);
         }
         true
+    }
+
+    /// The rate fed forward with `goal` at `now`: along a predicted
+    /// trajectory, the applied goals' own slope where
+    /// `slave.goal_rate_window_ms` measures it (once it has a window of
+    /// them), otherwise `rate` (the trajectory's slope; without a
+    /// trajectory, the intent's own rate, the estimate's slope, which no
+    /// prediction hedges).
+    fn measured_rate(&mut self, now: u64, goal: Vector3<f64>, rate: Vector3<f64>, predicted: bool) -> Vector3<f64> {
+        if !predicted {
+            self.goal_rate.reset();
+            return rate;
+        }
+        self.goal_rate.push(now, goal);
+        self.goal_rate.rate().unwrap_or(rate)
     }
 
     fn goal_pose(&self, theta: &Vector3<f64>) -> Se3 {
@@ -306,6 +325,7 @@ impl SlaveStage {
         // predicted trajectory.
         if let Some(intent) = self.latest.as_ref() {
             let (goal, rate, ahead) = self.goal_from(intent, now, self.last_intent_applied_ns);
+            let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
                 self.goal_lookahead_ns = ahead;
@@ -781,5 +801,52 @@ mod tests {
         assert!(paper > 0.150, "the paper's loop lags {paper} s");
         // measured online in [0, 200] ms: a lead reads as no lag
         assert!((measured - fast.max(0.0)).abs() < 0.015, "measured online {measured} s vs {fast} s");
+    }
+
+    /// Predictions revised by every intent: each intent's trajectory turns
+    /// at half the rate its estimates do, so the goal taken from the latest
+    /// one moves at the operator's rate, twice any trajectory's slope. Fed
+    /// forward, that slope leaves half the rate to the error feedback and
+    /// the object trails further; the applied goals' own slope
+    /// (`slave.goal_rate_window_ms`) follows them as closely as it follows
+    /// trajectories that are never revised (slope and rate the same).
+    #[test]
+    fn the_goals_own_rate_is_fed_forward_not_a_revised_trajectorys_slope() {
+        let omega = 0.5;
+        let run = |window_ms: f64, hedge: f64| -> f64 {
+            let mut c = Config::default();
+            c.slave.goal_rate_window_ms = window_ms;
+            let mut s = SlaveStage::new(&c.slave).unwrap();
+            let (mut goals, mut objects) = (Vec::new(), Vec::new());
+            for ms in 0..1500u64 {
+                let now = 1_000 * MS + ms * MS;
+                let t = ms as f64 * 1e-3;
+                if ms % 10 == 0 {
+                    let theta = omega * (t - 0.3).clamp(0.0, 0.8);
+                    let moving = (0.3..1.1).contains(&t);
+                    let mut i = moving_intent(now);
+                    i.header.seq = ms;
+                    i.theta = [0.0, 0.0, theta];
+                    for k in 1..=10 {
+                        let ahead = if moving { hedge * omega * k as f64 * 0.01 } else { 0.0 };
+                        i.horizon[k - 1] = [0.0, 0.0, theta + ahead];
+                    }
+                    assert!(s.on_intent(&i, now));
+                }
+                let (_, state) = s.tick(now).unwrap();
+                goals.push((t, s.goal_theta()[2]));
+                if let Some(st) = state {
+                    objects.push(((st.header.stamp_ns - 1_000 * MS) as f64 * 1e-9, st.object_rotation[2]));
+                }
+            }
+            let (tg, g): (Vec<f64>, Vec<f64>) = goals.into_iter().unzip();
+            let (to, o): (Vec<f64>, Vec<f64>) = objects.into_iter().unzip();
+            let (k, lag_ms, _) = crate::eval::fit_gain_lag(&tg, &g, &to, &o);
+            assert!((0.9..1.1).contains(&k), "gain {k} (window {window_ms} ms, hedge {hedge}, lag {lag_ms} ms)");
+            lag_ms * 1e-3
+        };
+        let (exact, slope, measured) = (run(0.0, 1.0), run(0.0, 0.5), run(10.0, 0.5));
+        assert!(slope - exact > 0.005, "revised trajectories' slope: lag {slope} s, never revised {exact} s");
+        assert!((measured - exact).abs() < 0.004, "the goals' own rate: lag {measured} s, never revised {exact} s");
     }
 }
