@@ -250,7 +250,7 @@ impl SlaveStage {
     /// `slave.goal_rate_window_ms` measures it (once it has a window of
     /// them), otherwise `rate` (the trajectory's slope; without a
     /// trajectory, the intent's own rate, the estimate's slope, which no
-    /// prediction hedges).
+    /// later intent revises).
     fn measured_rate(&mut self, now: u64, goal: Vector3<f64>, rate: Vector3<f64>, predicted: bool) -> Vector3<f64> {
         if !predicted {
             self.goal_rate.reset();
