@@ -4,7 +4,10 @@ teleopd's master (glove estimator with the shipped calibration, predictor)
 -> its link -> its slave (the Rust controller) -> MuJoCo), scored against the operator's true rotation
 with the fit of `teleopd eval` (docs/fidelity.md).
 
-    python -m telehand.sim.fidelity --out docs/fidelity-mujoco.md
+    python -m telehand.sim.fidelity --out docs/fidelity-mujoco.md --others all
+
+The table is the first operator's (`--profile`); `--others` adds a summary
+line for each other operator profile (`all`: every one teleopd knows).
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import argparse
 import time
 
 import numpy as np
+
+import telehand as th
 
 from .evaluate import HOLD_EPS, HOLD_MIN, TOLERANCE
 from .objects import OBJECTS
@@ -77,6 +82,39 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
     }
 
 
+#: The issue's lag criterion (docs/fidelity.md): lag within this many ms
+#: and RMS at zero lag within LAG_OK_RMS of the motion's range.
+LAG_OK_MS, LAG_OK_RMS = 15.0, 0.10
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Counts over one operator's runs: every hold reached with no drop
+    (`full`), those also within 15 ms and 10 % (`lag_ok`), drops, and the
+    medians of gain and lag."""
+    full = [r for r in rows if not r["dropped"] and r["holds"] > 0 and r["holds_reached"] == r["holds"]]
+    return {
+        "runs": len(rows),
+        "full": len(full),
+        "lag_ok": sum(1 for r in full if abs(r["lag_ms"]) <= LAG_OK_MS and r["rms_share"] <= LAG_OK_RMS),
+        "dropped": sum(r["dropped"] for r in rows),
+        "gain_median": float(np.median([r["gain"] for r in rows])),
+        "lag_median": float(np.median([r["lag_ms"] for r in rows])),
+    }
+
+
+def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, profile: str) -> list[dict]:
+    """Every object of `objs` about x, y and z for one operator profile."""
+    rows = []
+    for key in objs:
+        for j, axis in enumerate(AXES):
+            # The seed from the object's place in the catalogue, so a subset
+            # reproduces the full table's rows.
+            seed = 31 * keys.index(key) + j
+            rows.append(score(key, axis, args.duration, args.predictor, args.link, profile, seed=seed))
+            print(profile, rows[-1], flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="docs/fidelity-mujoco.md")
@@ -85,27 +123,31 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--link", default="5g")
     ap.add_argument("--profile", default="steady")
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
+    ap.add_argument("--others", default="", help="other operator profiles for the summary (comma-separated, 'all')")
     args = ap.parse_args(argv)
+    known = th.operator_profiles()
+    if args.profile not in known:
+        ap.error(f"--profile: unknown {args.profile} (the profiles are {', '.join(known)})")
+    others = [p for p in known if p != args.profile] if args.others == "all" else [
+        p for p in args.others.split(",") if p]
+    bad = [p for p in others if p not in known]
+    if bad:
+        ap.error(f"--others: unknown {', '.join(bad)} (the profiles are {', '.join(known)})")
     keys = [o.key for o in OBJECTS]
     objs = keys if args.objects == "all" else args.objects.split(",")
     unknown = [k for k in objs if k not in keys]
     if unknown:
         ap.error(f"--objects: unknown {', '.join(unknown)} (the objects are {', '.join(keys)})")
     started = time.time()
-    rows = []
-    for key in objs:
-        for j, axis in enumerate(AXES):
-            # The seed from the object's place in the catalogue, so a subset
-            # reproduces the full table's rows.
-            seed = 31 * keys.index(key) + j
-            rows.append(score(key, axis, args.duration, args.predictor, args.link, args.profile, seed=seed))
-            print(rows[-1], flush=True)
+    rows = run_profile(objs, keys, args, args.profile)
+    summaries = [(p, summarise(run_profile(objs, keys, args, p))) for p in others]
     took = time.time() - started
-    full = [r for r in rows if not r["dropped"] and r["holds"] > 0 and r["holds_reached"] == r["holds"]]
+    mine = summarise(rows)
+    others_flag = f" --others {args.others}" if others else ""
     lines = [
         "# The operator's view on MuJoCo (generated)",
         "",
-        f"Command: `python -m telehand.sim.fidelity --out {args.out}` ({took:.0f} s). Operator `{args.profile}`, "
+        f"Command: `python -m telehand.sim.fidelity --out {args.out}{others_flag}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
         "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, goal rate fed forward, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
@@ -124,9 +166,9 @@ def main(argv: list[str] | None = None) -> None:
             "of 36 did, 10 dropped, and cubes about z lagged 235-490 ms. With the wide grasp but the speed capped at 1 rad/s, no slip compensation and every round object 10 mm nearer the palm, 34 did, the 60 mm cylinder dropped about y, and the lag median was 48 ms (cubes about z 96-195 ms, every object about y 44-81 ms)."
         ),
         "",
-        f"Runs with no drop and every hold reached: **{len(full)} of {len(rows)}**; dropped: "
-        f"**{sum(r['dropped'] for r in rows)}**; gain median {np.median([r['gain'] for r in rows]):.2f}; "
-        f"lag median {np.median([r['lag_ms'] for r in rows]):.0f} ms.",
+        f"Runs with no drop and every hold reached: **{mine['full']} of {mine['runs']}**, of them within "
+        f"{LAG_OK_MS:.0f} ms and {100 * LAG_OK_RMS:.0f} % (issue 15's lag figure): **{mine['lag_ok']}**; dropped: "
+        f"**{mine['dropped']}**; gain median {mine['gain_median']:.2f}; lag median {mine['lag_median']:.0f} ms.",
         "",
         "| object | axis | gain | lag ms | RMS | leak | dropped | holds reached |",
         "|---|---|---|---|---|---|---|---|",
@@ -136,6 +178,20 @@ def main(argv: list[str] | None = None) -> None:
             f"| {r['object']} | {r['axis']} | {r['gain']:.2f} | {r['lag_ms']:.0f} | {100 * r['rms_share']:.1f} % | "
             f"{100 * r['leak_share']:.1f} % | {'yes' if r['dropped'] else 'no'} | {r['holds_reached']} / {r['holds']} |"
         )
+    if summaries:
+        lines += [
+            "",
+            "## Every operator",
+            "",
+            f"The same {len(rows)} runs for the table's operator and each other profile (`--others`), summarised: every hold reached "
+            f"with no drop; of those, within {LAG_OK_MS:.0f} ms and {100 * LAG_OK_RMS:.0f} %; dropped; medians.",
+            "",
+            "| operator | every hold, no drop | within 15 ms and 10 % | dropped | gain median | lag median ms |",
+            "|---|---|---|---|---|---|",
+        ]
+        for p, m in [(args.profile, mine)] + summaries:
+            lines.append(f"| {p} | {m['full']} / {m['runs']} | {m['lag_ok']} | {m['dropped']} | "
+                         f"{m['gain_median']:.2f} | {m['lag_median']:.0f} |")
     with open(args.out, "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
