@@ -135,6 +135,14 @@ pub struct SlaveConfig {
     /// (hold), the intent's own rate either way.
     #[serde(default)]
     pub goal_rate_window_ms: f64,
+    /// The grasp's reach: the largest goal rotation the slave applies about
+    /// each palm axis x, y, z (rad, the goal's rotation-vector components
+    /// from the grasp's reference pose; 0: no limit). Past its reach a hand
+    /// loses a contact and drops the object; a goal held at the reach stops
+    /// the object there instead, and the rate fed forward outward stops with
+    /// it, so the hand follows as far as it can and keeps the object.
+    #[serde(default)]
+    pub goal_reach_rad: [f64; 3],
     /// "shared": the master's and slave's clocks agree (one host, or PTP),
     /// so each intent's delay is read from its stamp; "independent": from
     /// the master's own estimate.
@@ -239,6 +247,9 @@ impl SlaveConfig {
         check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
         check::probability("slave.lag_trim_gain", self.lag_trim_gain)?;
         check::non_negative("slave.goal_rate_window_ms", self.goal_rate_window_ms)?;
+        for (i, r) in self.goal_reach_rad.iter().enumerate() {
+            check::non_negative(&format!("slave.goal_reach_rad[{i}]"), *r)?;
+        }
         if !(self.grasp_inset_m.is_finite() && (0.0..0.01).contains(&self.grasp_inset_m)) {
             bail!("slave.grasp_inset_m: must be in [0, 0.01) m, got {}", self.grasp_inset_m);
         }

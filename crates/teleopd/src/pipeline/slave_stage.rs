@@ -54,6 +54,9 @@ pub struct SlaveStage {
     pub tracking_trim: TrackingTrim,
     /// The rate the applied goal moves at (`slave.goal_rate_window_ms`).
     goal_rate: GoalRate,
+    /// The largest goal rotation about each palm axis (rad; 0: no limit;
+    /// `slave.goal_reach_rad`).
+    reach: [f64; 3],
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -147,6 +150,7 @@ impl SlaveStage {
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
             goal_rate: GoalRate::new((config.goal_rate_window_ms * 1e6) as u64),
+            reach: config.goal_reach_rad,
             tracking_trim: TrackingTrim::new(config.lag_trim_gain),
             state_seq: 0,
             command_seq: 0,
@@ -225,6 +229,7 @@ impl SlaveStage {
         let t = self.seconds(now);
         let (goal, rate, ahead) = self.goal_from(intent, now, now);
         let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
+        let (goal, rate) = self.within_reach(goal, rate);
         let pose = self.goal_pose(&goal);
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
@@ -258,6 +263,22 @@ impl SlaveStage {
         }
         self.goal_rate.push(now, goal);
         self.goal_rate.rate().unwrap_or(rate)
+    }
+
+    /// `goal` and its `rate` held within the grasp's reach
+    /// (`slave.goal_reach_rad`): each limited component at most its reach
+    /// either way, and where it is held there, no rate fed forward outward.
+    fn within_reach(&self, mut goal: Vector3<f64>, mut rate: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        for i in 0..3 {
+            let r = self.reach[i];
+            if r > 0.0 && goal[i].abs() >= r {
+                goal[i] = goal[i].clamp(-r, r);
+                if rate[i] * goal[i] > 0.0 {
+                    rate[i] = 0.0;
+                }
+            }
+        }
+        (goal, rate)
     }
 
     fn goal_pose(&self, theta: &Vector3<f64>) -> Se3 {
@@ -326,6 +347,7 @@ impl SlaveStage {
         if let Some(intent) = self.latest.as_ref() {
             let (goal, rate, ahead) = self.goal_from(intent, now, self.last_intent_applied_ns);
             let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
+            let (goal, rate) = self.within_reach(goal, rate);
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
                 self.goal_lookahead_ns = ahead;
@@ -801,6 +823,60 @@ mod tests {
         assert!(paper > 0.150, "the paper's loop lags {paper} s");
         // measured online in [0, 200] ms: a lead reads as no lag
         assert!((measured - fast.max(0.0)).abs() < 0.015, "measured online {measured} s vs {fast} s");
+    }
+
+    /// `slave.goal_reach_rad`: an operator who turns 0.5 rad about z, past
+    /// a reach of 0.3, leaves the goal at 0.3 with no rate fed outward, and
+    /// the object comes to rest there (without a reach it turns the whole
+    /// 0.5); turning back, the goal follows from inside the reach at once.
+    #[test]
+    fn the_goal_stops_at_the_grasps_reach() {
+        let run = |reach: f64| -> (f64, f64, f64) {
+            let mut c = Config::default();
+            c.slave.goal_reach_rad = [0.0, 0.0, reach];
+            let mut s = SlaveStage::new(&c.slave).unwrap();
+            let (mut highest, mut object, mut back) = (0.0f64, 0.0, 0.0);
+            for ms in 0..2500u64 {
+                let now = 1_000 * MS + ms * MS;
+                let t = ms as f64 * 1e-3;
+                if ms % 10 == 0 {
+                    // up at 0.5 rad/s to 0.5 rad, held, and back down at 1.5 s
+                    let (theta, omega) = match t {
+                        t if t < 0.1 => (0.0, 0.0),
+                        t if t < 1.1 => (0.5 * (t - 0.1), 0.5),
+                        t if t < 1.5 => (0.5, 0.0),
+                        t => ((0.5 - 0.5 * (t - 1.5)).max(0.2), if t < 2.1 { -0.5 } else { 0.0 }),
+                    };
+                    let mut i = moving_intent(now);
+                    i.header.seq = ms;
+                    i.horizon_len = 0;
+                    i.theta = [0.0, 0.0, theta];
+                    i.theta_predicted = [0.0, 0.0, theta];
+                    i.omega = [0.0, 0.0, omega];
+                    assert!(s.on_intent(&i, now));
+                }
+                let (_, state) = s.tick(now).unwrap();
+                highest = highest.max(s.goal_theta()[2]);
+                if let Some(st) = state {
+                    if (1.4..1.5).contains(&t) {
+                        object = st.object_rotation[2];
+                    }
+                    if t >= 2.4 {
+                        back = st.object_rotation[2];
+                    }
+                }
+            }
+            (highest, object, back)
+        };
+        let (free_goal, free, _) = run(0.0);
+        assert!(
+            (free_goal - 0.5).abs() < 1e-9 && (free - 0.5).abs() < 0.02,
+            "no reach: goal {free_goal}, object {free}"
+        );
+        let (goal, held, back) = run(0.3);
+        assert!(goal <= 0.3 + 1e-12, "the goal went to {goal} past the reach");
+        assert!((held - 0.3).abs() < 0.01, "the object rests at {held}, not at the reach");
+        assert!((back - 0.2).abs() < 0.02, "turned back to 0.2, the object is at {back}");
     }
 
     /// Predictions revised by every intent: each intent's trajectory turns
