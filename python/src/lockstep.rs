@@ -186,6 +186,7 @@ impl Lockstep {
         d.set_item("link_corrupted", s.link_corrupted)?;
         d.set_item("slave_applied", s.slave_applied)?;
         d.set_item("slave_rejected", s.slave_rejected)?;
+        d.set_item("slave_held_at_reach", s.slave_held_at_reach)?;
         d.set_item("slave_latency_ms", s.slave_latency_ms)?;
         d.set_item("goal_error_rms_rad", s.goal_error_rms_rad)?;
         d.set_item("response_lag_ms", s.response_lag_ms.0)?;

@@ -43,6 +43,9 @@ pub struct Summary {
     pub slave_applied: u64,
     /// Intents the slave rejected (stale, duplicate, non-finite).
     pub slave_rejected: u64,
+    /// Intents whose goal the slave held at the grasp's reach
+    /// (`slave.goal_reach_rad`).
+    pub slave_held_at_reach: u64,
     /// Glove → applied latency p50 / p99 (ms).
     pub slave_latency_ms: (f64, f64),
     /// RMS object-to-goal angle at the slave (rad).
@@ -73,6 +76,7 @@ impl Summary {
             link_corrupted: link.corrupted_dropped,
             slave_applied: slave.applied,
             slave_rejected: slave.rejected,
+            slave_held_at_reach: slave.held_at_reach,
             slave_latency_ms: (slave.latency_ms.percentile(50.0), slave.latency_ms.percentile(99.0)),
             goal_error_rms_rad: slave.goal_error.rms(),
             response_lag_ms: (slave.response_lag.lag_ns() * 1e-6, slave.response_lag.fits() > 0),
@@ -100,6 +104,7 @@ impl Summary {
         row("link lost (to robot, to operator)", format!("{} / {}", self.link_lost.0, self.link_lost.1));
         row("link frames dropped as corrupted", self.link_corrupted.to_string());
         row("slave intents applied / rejected", format!("{} / {}", self.slave_applied, self.slave_rejected));
+        row("slave intents held at the grasp's reach", self.slave_held_at_reach.to_string());
         row("glove → applied latency, p50 / p99", p50_p99(self.slave_latency_ms.0, self.slave_latency_ms.1));
         row("object-to-goal error RMS (slave)", format!("{:.4} rad", self.goal_error_rms_rad));
         let (lag, measured) = self.response_lag_ms;

@@ -57,6 +57,8 @@ pub struct SlaveStage {
     /// The largest goal rotation about each palm axis (rad; 0: no limit;
     /// `slave.goal_reach_rad`).
     reach: [f64; 3],
+    /// Intents whose goal was held at the grasp's reach.
+    pub held_at_reach: u64,
     state_seq: u64,
     command_seq: u64,
     /// Intents dropped: older than the newest applied, duplicates, non-finite.
@@ -151,6 +153,7 @@ impl SlaveStage {
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
             goal_rate: GoalRate::new((config.goal_rate_window_ms * 1e6) as u64),
             reach: config.goal_reach_rad,
+            held_at_reach: 0,
             tracking_trim: TrackingTrim::new(config.lag_trim_gain),
             state_seq: 0,
             command_seq: 0,
@@ -231,6 +234,9 @@ impl SlaveStage {
         let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
         let (goal, rate) = self.within_reach(goal, rate);
         let pose = self.goal_pose(&goal);
+        if (0..3).any(|i| self.reach[i] > 0.0 && goal[i].abs() >= self.reach[i]) {
+            self.held_at_reach += 1;
+        }
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
             return false;
@@ -831,7 +837,7 @@ mod tests {
     /// 0.5); turning back, the goal follows from inside the reach at once.
     #[test]
     fn the_goal_stops_at_the_grasps_reach() {
-        let run = |reach: f64| -> (f64, f64, f64) {
+        let run = |reach: f64| -> (f64, f64, f64, u64) {
             let mut c = Config::default();
             c.slave.goal_reach_rad = [0.0, 0.0, reach];
             let mut s = SlaveStage::new(&c.slave).unwrap();
@@ -866,14 +872,17 @@ mod tests {
                     }
                 }
             }
-            (highest, object, back)
+            (highest, object, back, s.held_at_reach)
         };
-        let (free_goal, free, _) = run(0.0);
+        let (free_goal, free, _, none) = run(0.0);
+        assert_eq!(none, 0);
         assert!(
             (free_goal - 0.5).abs() < 1e-9 && (free - 0.5).abs() < 0.02,
             "no reach: goal {free_goal}, object {free}"
         );
-        let (goal, held, back) = run(0.3);
+        let (goal, held, back, at_reach) = run(0.3);
+        // from 0.7 s (θ reaches 0.3) to 1.9 s (back under it): about 120 intents
+        assert!((115..=125).contains(&at_reach), "{at_reach} intents held at the reach");
         assert!(goal <= 0.3 + 1e-12, "the goal went to {goal} past the reach");
         assert!((held - 0.3).abs() < 0.01, "the object rests at {held}, not at the reach");
         assert!((back - 0.2).abs() < 0.02, "turned back to 0.2, the object is at {back}");
