@@ -232,11 +232,9 @@ impl SlaveStage {
         let t = self.seconds(now);
         let (goal, rate, ahead) = self.goal_from(intent, now, now);
         let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
-        let (goal, rate) = self.within_reach(goal, rate);
+        let (goal, rate, held) = self.within_reach(goal, rate);
         let pose = self.goal_pose(&goal);
-        if (0..3).any(|i| self.reach[i] > 0.0 && goal[i].abs() >= self.reach[i]) {
-            self.held_at_reach += 1;
-        }
+        self.held_at_reach += u64::from(held);
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
             return false;
@@ -273,18 +271,21 @@ impl SlaveStage {
 
     /// `goal` and its `rate` held within the grasp's reach
     /// (`slave.goal_reach_rad`): each limited component at most its reach
-    /// either way, and where it is held there, no rate fed forward outward.
-    fn within_reach(&self, mut goal: Vector3<f64>, mut rate: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    /// either way, and where it is held there, no rate fed forward outward;
+    /// and whether any component is held at its reach.
+    fn within_reach(&self, mut goal: Vector3<f64>, mut rate: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>, bool) {
+        let mut held = false;
         for i in 0..3 {
             let r = self.reach[i];
             if r > 0.0 && goal[i].abs() >= r {
+                held = true;
                 goal[i] = goal[i].clamp(-r, r);
                 if rate[i] * goal[i] > 0.0 {
                     rate[i] = 0.0;
                 }
             }
         }
-        (goal, rate)
+        (goal, rate, held)
     }
 
     fn goal_pose(&self, theta: &Vector3<f64>) -> Se3 {
@@ -353,7 +354,7 @@ impl SlaveStage {
         if let Some(intent) = self.latest.as_ref() {
             let (goal, rate, ahead) = self.goal_from(intent, now, self.last_intent_applied_ns);
             let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
-            let (goal, rate) = self.within_reach(goal, rate);
+            let (goal, rate, _) = self.within_reach(goal, rate);
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
                 self.goal_lookahead_ns = ahead;
