@@ -22,7 +22,7 @@ mod slave;
 pub use master::{GloveSourceKind, Lookahead, MasterConfig, PredictorKind, TaskConfig};
 pub use resource::{EMBEDDED, FOXGLOVE_LAYOUT_NAME, HAND_URDF_NAME, Resource};
 pub use run::{PlantProcessConfig, RunConfig, Stage};
-pub use slave::{ClockKind, GraspKind, PlantKind, SlaveConfig};
+pub use slave::{ClockKind, FeedForwardRate, GraspKind, PlantKind, SlaveConfig};
 
 /// The embedded default (config/teleopd.toml).
 pub const DEFAULT_TOML: &str = include_str!("../../../config/teleopd.toml");
@@ -355,6 +355,10 @@ mod tests {
                 "config/x.toml: slave.plant: unknown variant `hydraulic`, expected `rust` or `external`",
             ),
             ("[slave]\nclock = \"ptp\"", "config/x.toml: slave.clock: unknown variant `ptp`"),
+            (
+                "[slave]\nfeed_forward_rate = \"now\"",
+                "config/x.toml: slave.feed_forward_rate: unknown variant `now`, expected `goal` or `present`",
+            ),
             ("[master]\npredictor = \"oracle\"", "config/x.toml: master.predictor: unknown variant `oracle`"),
             ("[master]\nintegration = \"euler\"", "config/x.toml: master.integration: unknown variant `euler`"),
             ("[master]\nestimator = \"camera\"", "config/x.toml: master.estimator: unknown variant `camera`"),

@@ -72,6 +72,25 @@ impl GraspKind {
     }
 }
 
+/// `slave.feed_forward_rate`: where along a predicted trajectory the slave
+/// reads the rate it feeds the controller forward.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum FeedForwardRate {
+    /// The trajectory's slope at the goal's own sample (the intent's delay
+    /// plus the robot's lag ahead of its glove sample).
+    #[default]
+    Goal,
+    /// The trajectory's slope at the present (the intent's delay ahead of
+    /// its glove sample): the rate the operator is predicted to turn at
+    /// now. A predictor trained on squared error hedges more the further
+    /// it looks, so the slope at the goal's sample falls short of the
+    /// operator's rate while the turn lasts; the robot then trails its goal
+    /// by more than its own lag, and the lag it measures (and the lookahead
+    /// it chooses from it) grows with the shortfall.
+    Present,
+}
+
 /// `[slave]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -135,6 +154,14 @@ pub struct SlaveConfig {
     /// (hold), the intent's own rate either way.
     #[serde(default)]
     pub goal_rate_window_ms: f64,
+    /// Where the rate fed forward is read along a predicted trajectory when
+    /// `goal_rate_window_ms` is 0 (or its window is not yet half full):
+    /// "goal", the trajectory's slope at the goal's sample; "present", its
+    /// slope at the present, the intent's own delay ahead (see
+    /// [`FeedForwardRate`]). The goal itself is the sample the intent's
+    /// delay plus the robot's lag ahead either way.
+    #[serde(default)]
+    pub feed_forward_rate: FeedForwardRate,
     /// The grasp's reach: the largest goal rotation the slave applies about
     /// each palm axis x, y, z (rad, the goal's rotation-vector components
     /// from the grasp's reference pose; 0: no limit). Past its reach a hand

@@ -13,7 +13,7 @@ use telehand_kinematics::spatial::{Se3, exp_so3, log_so3};
 use telehand_msgs::{HAND_JOINTS, HandCommand, HandMode, HandState, Header, Intent, PoseMsg};
 
 use crate::clock::Window;
-use crate::config::{ClockKind, GraspKind, PlantKind, Resource, SlaveConfig};
+use crate::config::{ClockKind, FeedForwardRate, GraspKind, PlantKind, Resource, SlaveConfig};
 use crate::pipeline::{GoalRate, ResponseLag, TrackingTrim};
 
 /// Where the hand's measured state comes from.
@@ -54,6 +54,8 @@ pub struct SlaveStage {
     pub tracking_trim: TrackingTrim,
     /// The rate the applied goal moves at (`slave.goal_rate_window_ms`).
     goal_rate: GoalRate,
+    /// Where the trajectory's rate is read (`slave.feed_forward_rate`).
+    feed_forward_rate: FeedForwardRate,
     /// The largest goal rotation about each palm axis (rad; 0: no limit;
     /// `slave.goal_reach_rad`).
     reach: [f64; 3],
@@ -152,6 +154,7 @@ impl SlaveStage {
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
             goal_rate: GoalRate::new((config.goal_rate_window_ms * 1e6) as u64),
+            feed_forward_rate: config.feed_forward_rate,
             reach: config.goal_reach_rad,
             held_at_reach: 0,
             tracking_trim: TrackingTrim::new(config.lag_trim_gain),
@@ -296,7 +299,8 @@ impl SlaveStage {
     /// sample of its predicted trajectory that lies the intent's delay plus
     /// the robot's response lag ahead of its glove sample, per axis (each
     /// axis with its own measured lag; linearly interpolated), and the
-    /// trajectory's rate there; past the horizon's
+    /// trajectory's rate there (`slave.feed_forward_rate = "goal"`) or at
+    /// the present, the intent's delay ahead (`"present"`); past the horizon's
     /// end, its last sample at rest (the hand follows late, never
     /// extrapolates). Without a trajectory (no predictor, or hold), the
     /// intent's goal and its estimated rate. Returns (θ, ω, how far ahead
@@ -337,7 +341,15 @@ impl SlaveStage {
             let i = k.floor() as usize;
             let (a, b) = (at(i, axis), at(i + 1, axis));
             goal[axis] = a + (b - a) * (k - i as f64);
-            rate[axis] = (b - a) / period_s;
+            // The slope at the goal's sample, or at the present (the
+            // intent's delay ahead, never further than the goal's sample).
+            let j = match self.feed_forward_rate {
+                FeedForwardRate::Goal => i,
+                FeedForwardRate::Present => {
+                    ((delay.max(0.0) / intent.horizon_period_ns as f64).floor() as usize).min(i)
+                }
+            };
+            rate[axis] = (at(j + 1, axis) - at(j, axis)) / period_s;
             furthest = furthest.max(ahead);
         }
         (goal, rate, furthest as u64)
@@ -772,6 +784,44 @@ mod tests {
         plain.omega = [0.0, 0.5, 0.0];
         let (g4, w4, _) = s.goal_from(&plain, stamp + 25 * MS, stamp + 25 * MS);
         assert_eq!((g4.y, w4.y), (0.2, 0.5));
+    }
+
+    /// `slave.feed_forward_rate = "present"` feeds forward the trajectory's
+    /// slope at the present (the intent's delay ahead), not at the goal's
+    /// sample; the goal is the same sample either way. On a trajectory
+    /// that accelerates, θ(τ) = ½ a τ², the two slopes are a τ at the
+    /// midpoints of their 10 ms segments (finite differences of a parabola).
+    #[test]
+    fn the_present_rate_is_the_trajectorys_slope_at_the_intents_delay() {
+        let a = 4.0; // rad/s²
+        let stamp = 1_000 * MS;
+        let mut i = moving_intent(stamp);
+        for k in 1..=10 {
+            let tau = k as f64 * 0.01;
+            i.horizon[k - 1] = [0.0, 0.5 * a * tau * tau, 0.0];
+        }
+        let read = |rate: FeedForwardRate| {
+            let mut c = Config::default();
+            c.slave.feed_forward_rate = rate;
+            let s = SlaveStage::new(&c.slave).unwrap();
+            // 25 ms after its sample, the configured 20 ms of response lag:
+            // the goal 45 ms ahead.
+            s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS)
+        };
+        let (goal_at_goal, rate_at_goal, ahead) = read(FeedForwardRate::Goal);
+        let (goal_at_present, rate_at_present, ahead_present) = read(FeedForwardRate::Present);
+        // the goal: between the samples at 40 and 50 ms, interpolated
+        let expected = 0.5 * a * (0.04f64.powi(2) + 0.05f64.powi(2)) / 2.0;
+        assert!((goal_at_goal.y - expected).abs() < 1e-12, "{goal_at_goal}");
+        assert_eq!((goal_at_present, ahead_present), (goal_at_goal, ahead));
+        assert!((rate_at_goal.y - a * 0.045).abs() < 1e-9, "at the goal's sample: {rate_at_goal}");
+        assert!((rate_at_present.y - a * 0.025).abs() < 1e-9, "at the present: {rate_at_present}");
+        // past the horizon's end the goal rests there, with no rate either way
+        let mut c = Config::default();
+        c.slave.feed_forward_rate = FeedForwardRate::Present;
+        let s = SlaveStage::new(&c.slave).unwrap();
+        let (g, w, _) = s.goal_from(&i, stamp + 95 * MS, stamp + 25 * MS);
+        assert_eq!((g.y, w.norm()), (i.horizon[9][1], 0.0));
     }
 
     /// On the Rust plant the object follows a goal turning at 0.5 rad/s
