@@ -188,3 +188,23 @@ def test_configuration_errors_name_the_layer_and_the_key():
         th.Lockstep([("bad.toml", "[slave\n")])
     with pytest.raises(th.ArgumentError, match="predictor"):
         teleoperate("O4", "z", duration=0.1, predictor="oracle")
+
+
+def test_the_operator_summary_tells_runs_without_a_hold_and_the_estimates_misses():
+    from telehand.sim.fidelity import summarise
+
+    def run(dropped=False, holds=3, reached=3, estimate_missed=0, lag_ms=5.0, rms=0.05):
+        return {"dropped": dropped, "holds": holds, "holds_reached": reached, "holds_estimate_missed": estimate_missed,
+                "lag_ms": lag_ms, "rms_share": rms, "gain": 1.0}
+
+    rows = [
+        run(),  # full, within 15 ms and 10 %
+        run(lag_ms=20.0),  # full, late
+        run(holds=0, reached=0),  # nothing to reach: not full, no hold
+        run(reached=2, estimate_missed=1),  # missed one the estimate missed too
+        run(reached=2),  # missed one the estimate reached
+        run(dropped=True, reached=1, estimate_missed=1),  # a drop counts as a drop only
+    ]
+    m = summarise(rows)
+    assert (m["runs"], m["full"], m["lag_ok"], m["dropped"]) == (6, 2, 1, 1)
+    assert (m["no_hold"], m["estimate_missed"]) == (1, 1)

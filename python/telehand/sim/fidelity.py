@@ -69,6 +69,10 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
     off = [b for b in range(3) if b != a]
     hs = holds(r.t, u)
     reached = sum(1 for (_, t1) in hs if abs(np.interp(t1, r.t, o) - np.interp(t1, r.t, u)) <= TOLERANCE)
+    # Holds the operator's estimated intent itself misses (the glove
+    # estimator's error): no robot that follows its goal reaches them.
+    e = r.estimated[:, a]
+    estimate_missed = sum(1 for (_, t1) in hs if abs(np.interp(t1, r.t, e) - np.interp(t1, r.t, u)) > TOLERANCE)
     return {
         "object": obj,
         "axis": axis,
@@ -79,6 +83,7 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
         "dropped": bool(r.summary["dropped"]),
         "holds": len(hs),
         "holds_reached": reached,
+        "holds_estimate_missed": estimate_missed,
     }
 
 
@@ -90,11 +95,17 @@ LAG_OK_MS, LAG_OK_RMS = 15.0, 0.10
 def summarise(rows: list[dict]) -> dict:
     """Counts over one operator's runs: every hold reached with no drop
     (`full`), those also within 15 ms and 10 % (`lag_ok`), drops, and the
-    medians of gain and lag."""
+    medians of gain and lag; of the runs not dropped and not full, those
+    with no hold to reach (`no_hold`: the operator's angle never stayed
+    still long enough) and those that missed a hold the estimated intent
+    itself missed (`estimate_missed`)."""
     full = [r for r in rows if not r["dropped"] and r["holds"] > 0 and r["holds_reached"] == r["holds"]]
+    short = [r for r in rows if not r["dropped"] and r["holds_reached"] < r["holds"]]
     return {
         "runs": len(rows),
         "full": len(full),
+        "no_hold": sum(1 for r in rows if not r["dropped"] and r["holds"] == 0),
+        "estimate_missed": sum(1 for r in short if r["holds_estimate_missed"] > 0),
         "lag_ok": sum(1 for r in full if abs(r["lag_ms"]) <= LAG_OK_MS and r["rms_share"] <= LAG_OK_RMS),
         "dropped": sum(r["dropped"] for r in rows),
         "gain_median": float(np.median([r["gain"] for r in rows])),
@@ -184,14 +195,18 @@ def main(argv: list[str] | None = None) -> None:
             "## Every operator",
             "",
             f"The same {len(rows)} runs for the table's operator and each other profile (`--others`), summarised: every hold reached "
-            f"with no drop; of those, within {LAG_OK_MS:.0f} ms and {100 * LAG_OK_RMS:.0f} %; dropped; medians.",
+            f"with no drop; of those, within {LAG_OK_MS:.0f} ms and {100 * LAG_OK_RMS:.0f} %; dropped; medians. Of the "
+            "other runs that kept the object: those with no hold to reach (the operator's angle never stayed within "
+            f"{HOLD_EPS} rad for {HOLD_MIN} s), and those that missed a hold the operator's estimated intent itself "
+            "missed (the glove estimator's error, which no robot that follows its goal cancels).",
             "",
-            "| operator | every hold, no drop | within 15 ms and 10 % | dropped | gain median | lag median ms |",
-            "|---|---|---|---|---|---|",
+            "| operator | every hold, no drop | within 15 ms and 10 % | dropped | no hold | missed with the estimate "
+            "| gain median | lag median ms |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         for p, m in [(args.profile, mine)] + summaries:
-            lines.append(f"| {p} | {m['full']} / {m['runs']} | {m['lag_ok']} | {m['dropped']} | "
-                         f"{m['gain_median']:.2f} | {m['lag_median']:.0f} |")
+            lines.append(f"| {p} | {m['full']} / {m['runs']} | {m['lag_ok']} | {m['dropped']} | {m['no_hold']} | "
+                         f"{m['estimate_missed']} | {m['gain_median']:.2f} | {m['lag_median']:.0f} |")
     with open(args.out, "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
