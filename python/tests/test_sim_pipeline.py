@@ -195,7 +195,7 @@ def test_the_operator_summary_tells_runs_without_a_hold_and_the_estimates_misses
 
     def run(dropped=False, holds=3, reached=3, estimate_missed=0, lag_ms=5.0, rms=0.05):
         return {"dropped": dropped, "holds": holds, "holds_reached": reached, "holds_estimate_missed": estimate_missed,
-                "lag_ms": lag_ms, "rms_share": rms, "gain": 1.0}
+                "lag_ms": lag_ms, "robot_lag_ms": lag_ms + (90.0 if dropped else 0.0), "rms_share": rms, "gain": 1.0}
 
     rows = [
         run(),  # full, within 15 ms and 10 %
@@ -208,3 +208,4 @@ def test_the_operator_summary_tells_runs_without_a_hold_and_the_estimates_misses
     m = summarise(rows)
     assert (m["runs"], m["full"], m["lag_ok"], m["dropped"]) == (6, 2, 1, 1)
     assert (m["no_hold"], m["estimate_missed"]) == (1, 1)
+    assert m["robot_lag_max"] == 20.0  # the dropped run's does not count

@@ -65,6 +65,8 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
     a = AXES.index(axis)
     u, o = r.truth[:, a], r.achieved[:, a]
     k, lag = fit_gain_lag(r.t, u, r.t, o)
+    # The robot's own lag: the object behind the goal the slave applied.
+    _, robot_lag = fit_gain_lag(r.t, r.applied[:, a], r.t, o)
     rng = float(u.max() - u.min())
     off = [b for b in range(3) if b != a]
     hs = holds(r.t, u)
@@ -78,6 +80,7 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
         "axis": axis,
         "gain": k,
         "lag_ms": lag,
+        "robot_lag_ms": robot_lag,
         "rms_share": float(np.sqrt(np.mean((o - u) ** 2)) / rng),
         "leak_share": float(np.sqrt(np.mean(np.sum(r.achieved[:, off] ** 2, axis=1))) / rng),
         "dropped": bool(r.summary["dropped"]),
@@ -110,6 +113,7 @@ def summarise(rows: list[dict]) -> dict:
         "dropped": sum(r["dropped"] for r in rows),
         "gain_median": float(np.median([r["gain"] for r in rows])),
         "lag_median": float(np.median([r["lag_ms"] for r in rows])),
+        "robot_lag_max": max((r["robot_lag_ms"] for r in rows if not r["dropped"]), default=float("nan")),
     }
 
 
@@ -155,6 +159,9 @@ def main(argv: list[str] | None = None) -> None:
     took = time.time() - started
     mine = summarise(rows)
     others_flag = f" --others {args.others}" if others else ""
+    for flag, value, default in (("--link", args.link, "5g"), ("--predictor", args.predictor, "attention-cnn")):
+        if value != default:
+            others_flag = f" {flag} {value}" + others_flag
     lines = [
         "# The operator's view on MuJoCo (generated)",
         "",
@@ -179,14 +186,18 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"Runs with no drop and every hold reached: **{mine['full']} of {mine['runs']}**, of them within "
         f"{LAG_OK_MS:.0f} ms and {100 * LAG_OK_RMS:.0f} % (issue 15's lag figure): **{mine['lag_ok']}**; dropped: "
-        f"**{mine['dropped']}**; gain median {mine['gain_median']:.2f}; lag median {mine['lag_median']:.0f} ms.",
+        f"**{mine['dropped']}**; gain median {mine['gain_median']:.2f}; lag median {mine['lag_median']:.0f} ms. The robot's "
+        "own lag is the object's behind the goal the slave applied (the same fit), the figure the issue bounds by 30 ms on "
+        f"the ideal link without prediction (`--link ideal --predictor hold`); at most {mine['robot_lag_max']:.0f} ms here "
+        "(runs that kept the object).",
         "",
-        "| object | axis | gain | lag ms | RMS | leak | dropped | holds reached |",
-        "|---|---|---|---|---|---|---|---|",
+        "| object | axis | gain | lag ms | robot's lag ms | RMS | leak | dropped | holds reached |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['object']} | {r['axis']} | {r['gain']:.2f} | {r['lag_ms']:.0f} | {100 * r['rms_share']:.1f} % | "
+            f"| {r['object']} | {r['axis']} | {r['gain']:.2f} | {r['lag_ms']:.0f} | {r['robot_lag_ms']:.0f} | "
+            f"{100 * r['rms_share']:.1f} % | "
             f"{100 * r['leak_share']:.1f} % | {'yes' if r['dropped'] else 'no'} | {r['holds_reached']} / {r['holds']} |"
         )
     if summaries:
