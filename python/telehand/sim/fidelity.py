@@ -70,11 +70,15 @@ def score(obj: str, axis: str, duration: float, predictor: str, link: str, profi
     rng = float(u.max() - u.min())
     off = [b for b in range(3) if b != a]
     hs = holds(r.t, u)
-    reached = sum(1 for (_, t1) in hs if abs(np.interp(t1, r.t, o) - np.interp(t1, r.t, u)) <= TOLERANCE)
+
+    def reaches(x: np.ndarray) -> list[bool]:
+        """Whether the series `x` is within TOLERANCE of the operator at each hold's end."""
+        return [abs(np.interp(t1, r.t, x) - np.interp(t1, r.t, u)) <= TOLERANCE for (_, t1) in hs]
+
+    reached = sum(reaches(o))
     # Holds the operator's estimated intent itself misses (the glove
     # estimator's error): no robot that follows its goal reaches them.
-    e = r.estimated[:, a]
-    estimate_missed = sum(1 for (_, t1) in hs if abs(np.interp(t1, r.t, e) - np.interp(t1, r.t, u)) > TOLERANCE)
+    estimate_missed = sum(not ok for ok in reaches(r.estimated[:, a]))
     return {
         "object": obj,
         "axis": axis,
@@ -158,14 +162,14 @@ def main(argv: list[str] | None = None) -> None:
     summaries = [(p, summarise(run_profile(objs, keys, args, p))) for p in others]
     took = time.time() - started
     mine = summarise(rows)
-    others_flag = f" --others {args.others}" if others else ""
-    for flag, value, default in (("--link", args.link, "5g"), ("--predictor", args.predictor, "attention-cnn")):
-        if value != default:
-            others_flag = f" {flag} {value}" + others_flag
+    # The command line as given: --out, the link and predictor where not
+    # the defaults, --others.
+    flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor") if getattr(args, k) != ap.get_default(k))
+    flags += f" --others {args.others}" if others else ""
     lines = [
         "# The operator's view on MuJoCo (generated)",
         "",
-        f"Command: `python -m telehand.sim.fidelity --out {args.out}{others_flag}` ({took:.0f} s). Operator `{args.profile}`, "
+        f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
         "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "

@@ -237,11 +237,11 @@ impl SlaveStage {
         let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
         let (goal, rate, held) = self.within_reach(goal, rate);
         let pose = self.goal_pose(&goal);
-        self.held_at_reach += u64::from(held);
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
             return false;
         }
+        self.held_at_reach += u64::from(held);
         self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
         self.goal_lookahead_ns = ahead;
@@ -329,6 +329,9 @@ impl SlaveStage {
         let period_s = intent.horizon_period_ns as f64 * 1e-9;
         let at =
             |i: usize, axis: usize| -> f64 { if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] } };
+        // The sample the rate is read at when it is the present's: the
+        // intent's delay ahead, the same on every axis.
+        let present = (delay.max(0.0) / intent.horizon_period_ns as f64).floor() as usize;
         let (mut goal, mut rate, mut furthest) = (Vector3::zeros(), Vector3::zeros(), 0.0f64);
         for axis in 0..3 {
             let ahead = (delay + lag[axis]).max(0.0);
@@ -341,13 +344,11 @@ impl SlaveStage {
             let i = k.floor() as usize;
             let (a, b) = (at(i, axis), at(i + 1, axis));
             goal[axis] = a + (b - a) * (k - i as f64);
-            // The slope at the goal's sample, or at the present (the
-            // intent's delay ahead, never further than the goal's sample).
+            // The slope at the goal's sample, or at the present (never
+            // further than the goal's sample).
             let j = match self.feed_forward_rate {
                 FeedForwardRate::Goal => i,
-                FeedForwardRate::Present => {
-                    ((delay.max(0.0) / intent.horizon_period_ns as f64).floor() as usize).min(i)
-                }
+                FeedForwardRate::Present => present.min(i),
             };
             rate[axis] = (at(j + 1, axis) - at(j, axis)) / period_s;
             furthest = furthest.max(ahead);
