@@ -314,6 +314,10 @@ mod tests {
             ("[master]\nresponse_lag_ms = -1.0", "config/x.toml: master.response_lag_ms: must be >= 0, got -1"),
             ("[slave]\nresponse_lag_ms = -1.0", "config/x.toml: slave.response_lag_ms: must be >= 0, got -1"),
             ("[slave]\nlag_trim_gain = 1.5", "config/x.toml: slave.lag_trim_gain: must be in [0, 1], got 1.5"),
+            (
+                "[slave]\nlag_trim_window_ms = 250.0",
+                "config/x.toml: slave.lag_trim_window_ms: must be at least 500 ms, got 250",
+            ),
             ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
             ("[master]\njitter_cutoff_hz = -1.0", "config/x.toml: master.jitter_cutoff_hz: must be >= 0, got -1"),
             (

@@ -141,11 +141,16 @@ pub struct SlaveConfig {
     /// The operator's view closed at the robot (`pipeline::TrackingTrim`,
     /// shared clock only): every 250 ms the reach along the predicted
     /// trajectory grows by this share of the object's measured lag behind
-    /// the operator's intent, in [0, 1]; 0 (the default here; the daemon's
-    /// configuration runs 0.3) reaches only the intent's delay plus the
-    /// robot's own lag.
+    /// the operator's intent, in [0, 1]; 0 (the default, and the daemon's
+    /// configuration's; config/teleopd-mujoco.toml runs 0.2) reaches only
+    /// the intent's delay plus the robot's own lag.
     #[serde(default = "default_lag_trim_gain")]
     pub lag_trim_gain: f64,
+    /// The span over which the trim measures that lag (ms): long enough to
+    /// hold more than one turn and its stop, over which a lag and an offset
+    /// no longer read the same.
+    #[serde(default = "default_lag_trim_window_ms")]
+    pub lag_trim_window_ms: f64,
     /// The rate fed forward to the controller along a predicted trajectory:
     /// the least-squares slope of the goals the slave applied over this
     /// window (ms, `pipeline::GoalRate`), which moves with each intent's
@@ -207,6 +212,10 @@ fn default_response_lag_ms() -> f64 {
 
 fn default_lag_trim_gain() -> f64 {
     0.0
+}
+
+fn default_lag_trim_window_ms() -> f64 {
+    3000.0
 }
 
 fn default_clock() -> ClockKind {
@@ -273,6 +282,10 @@ impl SlaveConfig {
         check::positive("slave.plant_timeout_ms", self.plant_timeout_ms)?;
         check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
         check::probability("slave.lag_trim_gain", self.lag_trim_gain)?;
+        // The trim refits every 250 ms over at least half its window.
+        if !(self.lag_trim_window_ms.is_finite() && self.lag_trim_window_ms >= 500.0) {
+            bail!("slave.lag_trim_window_ms: must be at least 500 ms, got {}", self.lag_trim_window_ms);
+        }
         check::non_negative("slave.goal_rate_window_ms", self.goal_rate_window_ms)?;
         for (i, r) in self.goal_reach_rad.iter().enumerate() {
             check::non_negative(&format!("slave.goal_reach_rad[{i}]"), *r)?;

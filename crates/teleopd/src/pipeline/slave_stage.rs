@@ -157,7 +157,7 @@ impl SlaveStage {
             feed_forward_rate: config.feed_forward_rate,
             reach: config.goal_reach_rad,
             held_at_reach: 0,
-            tracking_trim: TrackingTrim::new(config.lag_trim_gain),
+            tracking_trim: TrackingTrim::new(config.lag_trim_gain, (config.lag_trim_window_ms * 1e6) as u64),
             state_seq: 0,
             command_seq: 0,
             rejected: 0,

@@ -24,7 +24,12 @@ const COARSE_NS: i64 = 5_000_000;
 /// in `object_a(t) ≈ θ_a(t − T_a)` (θ: the operator's estimated intent as
 /// the intents carry it, at their glove stamps), and the trim it drives.
 ///
-/// Both series are kept for `window_ns`. Every `refit_ns`, once the
+/// Both series are kept for `window_ns` (`slave.lag_trim_window_ms`). A
+/// window must hold more than one turn and its stop: over a single slow
+/// ramp, a lag and an offset between object and intent read the same, and
+/// fits over 1 s of a slow operator's turns scattered from −95 to +65 ms
+/// around a true lag near zero, which the integrator summed into 80 ms of
+/// extra reach (docs/fidelity-notes.md). Every `refit_ns`, once the
 /// objects span half of it, for each axis
 /// whose intent moved at least `min_motion` in the window (and a quarter
 /// of the most any axis moved), the lag from
@@ -32,12 +37,20 @@ const COARSE_NS: i64 = 5_000_000;
 /// `object_a(t) − θ_a(t − T)` (θ interpolated; coarse 5 ms, then 1 ms) is
 /// found; if it is inside the range (a best lag at its end is not
 /// identified) and that variance is at most `max_unexplained` of the object's,
-/// the axis's trim moves by `gain · T_a` (an integrator: it settles where
-/// the object no longer trails), kept within ±`max_trim_ns`.
+/// the axis's trim moves `gain` of the way to the reach that would have
+/// cancelled it: the trim the window's objects were measured under, on
+/// average, plus `T_a` (kept within ±`max_trim_ns`). A lag measured over a
+/// window belongs to the trims in force then; added to the trim now (an
+/// integrator), each refit of much the same window counted it again, and
+/// the trim cycled (over 3 s windows, 19-64 ms around a robot's 40 ms).
+/// With a predictor that under-reaches, a further reach cancels less than
+/// its own length, and the trim approaches its fixed point in steps.
 #[derive(Clone, Debug)]
 pub struct TrackingTrim {
     intents: VecDeque<(u64, Vector3<f64>)>,
     objects: VecDeque<(u64, Vector3<f64>)>,
+    /// The trim in force at each object sample.
+    trims: VecDeque<(u64, Vector3<f64>)>,
     window_ns: u64,
     refit_ns: u64,
     min_lag_ns: i64,
@@ -53,13 +66,14 @@ pub struct TrackingTrim {
 }
 
 impl TrackingTrim {
-    /// A trim starting at zero that moves by `gain` of each measured lag
-    /// (0: measure only, never trim).
-    pub fn new(gain: f64) -> Self {
+    /// A trim starting at zero that moves by `gain` of each lag measured
+    /// over the last `window_ns` (0: measure only, never trim).
+    pub fn new(gain: f64, window_ns: u64) -> Self {
         Self {
-            intents: VecDeque::with_capacity(256),
-            objects: VecDeque::with_capacity(256),
-            window_ns: 1_000_000_000,
+            intents: VecDeque::with_capacity(512),
+            objects: VecDeque::with_capacity(512),
+            trims: VecDeque::with_capacity(512),
+            window_ns,
             refit_ns: 250_000_000,
             min_lag_ns: -100_000_000,
             max_lag_ns: 200_000_000,
@@ -94,6 +108,7 @@ impl TrackingTrim {
     pub fn clear(&mut self) {
         self.intents.clear();
         self.objects.clear();
+        self.trims.clear();
     }
 
     /// An intent's estimated θ at its glove stamp.
@@ -110,6 +125,7 @@ impl TrackingTrim {
             return;
         }
         push_bounded(&mut self.objects, (t_ns, rotation), self.window_ns);
+        push_bounded(&mut self.trims, (t_ns, self.trim_ns), self.window_ns);
         // Over a short span the intent is nearly a ramp, whose lag cannot be
         // told from an offset: fit once half the window is there.
         let span = t_ns - self.objects.front().map_or(t_ns, |s| s.0);
@@ -118,10 +134,12 @@ impl TrackingTrim {
         }
         self.last_fit_ns = t_ns;
         let moving = axes_to_fit(self.intents.iter().map(|s| &s.1), self.min_motion);
+        let under = self.trims.iter().map(|s| s.1).sum::<Vector3<f64>>() / self.trims.len() as f64;
         for a in (0..3).filter(|&a| moving[a]) {
             if let Some(lag) = self.fit(a) {
                 self.lag_ns[a] = lag;
-                self.trim_ns[a] = (self.trim_ns[a] + self.gain * lag).clamp(-self.max_trim_ns, self.max_trim_ns);
+                let target = (under[a] + lag).clamp(-self.max_trim_ns, self.max_trim_ns);
+                self.trim_ns[a] += self.gain * (target - self.trim_ns[a]);
                 self.fits[a] += 1;
             }
         }
@@ -203,7 +221,7 @@ mod tests {
     /// the gain's share of each.
     #[test]
     fn measures_the_lag_behind_the_intent_per_axis() {
-        let mut r = TrackingTrim::new(0.3);
+        let mut r = TrackingTrim::new(0.3, 1_000 * MS);
         let theta = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), 0.0, 0.2 * (3.0 * t).cos());
         // intents at their glove stamps every 10 ms; objects at 1 kHz.
         let mut first_fit = None;
@@ -229,7 +247,7 @@ mod tests {
     /// and the object's lag behind the intent goes to zero.
     #[test]
     fn the_trim_settles_where_the_object_no_longer_trails() {
-        let mut r = TrackingTrim::new(0.3);
+        let mut r = TrackingTrim::new(0.3, 1_000 * MS);
         let theta = |t: f64| 0.4 * (1.3 * t).sin() + 0.1 * (3.1 * t).sin();
         for ms in 0..8000u64 {
             let t = ms as f64 * 1e-3;
@@ -248,7 +266,7 @@ mod tests {
     /// not follow the intent (noise) is not fitted: the trim stays zero.
     #[test]
     fn no_motion_or_no_relation_keeps_the_trim() {
-        let mut r = TrackingTrim::new(0.3);
+        let mut r = TrackingTrim::new(0.3, 1_000 * MS);
         let noise = |k: u64| ((k.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 0.04;
         for ms in 0..3000u64 {
             if ms % 10 == 0 {
@@ -277,7 +295,7 @@ mod tests {
     /// is fitted: leakage the main motion drives has no lag of its own.
     #[test]
     fn an_axis_that_only_leaks_is_not_fitted() {
-        let mut r = TrackingTrim::new(0.3);
+        let mut r = TrackingTrim::new(0.3, 1_000 * MS);
         let x = |t: f64| 0.3 * (2.0 * t).sin();
         feed(
             &mut r,
@@ -293,9 +311,44 @@ mod tests {
     /// measurement, and the trim stays zero rather than run to its limit.
     #[test]
     fn a_lag_past_the_range_is_not_measured() {
-        let mut r = TrackingTrim::new(0.3);
+        let mut r = TrackingTrim::new(0.3, 1_000 * MS);
         let x = |t: f64| 0.3 * (2.0 * t).sin();
         feed(&mut r, |t| Vector3::new(x(t), 0.0, 0.0), |t| Vector3::new(x(t - 0.350), 0.0, 0.0));
         assert_eq!((r.fits(), r.trim_ns().x), (0, 0.0));
+    }
+
+    /// A slow operator: turns of 0.25 rad over 1.5 s, each held 1 s, and
+    /// an object 40 ms behind its goal with 1 mrad of sensor noise, closed
+    /// as in the test above. Over a 1 s window most fits see one ramp, on
+    /// which a lag reads as an offset, and the noise picks the lag; over
+    /// the default 3 s each fit holds a stop, and the trim settles at the
+    /// robot's 40 ms.
+    #[test]
+    fn a_window_over_a_turn_and_its_stop_measures_a_slow_operator() {
+        let turn = |t: f64| {
+            let phase = t.rem_euclid(5.0);
+            let ramp = |u: f64| 0.25 * (u / 1.5).clamp(0.0, 1.0);
+            if phase < 2.5 { ramp(phase) } else { 0.25 - ramp(phase - 2.5) }
+        };
+        let noise = |k: u64| ((k.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 2e-3;
+        let settle = |window_ns: u64| {
+            let mut r = TrackingTrim::new(0.3, window_ns);
+            let mut trims = Vec::new();
+            for ms in 0..20_000u64 {
+                let t = ms as f64 * 1e-3;
+                if ms % 10 == 0 {
+                    r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.0, turn(t), 0.0));
+                }
+                let reach = r.trim_ns().y * 1e-9;
+                r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, turn(t - 0.040 + reach) + noise(ms), 0.0));
+                if ms >= 10_000 && ms % 250 == 0 {
+                    trims.push(r.trim_ns().y * 1e-6);
+                }
+            }
+            trims.iter().map(|trim| (trim - 40.0).abs()).fold(0.0, f64::max)
+        };
+        let (one, three) = (settle(1_000 * MS), settle(3_000 * MS));
+        assert!(three < 3.0, "3 s window: the trim strays {three:.1} ms from 40 ms");
+        assert!(one > 2.0 * three, "1 s window: {one:.1} ms against {three:.1} ms");
     }
 }
