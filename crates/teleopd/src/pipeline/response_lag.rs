@@ -18,11 +18,11 @@ const MIN_SHARE_OF_MAIN: f64 = 0.25;
 /// again, or the link came back after a gap. No hand follows a step as a
 /// delayed copy of it (the Allegro's joints turn at 7 rad/s, its object
 /// slower), so the samples around one measure the speed limit, not a lag.
-const GOAL_STEP_RAD_PER_S: f64 = 10.0;
+pub(super) const GOAL_STEP_RAD_PER_S: f64 = 10.0;
 
 /// After a step of the goal, samples are not taken for this long (ns): the
 /// hand's slew back to the goal and its settling are no lag either.
-const SETTLE_NS: u64 = 300_000_000;
+pub(super) const SETTLE_NS: u64 = 300_000_000;
 
 /// The axes whose series `values` moves enough to fit a lag on: a range of
 /// at least `min_motion` and at least [`MIN_SHARE_OF_MAIN`] of the largest

@@ -485,10 +485,15 @@ impl SlaveStage {
             goal_lookahead_ns: self.goal_lookahead_ns,
             ..HandState::default()
         };
-        if self.latest.is_some() && matches!(self.ctrl.watchdog_state(), WatchdogState::Tracking) {
+        // While a safe start ramps the hand in, its object does not follow
+        // the goal: no lag is measured.
+        if self.latest.is_some()
+            && matches!(self.ctrl.watchdog_state(), WatchdogState::Tracking)
+            && !self.ctrl.is_ramping()
+        {
             self.response_lag.push(now, self.goal_theta, rotation);
             if self.shared_clock {
-                self.tracking_trim.push_object(now, rotation);
+                self.tracking_trim.push_object(now, rotation, self.response_lag.axis_lag_ns());
             }
         }
         s.q.copy_from_slice(q);

@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 
-use super::response_lag::axes_to_fit;
+use super::response_lag::{GOAL_STEP_RAD_PER_S, SETTLE_NS, axes_to_fit};
 
 /// Step of the coarse lag search (ns).
 const COARSE_NS: i64 = 5_000_000;
@@ -37,20 +37,28 @@ const COARSE_NS: i64 = 5_000_000;
 /// `object_a(t) − θ_a(t − T)` (θ interpolated; coarse 5 ms, then 1 ms) is
 /// found; if it is inside the range (a best lag at its end is not
 /// identified) and that variance is at most `max_unexplained` of the object's,
-/// the axis's trim moves `gain` of the way to the reach that would have
-/// cancelled it: the trim the window's objects were measured under, on
-/// average, plus `T_a` (kept within ±`max_trim_ns`). A lag measured over a
-/// window belongs to the trims in force then; added to the trim now (an
-/// integrator), each refit of much the same window counted it again, and
-/// the trim cycled (over 3 s windows, 19-64 ms around a robot's 40 ms).
-/// With a predictor that under-reaches, a further reach cancels less than
-/// its own length, and the trim approaches its fixed point in steps.
+/// the axis's trim moves `gain` of the way to the trim that would have
+/// cancelled it: the reach the window's objects were measured under, on
+/// average (the trim and the robot's own lag beside it, `beside_ns`), plus
+/// `T_a`, less the robot's lag now (kept within ±`max_trim_ns`).
+///
+/// A lag measured over a window belongs to the reaches in force then.
+/// Added to the trim now (an integrator), each refit of much the same
+/// window counted it again, and the trim cycled (over 3 s windows, 19-64 ms
+/// around a robot's 40 ms). The robot's lag is measured behind the goal,
+/// which the trim takes further ahead, so it grows with the trim; counted
+/// beside it rather than under it, the daemon on MuJoCo took its goal
+/// 257 ms ahead after 10 s instead of 90-106 ms. With a predictor that
+/// under-reaches, a further reach cancels less than its own length, and the
+/// trim approaches its fixed point in steps. A step of the intent (a new
+/// grasp) forgets both series, as [`super::ResponseLag`] does.
 #[derive(Clone, Debug)]
 pub struct TrackingTrim {
     intents: VecDeque<(u64, Vector3<f64>)>,
     objects: VecDeque<(u64, Vector3<f64>)>,
-    /// The trim in force at each object sample.
-    trims: VecDeque<(u64, Vector3<f64>)>,
+    /// The reach in force at each object sample beyond the intent's delay:
+    /// the trim and the robot's own lag beside it.
+    reaches: VecDeque<(u64, Vector3<f64>)>,
     window_ns: u64,
     refit_ns: u64,
     min_lag_ns: i64,
@@ -60,6 +68,8 @@ pub struct TrackingTrim {
     gain: f64,
     max_trim_ns: f64,
     last_fit_ns: u64,
+    /// No object is taken before this (ns): the hand's slew after a step.
+    settle_until_ns: u64,
     trim_ns: Vector3<f64>,
     lag_ns: Vector3<f64>,
     fits: [u64; 3],
@@ -72,7 +82,7 @@ impl TrackingTrim {
         Self {
             intents: VecDeque::with_capacity(512),
             objects: VecDeque::with_capacity(512),
-            trims: VecDeque::with_capacity(512),
+            reaches: VecDeque::with_capacity(512),
             window_ns,
             refit_ns: 250_000_000,
             min_lag_ns: -100_000_000,
@@ -82,6 +92,7 @@ impl TrackingTrim {
             gain,
             max_trim_ns: 200e6,
             last_fit_ns: 0,
+            settle_until_ns: 0,
             trim_ns: Vector3::zeros(),
             lag_ns: Vector3::zeros(),
             fits: [0; 3],
@@ -108,24 +119,35 @@ impl TrackingTrim {
     pub fn clear(&mut self) {
         self.intents.clear();
         self.objects.clear();
-        self.trims.clear();
+        self.reaches.clear();
     }
 
-    /// An intent's estimated θ at its glove stamp.
+    /// An intent's estimated θ at its glove stamp. A step of the intent (a
+    /// new grasp starts it from zero again) forgets both series, and no
+    /// object is taken for the hand's slew back after it.
     pub fn push_intent(&mut self, stamp_ns: u64, theta: Vector3<f64>) {
-        if self.intents.back().is_some_and(|s| s.0 >= stamp_ns) {
+        let Some(&(t, last)) = self.intents.back() else {
+            self.intents.push_back((stamp_ns, theta));
             return;
+        };
+        if t >= stamp_ns {
+            return;
+        }
+        if (theta - last).amax() / ((stamp_ns - t) as f64 * 1e-9) > GOAL_STEP_RAD_PER_S {
+            self.clear();
+            self.settle_until_ns = stamp_ns + SETTLE_NS;
         }
         push_bounded(&mut self.intents, (stamp_ns, theta), self.window_ns);
     }
 
-    /// The measured object at `t_ns`; refits when due.
-    pub fn push_object(&mut self, t_ns: u64, rotation: Vector3<f64>) {
-        if self.objects.back().is_some_and(|s| s.0 >= t_ns) {
+    /// The measured object at `t_ns`, its goal reached `beside_ns` ahead
+    /// besides the trim (the robot's own lag, per axis); refits when due.
+    pub fn push_object(&mut self, t_ns: u64, rotation: Vector3<f64>, beside_ns: Vector3<f64>) {
+        if t_ns < self.settle_until_ns || self.objects.back().is_some_and(|s| s.0 >= t_ns) {
             return;
         }
         push_bounded(&mut self.objects, (t_ns, rotation), self.window_ns);
-        push_bounded(&mut self.trims, (t_ns, self.trim_ns), self.window_ns);
+        push_bounded(&mut self.reaches, (t_ns, beside_ns + self.trim_ns), self.window_ns);
         // Over a short span the intent is nearly a ramp, whose lag cannot be
         // told from an offset: fit once half the window is there.
         let span = t_ns - self.objects.front().map_or(t_ns, |s| s.0);
@@ -134,11 +156,11 @@ impl TrackingTrim {
         }
         self.last_fit_ns = t_ns;
         let moving = axes_to_fit(self.intents.iter().map(|s| &s.1), self.min_motion);
-        let under = self.trims.iter().map(|s| s.1).sum::<Vector3<f64>>() / self.trims.len() as f64;
+        let under = self.reaches.iter().map(|s| s.1).sum::<Vector3<f64>>() / self.reaches.len() as f64;
         for a in (0..3).filter(|&a| moving[a]) {
             if let Some(lag) = self.fit(a) {
                 self.lag_ns[a] = lag;
-                let target = (under[a] + lag).clamp(-self.max_trim_ns, self.max_trim_ns);
+                let target = (under[a] + lag - beside_ns[a]).clamp(-self.max_trim_ns, self.max_trim_ns);
                 self.trim_ns[a] += self.gain * (target - self.trim_ns[a]);
                 self.fits[a] += 1;
             }
@@ -231,7 +253,7 @@ mod tests {
                 r.push_intent(1_000 * MS + ms * MS, theta(t));
             }
             let object = Vector3::new(theta(t - 0.030).x, 0.0, theta(t + 0.010).z);
-            r.push_object(1_000 * MS + ms * MS, object);
+            r.push_object(1_000 * MS + ms * MS, object, Vector3::zeros());
             if first_fit.is_none() && r.fits() > 0 {
                 first_fit = Some((r.lag_ns(), r.trim_ns()));
             }
@@ -256,7 +278,7 @@ mod tests {
             }
             // the goal (a perfect predictor's sample trim ahead), followed 40 ms late
             let reach = r.trim_ns().y * 1e-9;
-            r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, theta(t - 0.040 + reach), 0.0));
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, theta(t - 0.040 + reach), 0.0), Vector3::zeros());
         }
         assert!((r.trim_ns().y - 40e6).abs() < 3e6, "{}", r.trim_ns());
         assert!(r.lag_ns().y.abs() < 3e6, "{}", r.lag_ns());
@@ -272,7 +294,11 @@ mod tests {
             if ms % 10 == 0 {
                 r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.1, noise(ms), 0.0));
             }
-            r.push_object(1_000 * MS + ms * MS, Vector3::new(0.1, 0.03 * (ms as f64 * 7e-4).sin(), 0.0));
+            r.push_object(
+                1_000 * MS + ms * MS,
+                Vector3::new(0.1, 0.03 * (ms as f64 * 7e-4).sin(), 0.0),
+                Vector3::zeros(),
+            );
         }
         assert_eq!(r.trim_ns(), Vector3::zeros());
         assert_eq!(r.fits(), 0);
@@ -286,7 +312,7 @@ mod tests {
             if ms % 10 == 0 {
                 r.push_intent(1_000 * MS + ms * MS, intent(t));
             }
-            r.push_object(1_000 * MS + ms * MS, object(t));
+            r.push_object(1_000 * MS + ms * MS, object(t), Vector3::zeros());
         }
     }
 
@@ -340,7 +366,11 @@ mod tests {
                     r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.0, turn(t), 0.0));
                 }
                 let reach = r.trim_ns().y * 1e-9;
-                r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, turn(t - 0.040 + reach) + noise(ms), 0.0));
+                r.push_object(
+                    1_000 * MS + ms * MS,
+                    Vector3::new(0.0, turn(t - 0.040 + reach) + noise(ms), 0.0),
+                    Vector3::zeros(),
+                );
                 if ms >= 10_000 && ms % 250 == 0 {
                     trims.push(r.trim_ns().y * 1e-6);
                 }
@@ -350,5 +380,62 @@ mod tests {
         let (one, three) = (settle(1_000 * MS), settle(3_000 * MS));
         assert!(three < 3.0, "3 s window: the trim strays {three:.1} ms from 40 ms");
         assert!(one > 2.0 * three, "1 s window: {one:.1} ms against {three:.1} ms");
+    }
+
+    /// The robot's own lag beside the trim is counted once: the reach is
+    /// their sum, and when the robot's lag is refitted from 0 to 30 ms
+    /// (after the trim settled at a robot's 40 ms), the trim gives up as
+    /// much within a second (half the way at each refit), instead of
+    /// keeping the reach 30 ms past it until the window has forgotten.
+    #[test]
+    fn the_robots_own_lag_beside_the_trim_is_counted_once() {
+        let mut r = TrackingTrim::new(0.5, 3_000 * MS);
+        let theta = |t: f64| 0.4 * (1.3 * t).sin() + 0.1 * (3.1 * t).sin();
+        let mut worst = 0.0f64;
+        for ms in 0..16_000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.0, theta(t), 0.0));
+            }
+            let beside = if ms < 10_000 { 0.0 } else { 30e6 };
+            let reach = (beside + r.trim_ns().y) * 1e-9;
+            r.push_object(
+                1_000 * MS + ms * MS,
+                Vector3::new(0.0, theta(t - 0.040 + reach), 0.0),
+                Vector3::new(0.0, beside, 0.0),
+            );
+            if (9_000..10_000).contains(&ms) || ms >= 11_000 {
+                worst = worst.max((reach * 1e3 - 40.0).abs());
+            }
+        }
+        assert!(worst < 6.0, "the reach strayed {worst:.1} ms from 40 ms");
+        assert!((r.trim_ns().y - 10e6).abs() < 2e6, "{}", r.trim_ns());
+    }
+
+    /// A new grasp starts the intent from zero again: the step forgets
+    /// both series, and the hand's slew back (here 150 ms late, no lag of
+    /// the robot's) is not fitted; the fits after it measure the robot's
+    /// 30 ms again.
+    #[test]
+    fn a_new_grasp_forgets_the_window() {
+        let mut r = TrackingTrim::new(0.0, 3_000 * MS);
+        let theta = |t: f64| if t < 5.0 { 0.3 + 0.3 * (2.0 * t).sin() } else { 0.3 * (2.0 * (t - 5.0)).sin() };
+        let mut lags = Vec::new();
+        for ms in 0..9_000u64 {
+            let t = ms as f64 * 1e-3;
+            if ms % 10 == 0 {
+                r.push_intent(1_000 * MS + ms * MS, Vector3::new(theta(t), 0.0, 0.0));
+            }
+            // The hand slews back over 150 ms after the step, then follows 30 ms late.
+            let object =
+                if (5.0..5.15).contains(&t) { theta(4.97) * (1.0 - (t - 5.0) / 0.15) } else { theta(t - 0.030) };
+            let fits = r.fits();
+            r.push_object(1_000 * MS + ms * MS, Vector3::new(object, 0.0, 0.0), Vector3::zeros());
+            if r.fits() > fits && t > 5.0 {
+                lags.push(r.lag_ns().x * 1e-6);
+            }
+        }
+        assert!(!lags.is_empty());
+        assert!(lags.iter().all(|l| (l - 30.0).abs() < 2.0), "{lags:?}");
     }
 }
