@@ -139,11 +139,12 @@ pub struct SlaveConfig {
     #[serde(default = "default_response_lag_ms")]
     pub response_lag_ms: f64,
     /// The operator's view closed at the robot (`pipeline::TrackingTrim`,
-    /// shared clock only): every 250 ms the reach along the predicted
-    /// trajectory grows by this share of the object's measured lag behind
-    /// the operator's intent, in [0, 1]; 0 (the default, and the daemon's
-    /// configuration's; config/teleopd-mujoco.toml runs 0.2) reaches only
-    /// the intent's delay plus the robot's own lag.
+    /// shared clock only): every 250 ms the extra reach along the predicted
+    /// trajectory moves this share of the way to the one that would have
+    /// cancelled the object's measured lag behind the operator's intent, in
+    /// [0, 1]; 0 (the default, and the daemon's configuration's;
+    /// config/teleopd-mujoco.toml runs 0.5) reaches only the intent's delay
+    /// plus the robot's own lag.
     #[serde(default = "default_lag_trim_gain")]
     pub lag_trim_gain: f64,
     /// The span over which the trim measures that lag (ms): long enough to

@@ -46,9 +46,10 @@ const COARSE_NS: i64 = 5_000_000;
 /// Added to the trim now (an integrator), each refit of much the same
 /// window counted it again, and the trim cycled (over 3 s windows, 19-64 ms
 /// around a robot's 40 ms). The robot's lag is measured behind the goal,
-/// which the trim takes further ahead, so it grows with the trim; counted
-/// beside it rather than under it, the daemon on MuJoCo took its goal
-/// 257 ms ahead after 10 s instead of 90-106 ms. With a predictor that
+/// which the trim takes further ahead, so it grows with the trim. Left out
+/// of the window's reach, it was counted twice, and the daemon on MuJoCo
+/// took its goal 257 ms ahead after 10 s; counted in, 87-115 ms over 20 s
+/// (85-95 ms without the trim). With a predictor that
 /// under-reaches, a further reach cancels less than its own length, and the
 /// trim approaches its fixed point in steps. A step of the intent (a new
 /// grasp) forgets both series, as [`super::ResponseLag`] does.
@@ -76,8 +77,9 @@ pub struct TrackingTrim {
 }
 
 impl TrackingTrim {
-    /// A trim starting at zero that moves by `gain` of each lag measured
-    /// over the last `window_ns` (0: measure only, never trim).
+    /// A trim starting at zero that moves `gain` of the way toward the one
+    /// each lag measured over the last `window_ns` calls for (0: measure
+    /// only, never trim).
     pub fn new(gain: f64, window_ns: u64) -> Self {
         Self {
             intents: VecDeque::with_capacity(512),
