@@ -142,9 +142,8 @@ pub struct SlaveConfig {
     /// shared clock only): every 250 ms the extra reach along the predicted
     /// trajectory moves this share of the way to the one that would have
     /// cancelled the object's measured lag behind the operator's intent, in
-    /// [0, 1]; 0 (the default, and the daemon's configuration's;
-    /// config/teleopd-mujoco.toml runs 0.5) reaches only the intent's delay
-    /// plus the robot's own lag.
+    /// [0, 1]; 0 (the default, and both shipped configurations') reaches
+    /// only the intent's delay plus the robot's own lag.
     #[serde(default = "default_lag_trim_gain")]
     pub lag_trim_gain: f64,
     /// The span over which the trim measures that lag (ms): long enough to
