@@ -18,11 +18,19 @@ const MIN_SHARE_OF_MAIN: f64 = 0.25;
 /// again, or the link came back after a gap. No hand follows a step as a
 /// delayed copy of it (the Allegro's joints turn at 7 rad/s, its object
 /// slower), so the samples around one measure the speed limit, not a lag.
-pub(super) const GOAL_STEP_RAD_PER_S: f64 = 10.0;
+const GOAL_STEP_RAD_PER_S: f64 = 10.0;
 
 /// After a step of the goal, samples are not taken for this long (ns): the
 /// hand's slew back to the goal and its settling are no lag either.
 pub(super) const SETTLE_NS: u64 = 300_000_000;
+
+/// Whether a series that was `from` at `t0` and is `to` at `t1` (ns,
+/// t1 > t0) stepped: moved faster than [`GOAL_STEP_RAD_PER_S`] on any axis.
+/// Shared by [`ResponseLag`] (its goal) and [`super::TrackingTrim`] (the
+/// intent).
+pub(super) fn stepped(t0: u64, from: &Vector3<f64>, t1: u64, to: &Vector3<f64>) -> bool {
+    (to - from).amax() / ((t1 - t0) as f64 * 1e-9) > GOAL_STEP_RAD_PER_S
+}
 
 /// The axes whose series `values` moves enough to fit a lag on: a range of
 /// at least `min_motion` and at least [`MIN_SHARE_OF_MAIN`] of the largest
@@ -131,12 +139,11 @@ impl ResponseLag {
         if self.last_goal.is_some_and(|(t, _)| t >= t_ns) {
             return;
         }
-        if let Some((t, g)) = self.last_goal.replace((t_ns, goal)) {
-            let rate = (goal - g).amax() / ((t_ns - t) as f64 * 1e-9);
-            if rate > GOAL_STEP_RAD_PER_S {
-                self.samples.clear();
-                self.settle_until_ns = t_ns + SETTLE_NS;
-            }
+        if let Some((t, g)) = self.last_goal.replace((t_ns, goal))
+            && stepped(t, &g, t_ns, &goal)
+        {
+            self.samples.clear();
+            self.settle_until_ns = t_ns + SETTLE_NS;
         }
         if t_ns < self.settle_until_ns {
             return;

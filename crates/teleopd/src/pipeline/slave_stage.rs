@@ -52,6 +52,10 @@ pub struct SlaveStage {
     /// The object's lag behind the operator's intent, measured online, and
     /// the extra reach that cancels it (shared clock only).
     pub tracking_trim: TrackingTrim,
+    /// Whether the trim is fed: a shared clock and `slave.lag_trim_gain`
+    /// above 0 (at 0 its fits, every 250 ms on the slave's loop, would
+    /// move nothing).
+    trimming: bool,
     /// The rate the applied goal moves at (`slave.goal_rate_window_ms`).
     goal_rate: GoalRate,
     /// Where the trajectory's rate is read (`slave.feed_forward_rate`).
@@ -150,6 +154,7 @@ impl SlaveStage {
             last_intent_applied_ns: 0,
             latest: None,
             shared_clock: config.clock == ClockKind::Shared,
+            trimming: config.clock == ClockKind::Shared && config.lag_trim_gain > 0.0,
             goal_theta: Vector3::zeros(),
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
@@ -245,7 +250,7 @@ impl SlaveStage {
         self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
         self.goal_lookahead_ns = ahead;
-        if self.shared_clock {
+        if self.trimming {
             self.tracking_trim.push_intent(intent.header.stamp_ns, Vector3::from(intent.theta));
         }
         self.latest = Some(*intent);
@@ -492,7 +497,7 @@ impl SlaveStage {
             && !self.ctrl.is_ramping()
         {
             self.response_lag.push(now, self.goal_theta, rotation);
-            if self.shared_clock {
+            if self.trimming {
                 self.tracking_trim.push_object(now, rotation, self.response_lag.axis_lag_ns());
             }
         }

@@ -15,10 +15,18 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector3;
 
-use super::response_lag::{GOAL_STEP_RAD_PER_S, SETTLE_NS, axes_to_fit};
+use super::response_lag::{SETTLE_NS, axes_to_fit, stepped};
 
 /// Step of the coarse lag search (ns).
 const COARSE_NS: i64 = 5_000_000;
+
+/// A measured object, with the reach its goal was taken at beyond the
+/// intent's delay (the trim and the robot's own lag beside it).
+#[derive(Clone, Copy, Debug)]
+struct Measured {
+    rotation: Vector3<f64>,
+    reach_ns: Vector3<f64>,
+}
 
 /// Online estimate, per axis `a` of the rotation vector, of the lag `T_a`
 /// in `object_a(t) ≈ θ_a(t − T_a)` (θ: the operator's estimated intent as
@@ -56,10 +64,7 @@ const COARSE_NS: i64 = 5_000_000;
 #[derive(Clone, Debug)]
 pub struct TrackingTrim {
     intents: VecDeque<(u64, Vector3<f64>)>,
-    objects: VecDeque<(u64, Vector3<f64>)>,
-    /// The reach in force at each object sample beyond the intent's delay:
-    /// the trim and the robot's own lag beside it.
-    reaches: VecDeque<(u64, Vector3<f64>)>,
+    objects: VecDeque<(u64, Measured)>,
     window_ns: u64,
     refit_ns: u64,
     min_lag_ns: i64,
@@ -84,7 +89,6 @@ impl TrackingTrim {
         Self {
             intents: VecDeque::with_capacity(512),
             objects: VecDeque::with_capacity(512),
-            reaches: VecDeque::with_capacity(512),
             window_ns,
             refit_ns: 250_000_000,
             min_lag_ns: -100_000_000,
@@ -121,7 +125,6 @@ impl TrackingTrim {
     pub fn clear(&mut self) {
         self.intents.clear();
         self.objects.clear();
-        self.reaches.clear();
     }
 
     /// An intent's estimated θ at its glove stamp. A step of the intent (a
@@ -135,7 +138,7 @@ impl TrackingTrim {
         if t >= stamp_ns {
             return;
         }
-        if (theta - last).amax() / ((stamp_ns - t) as f64 * 1e-9) > GOAL_STEP_RAD_PER_S {
+        if stepped(t, &last, stamp_ns, &theta) {
             self.clear();
             self.settle_until_ns = stamp_ns + SETTLE_NS;
         }
@@ -148,8 +151,11 @@ impl TrackingTrim {
         if t_ns < self.settle_until_ns || self.objects.back().is_some_and(|s| s.0 >= t_ns) {
             return;
         }
-        push_bounded(&mut self.objects, (t_ns, rotation), self.window_ns);
-        push_bounded(&mut self.reaches, (t_ns, beside_ns + self.trim_ns), self.window_ns);
+        push_bounded(
+            &mut self.objects,
+            (t_ns, Measured { rotation, reach_ns: beside_ns + self.trim_ns }),
+            self.window_ns,
+        );
         // Over a short span the intent is nearly a ramp, whose lag cannot be
         // told from an offset: fit once half the window is there.
         let span = t_ns - self.objects.front().map_or(t_ns, |s| s.0);
@@ -158,7 +164,7 @@ impl TrackingTrim {
         }
         self.last_fit_ns = t_ns;
         let moving = axes_to_fit(self.intents.iter().map(|s| &s.1), self.min_motion);
-        let under = self.reaches.iter().map(|s| s.1).sum::<Vector3<f64>>() / self.reaches.len() as f64;
+        let under = self.objects.iter().map(|s| s.1.reach_ns).sum::<Vector3<f64>>() / self.objects.len() as f64;
         for a in (0..3).filter(|&a| moving[a]) {
             if let Some(lag) = self.fit(a) {
                 self.lag_ns[a] = lag;
@@ -195,7 +201,7 @@ impl TrackingTrim {
         for lag in lags {
             let (mut n, mut sd, mut sdd, mut so, mut soo) = (0usize, 0.0, 0.0, 0.0, 0.0);
             let mut i = 0;
-            for &(t, o) in &self.objects {
+            for &(t, Measured { rotation: o, .. }) in &self.objects {
                 let at = t as i64 - lag;
                 if at < first || at > last {
                     continue;
@@ -227,7 +233,7 @@ impl TrackingTrim {
     }
 }
 
-fn push_bounded(q: &mut VecDeque<(u64, Vector3<f64>)>, s: (u64, Vector3<f64>), window_ns: u64) {
+fn push_bounded<T>(q: &mut VecDeque<(u64, T)>, s: (u64, T), window_ns: u64) {
     while q.front().is_some_and(|f| f.0 + window_ns < s.0) {
         q.pop_front();
     }
