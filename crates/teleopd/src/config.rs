@@ -314,6 +314,7 @@ mod tests {
             ("[master]\nresponse_lag_ms = -1.0", "config/x.toml: master.response_lag_ms: must be >= 0, got -1"),
             ("[slave]\nresponse_lag_ms = -1.0", "config/x.toml: slave.response_lag_ms: must be >= 0, got -1"),
             ("[slave]\nlag_trim_gain = 1.5", "config/x.toml: slave.lag_trim_gain: must be in [0, 1], got 1.5"),
+            ("[slave]\nlag_trim_max_ms = -5.0", "config/x.toml: slave.lag_trim_max_ms: must be >= 0, got -5"),
             (
                 "[slave]\nlag_trim_window_ms = 250.0",
                 "config/x.toml: slave.lag_trim_window_ms: must be at least 500 ms, got 250",

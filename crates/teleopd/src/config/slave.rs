@@ -151,6 +151,11 @@ pub struct SlaveConfig {
     /// no longer read the same.
     #[serde(default = "default_lag_trim_window_ms")]
     pub lag_trim_window_ms: f64,
+    /// The trim's bound either way (ms): where a further reach does not
+    /// cancel the lag (a hand that cannot turn its object sooner), the trim
+    /// stops here instead of winding up to the end of the horizon.
+    #[serde(default = "default_lag_trim_max_ms")]
+    pub lag_trim_max_ms: f64,
     /// The rate fed forward to the controller along a predicted trajectory:
     /// the least-squares slope of the goals the slave applied over this
     /// window (ms, `pipeline::GoalRate`), which moves with each intent's
@@ -218,6 +223,10 @@ fn default_lag_trim_window_ms() -> f64 {
     3000.0
 }
 
+fn default_lag_trim_max_ms() -> f64 {
+    200.0
+}
+
 fn default_clock() -> ClockKind {
     ClockKind::Shared
 }
@@ -282,6 +291,7 @@ impl SlaveConfig {
         check::positive("slave.plant_timeout_ms", self.plant_timeout_ms)?;
         check::non_negative("slave.response_lag_ms", self.response_lag_ms)?;
         check::probability("slave.lag_trim_gain", self.lag_trim_gain)?;
+        check::non_negative("slave.lag_trim_max_ms", self.lag_trim_max_ms)?;
         // The trim refits every 250 ms over at least half its window.
         if !(self.lag_trim_window_ms.is_finite() && self.lag_trim_window_ms >= 500.0) {
             bail!("slave.lag_trim_window_ms: must be at least 500 ms, got {}", self.lag_trim_window_ms);

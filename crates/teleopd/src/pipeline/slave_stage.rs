@@ -25,6 +25,32 @@ enum Plant {
     External { latest: Option<Box<(HandState, u64)>>, timeout_ns: u64 },
 }
 
+/// Where the slave aims along an intent's predicted trajectory at an
+/// instant ([`SlaveStage::goal_from`]).
+#[derive(Clone, Copy, Debug)]
+struct Aim {
+    /// The goal's rotation vector.
+    goal: Vector3<f64>,
+    /// The rate fed forward.
+    rate: Vector3<f64>,
+    /// How far ahead of the intent's glove sample the goal was taken (ns).
+    ahead_ns: u64,
+    /// The trajectory at the present: the intent's own delay ahead (without
+    /// a trajectory, the goal). Where the rate fed forward is the
+    /// present's, that rate, not the goal, drives the object, and the
+    /// robot's lag is measured behind this: measured behind the goal, the
+    /// lag grew with the reach it chose (the goal 93-184 ms ahead over the
+    /// daemon's 48 s on MuJoCo).
+    present: Vector3<f64>,
+}
+
+#[cfg(test)]
+impl Aim {
+    fn parts(self) -> (Vector3<f64>, Vector3<f64>, u64) {
+        (self.goal, self.rate, self.ahead_ns)
+    }
+}
+
 /// Robot-side pipeline on the simulated hand.
 pub struct SlaveStage {
     ctrl: HandController,
@@ -45,6 +71,10 @@ pub struct SlaveStage {
     shared_clock: bool,
     /// The goal in force (rotation vector since the grasp, palm frame).
     goal_theta: Vector3<f64>,
+    /// What the robot's response lag is measured behind: the goal, or with
+    /// `slave.feed_forward_rate = "present"` the trajectory at the
+    /// intent's own delay (see [`Aim::present`]).
+    lag_reference: Vector3<f64>,
     /// How far ahead of the intent's sample the goal was taken (ns).
     goal_lookahead_ns: u64,
     /// The robot's response lag, measured online.
@@ -156,13 +186,15 @@ impl SlaveStage {
             shared_clock: config.clock == ClockKind::Shared,
             trimming: config.clock == ClockKind::Shared && config.lag_trim_gain > 0.0,
             goal_theta: Vector3::zeros(),
+            lag_reference: Vector3::zeros(),
             goal_lookahead_ns: 0,
             response_lag: ResponseLag::new(config.response_lag_ms * 1e6),
             goal_rate: GoalRate::new((config.goal_rate_window_ms * 1e6) as u64),
             feed_forward_rate: config.feed_forward_rate,
             reach: config.goal_reach_rad,
             held_at_reach: 0,
-            tracking_trim: TrackingTrim::new(config.lag_trim_gain, (config.lag_trim_window_ms * 1e6) as u64),
+            tracking_trim: TrackingTrim::new(config.lag_trim_gain, (config.lag_trim_window_ms * 1e6) as u64)
+                .bounded(config.lag_trim_max_ms * 1e6),
             state_seq: 0,
             command_seq: 0,
             rejected: 0,
@@ -238,8 +270,9 @@ impl SlaveStage {
             return false;
         }
         let t = self.seconds(now);
-        let (goal, rate, ahead) = self.goal_from(intent, now, now);
-        let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
+        let aim = self.goal_from(intent, now, now);
+        let (goal, ahead) = (aim.goal, aim.ahead_ns);
+        let rate = self.measured_rate(now, goal, aim.rate, intent.horizon_len > 0);
         let (goal, rate, held) = self.within_reach(goal, rate);
         let pose = self.goal_pose(&goal);
         if !self.ctrl.set_goal(&pose, t) {
@@ -249,6 +282,7 @@ impl SlaveStage {
         self.held_at_reach += u64::from(held);
         self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
+        self.lag_reference = self.lag_reference_of(&aim, goal);
         self.goal_lookahead_ns = ahead;
         if self.trimming {
             self.tracking_trim.push_intent(intent.header.stamp_ns, Vector3::from(intent.theta));
@@ -300,20 +334,31 @@ impl SlaveStage {
         Se3::new(exp_so3(theta) * self.reference.rotation, self.reference.translation)
     }
 
+    /// What the robot's response lag is measured behind once `goal` (held
+    /// within the grasp's reach) is in force: the goal itself, or, where
+    /// the rate fed forward is the present's, the trajectory at the
+    /// present, held within the same reach.
+    fn lag_reference_of(&self, aim: &Aim, goal: Vector3<f64>) -> Vector3<f64> {
+        match self.feed_forward_rate {
+            FeedForwardRate::Goal => goal,
+            FeedForwardRate::Present => self.within_reach(aim.present, Vector3::zeros()).0,
+        }
+    }
+
     /// The goal at `now` from `intent` (which arrived at `arrived`): the
     /// sample of its predicted trajectory that lies the intent's delay plus
-    /// the robot's response lag ahead of its glove sample, per axis (each
-    /// axis with its own measured lag; linearly interpolated), and the
+    /// the robot's response lag and the trim ahead of its glove sample, per
+    /// axis (each axis with its own; linearly interpolated), and the
     /// trajectory's rate there (`slave.feed_forward_rate = "goal"`) or at
-    /// the present, the intent's delay ahead (`"present"`); past the horizon's
-    /// end, its last sample at rest (the hand follows late, never
-    /// extrapolates). Without a trajectory (no predictor, or hold), the
-    /// intent's goal and its estimated rate. Returns (θ, ω, how far ahead
-    /// in ns).
-    fn goal_from(&self, intent: &Intent, now: u64, arrived: u64) -> (Vector3<f64>, Vector3<f64>, u64) {
+    /// the present, the intent's delay plus the trim ahead (`"present"`);
+    /// past the horizon's end, its last sample at rest (the hand follows
+    /// late, never extrapolates). Without a trajectory (no predictor, or
+    /// hold), the intent's goal and its estimated rate.
+    fn goal_from(&self, intent: &Intent, now: u64, arrived: u64) -> Aim {
         let n = intent.horizon_len as usize;
         if n == 0 || intent.horizon_period_ns == 0 {
-            return (Vector3::from(intent.theta_predicted), Vector3::from(intent.omega), intent.lookahead_ns);
+            let goal = Vector3::from(intent.theta_predicted);
+            return Aim { goal, rate: Vector3::from(intent.omega), ahead_ns: intent.lookahead_ns, present: goal };
         }
         let delay = if self.shared_clock {
             now.saturating_sub(intent.header.stamp_ns) as f64
@@ -326,39 +371,46 @@ impl SlaveStage {
         // Each axis reaches as far ahead as the robot trails on it, and as
         // far again as the object was measured to trail the operator's
         // intent (the trim; the predictor's own under-reach).
-        let lag = if self.shared_clock {
-            self.response_lag.axis_lag_ns() + self.tracking_trim.trim_ns()
+        let (lag, trim) = if self.shared_clock {
+            (self.response_lag.axis_lag_ns(), self.tracking_trim.trim_ns())
         } else {
-            Vector3::zeros()
+            (Vector3::zeros(), Vector3::zeros())
         };
-        let period_s = intent.horizon_period_ns as f64 * 1e-9;
+        let period = intent.horizon_period_ns as f64;
         let at =
             |i: usize, axis: usize| -> f64 { if i == 0 { intent.theta[axis] } else { intent.horizon[i - 1][axis] } };
-        // The sample the rate is read at when it is the present's: the
-        // intent's delay ahead, the same on every axis.
-        let present = (delay.max(0.0) / intent.horizon_period_ns as f64).floor() as usize;
-        let (mut goal, mut rate, mut furthest) = (Vector3::zeros(), Vector3::zeros(), 0.0f64);
+        // The trajectory `ahead` ns past the glove sample (at most its end),
+        // and the sample before it.
+        let sample = |axis: usize, ahead: f64| -> (f64, usize) {
+            let k = (ahead.max(0.0) / period).min(n as f64);
+            let i = (k.floor() as usize).min(n - 1);
+            (at(i, axis) + (at(i + 1, axis) - at(i, axis)) * (k - i as f64), i)
+        };
+        let mut aim = Aim { goal: Vector3::zeros(), rate: Vector3::zeros(), ahead_ns: 0, present: Vector3::zeros() };
+        let mut furthest = 0.0f64;
         for axis in 0..3 {
-            let ahead = (delay + lag[axis]).max(0.0);
-            let k = ahead / intent.horizon_period_ns as f64;
-            if k >= n as f64 {
-                goal[axis] = at(n, axis);
-                furthest = furthest.max((n as u64 * intent.horizon_period_ns) as f64);
+            aim.present[axis] = sample(axis, delay).0;
+            let ahead = (delay + lag[axis] + trim[axis]).max(0.0);
+            if ahead >= n as f64 * period {
+                aim.goal[axis] = at(n, axis);
+                furthest = furthest.max(n as f64 * period);
                 continue;
             }
-            let i = k.floor() as usize;
-            let (a, b) = (at(i, axis), at(i + 1, axis));
-            goal[axis] = a + (b - a) * (k - i as f64);
-            // The slope at the goal's sample, or at the present (never
+            let (goal, i) = sample(axis, ahead);
+            aim.goal[axis] = goal;
+            // The slope at the goal's sample, or at the present's (the
+            // trim's further too: where the rate fed forward drives the
+            // object, a reach that left it behind would not move it; never
             // further than the goal's sample).
             let j = match self.feed_forward_rate {
                 FeedForwardRate::Goal => i,
-                FeedForwardRate::Present => present.min(i),
+                FeedForwardRate::Present => sample(axis, delay + trim[axis]).1.min(i),
             };
-            rate[axis] = (at(j + 1, axis) - at(j, axis)) / period_s;
+            aim.rate[axis] = (at(j + 1, axis) - at(j, axis)) / (period * 1e-9);
             furthest = furthest.max(ahead);
         }
-        (goal, rate, furthest as u64)
+        aim.ahead_ns = furthest as u64;
+        aim
     }
 
     /// Advances the controller (and the Rust plant) by one plant period at
@@ -370,12 +422,13 @@ impl SlaveStage {
         // Between intents the goal moves on along the latest one's
         // predicted trajectory.
         if let Some(intent) = self.latest.as_ref() {
-            let (goal, rate, ahead) = self.goal_from(intent, now, self.last_intent_applied_ns);
-            let rate = self.measured_rate(now, goal, rate, intent.horizon_len > 0);
-            let (goal, rate, _) = self.within_reach(goal, rate);
+            let aim = self.goal_from(intent, now, self.last_intent_applied_ns);
+            let rate = self.measured_rate(now, aim.goal, aim.rate, intent.horizon_len > 0);
+            let (goal, rate, _) = self.within_reach(aim.goal, rate);
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
-                self.goal_lookahead_ns = ahead;
+                self.lag_reference = self.lag_reference_of(&aim, goal);
+                self.goal_lookahead_ns = aim.ahead_ns;
             }
         }
         let tau: Option<[f64; HAND_JOINTS]> = match &mut self.plant {
@@ -496,7 +549,7 @@ impl SlaveStage {
             && matches!(self.ctrl.watchdog_state(), WatchdogState::Tracking)
             && !self.ctrl.is_ramping()
         {
-            self.response_lag.push(now, self.goal_theta, rotation);
+            self.response_lag.push(now, self.lag_reference, rotation);
             if self.trimming {
                 self.tracking_trim.push_object(now, rotation, self.response_lag.axis_lag_ns());
             }
@@ -778,22 +831,22 @@ mod tests {
         let stamp = 1_000 * MS;
         let i = moving_intent(stamp);
         // arrived 25 ms after its sample: 25 + 20 = 45 ms ahead -> 0.045 rad
-        let (g, w, ahead) = s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS);
+        let (g, w, ahead) = s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS).parts();
         assert!((g.z - 0.045).abs() < 1e-12 && g.x == 0.0, "{g}");
         assert!((w.z - 1.0).abs() < 1e-9, "{w}");
         assert_eq!(ahead, 45 * MS);
         // the same intent 10 ms later: the goal has moved on 10 ms
-        let (g2, _, _) = s.goal_from(&i, stamp + 35 * MS, stamp + 25 * MS);
+        let (g2, _, _) = s.goal_from(&i, stamp + 35 * MS, stamp + 25 * MS).parts();
         assert!((g2.z - 0.055).abs() < 1e-12);
         // 200 ms late: beyond the 100 ms horizon, its end, not moving
-        let (g3, w3, _) = s.goal_from(&i, stamp + 200 * MS, stamp + 25 * MS);
+        let (g3, w3, _) = s.goal_from(&i, stamp + 200 * MS, stamp + 25 * MS).parts();
         assert_eq!((g3.z, w3.norm()), (0.1, 0.0));
         // no trajectory: the intent's goal and its estimated rate
         let mut plain = moving_intent(stamp);
         plain.horizon_len = 0;
         plain.theta_predicted = [0.0, 0.2, 0.0];
         plain.omega = [0.0, 0.5, 0.0];
-        let (g4, w4, _) = s.goal_from(&plain, stamp + 25 * MS, stamp + 25 * MS);
+        let (g4, w4, _) = s.goal_from(&plain, stamp + 25 * MS, stamp + 25 * MS).parts();
         assert_eq!((g4.y, w4.y), (0.2, 0.5));
     }
 
@@ -817,7 +870,7 @@ mod tests {
             let s = SlaveStage::new(&c.slave).unwrap();
             // 25 ms after its sample, the configured 20 ms of response lag:
             // the goal 45 ms ahead.
-            s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS)
+            s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS).parts()
         };
         let (goal_at_goal, rate_at_goal, ahead) = read(FeedForwardRate::Goal);
         let (goal_at_present, rate_at_present, ahead_present) = read(FeedForwardRate::Present);
@@ -831,7 +884,7 @@ mod tests {
         let mut c = Config::default();
         c.slave.feed_forward_rate = FeedForwardRate::Present;
         let s = SlaveStage::new(&c.slave).unwrap();
-        let (g, w, _) = s.goal_from(&i, stamp + 95 * MS, stamp + 25 * MS);
+        let (g, w, _) = s.goal_from(&i, stamp + 95 * MS, stamp + 25 * MS).parts();
         assert_eq!((g.y, w.norm()), (i.horizon[9][1], 0.0));
     }
 

@@ -105,6 +105,16 @@ impl TrackingTrim {
         }
     }
 
+    /// The trim bounded to ±`max_ns` (`slave.lag_trim_max_ms`; 200 ms
+    /// unless set). A lag that no further reach cancels (on MuJoCo, the
+    /// 55 mm cube about z trailed by 20-28 ms whatever the reach) is the
+    /// windup of an integrator whose actuator has saturated: unbounded, the
+    /// trim took the goal 210-274 ms ahead over the daemon's 48 s.
+    pub fn bounded(mut self, max_ns: f64) -> Self {
+        self.max_trim_ns = max_ns.max(0.0);
+        self
+    }
+
     /// The extra reach per axis (ns; negative: less far ahead).
     pub fn trim_ns(&self) -> Vector3<f64> {
         self.trim_ns
@@ -418,6 +428,31 @@ mod tests {
         }
         assert!(worst < 6.0, "the reach strayed {worst:.1} ms from 40 ms");
         assert!((r.trim_ns().y - 10e6).abs() < 2e6, "{}", r.trim_ns());
+    }
+
+    /// An object that trails the intent by 25 ms whatever the reach (a
+    /// hand that cannot turn it sooner): the trim rises to its bound and
+    /// stays there, where unbounded it climbs on (to 200 ms).
+    #[test]
+    fn a_lag_no_reach_cancels_stops_the_trim_at_its_bound() {
+        let run = |max_ns: f64| {
+            let mut r = TrackingTrim::new(0.5, 3_000 * MS).bounded(max_ns);
+            let theta = |t: f64| 0.4 * (1.3 * t).sin() + 0.1 * (3.1 * t).sin();
+            let mut highest = 0.0f64;
+            for ms in 0..30_000u64 {
+                let t = ms as f64 * 1e-3;
+                if ms % 10 == 0 {
+                    r.push_intent(1_000 * MS + ms * MS, Vector3::new(0.0, 0.0, theta(t)));
+                }
+                r.push_object(1_000 * MS + ms * MS, Vector3::new(0.0, 0.0, theta(t - 0.025)), Vector3::zeros());
+                highest = highest.max(r.trim_ns().z);
+            }
+            (highest * 1e-6, r.trim_ns().z * 1e-6)
+        };
+        let (highest, end) = run(50e6);
+        assert!(highest <= 50.0 + 1e-9 && end > 45.0, "bounded: highest {highest:.1} ms, at the end {end:.1} ms");
+        let (_, unbounded) = run(200e6);
+        assert!(unbounded > 150.0, "unbounded: {unbounded:.1} ms");
     }
 
     /// A new grasp starts the intent from zero again: the step forgets
