@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
-        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
+        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, the object's measured lag behind the operator's intent trimmed by at most 50 ms, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
         "the MuJoCo gains, the grasp planned 3 mm inside, the goal held within the by-shape grasps' reach of 0.4 rad about y), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
