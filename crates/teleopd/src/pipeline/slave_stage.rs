@@ -888,6 +888,46 @@ mod tests {
         assert_eq!((g.y, w.norm()), (i.horizon[9][1], 0.0));
     }
 
+    /// The trim takes the goal further, and with the present's rate, the
+    /// sample that rate is read at as well; the robot's lag is then
+    /// measured behind the trajectory at the present (the intent's delay
+    /// ahead, without the trim), with the goal's rate behind the goal. On
+    /// θ(τ) = ½ a τ², 25 ms after the sample, the configured 20 ms of
+    /// response lag and a trim of 20 ms: the goal 65 ms ahead, the present
+    /// 25 ms, the present's rate read 45 ms ahead.
+    #[test]
+    fn the_trim_moves_the_presents_rate_and_the_lag_is_measured_behind_the_present() {
+        let a = 4.0; // rad/s²
+        let stamp = 1_000 * MS;
+        let mut i = moving_intent(stamp);
+        for k in 1..=10 {
+            let tau = k as f64 * 0.01;
+            i.horizon[k - 1] = [0.0, 0.5 * a * tau * tau, 0.0];
+        }
+        let theta = |tau: f64, k0: f64| {
+            // the trajectory between its samples k0 and k0 + 10 ms, interpolated
+            let (t0, t1) = (k0, k0 + 0.01);
+            let f = (tau - t0) / 0.01;
+            0.5 * a * (t0 * t0 + (t1 * t1 - t0 * t0) * f)
+        };
+        for rate in [FeedForwardRate::Goal, FeedForwardRate::Present] {
+            let mut c = Config::default();
+            c.slave.feed_forward_rate = rate;
+            let mut s = SlaveStage::new(&c.slave).unwrap();
+            s.tracking_trim.set_trim_ns(Vector3::new(0.0, 20e6, 0.0));
+            let aim = s.goal_from(&i, stamp + 25 * MS, stamp + 25 * MS);
+            assert!((aim.goal.y - theta(0.065, 0.06)).abs() < 1e-12, "{rate:?}: goal {}", aim.goal);
+            assert_eq!(aim.ahead_ns, 65 * MS);
+            assert!((aim.present.y - theta(0.025, 0.02)).abs() < 1e-12, "{rate:?}: present {}", aim.present);
+            let (expected_rate, reference) = match rate {
+                FeedForwardRate::Goal => (a * 0.065, aim.goal),
+                FeedForwardRate::Present => (a * 0.045, aim.present),
+            };
+            assert!((aim.rate.y - expected_rate).abs() < 1e-9, "{rate:?}: rate {}", aim.rate);
+            assert_eq!(s.lag_reference_of(&aim, aim.goal), reference, "{rate:?}");
+        }
+    }
+
     /// On the Rust plant the object follows a goal turning at 0.5 rad/s
     /// about z within 30 ms with the product's controller (feed-forward,
     /// 100 Hz, the joints' friction fed forward; measured here: 10 ms),

@@ -115,6 +115,12 @@ impl TrackingTrim {
         self
     }
 
+    /// Sets the trim (tests of what the slave does with one).
+    #[cfg(test)]
+    pub(super) fn set_trim_ns(&mut self, trim_ns: Vector3<f64>) {
+        self.trim_ns = trim_ns;
+    }
+
     /// The extra reach per axis (ns; negative: less far ahead).
     pub fn trim_ns(&self) -> Vector3<f64> {
         self.trim_ns
