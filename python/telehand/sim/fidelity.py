@@ -134,6 +134,22 @@ def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, prof
     return rows
 
 
+def _trim(predictor: str) -> str:
+    """The trim's part of the page's description, from the configuration
+    the runs use (none for hold, which has no trajectory to trim)."""
+    import tomllib
+
+    from .pipeline import MUJOCO_CONFIG
+
+    with open(MUJOCO_CONFIG, "rb") as f:
+        slave = tomllib.load(f).get("slave", {})
+    gain, bound = float(slave.get("lag_trim_gain", 0.0)), float(slave.get("lag_trim_max_ms", 200.0))
+    if predictor == "hold" or gain <= 0.0:
+        return ""
+    return (f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, "
+            f"by at most {bound:g} ms), ")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="docs/fidelity-mujoco.md")
@@ -165,6 +181,7 @@ def main(argv: list[str] | None = None) -> None:
     # The command line as given: --out, the link and predictor where not
     # the defaults, --others.
     flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor") if getattr(args, k) != ap.get_default(k))
+    trim = _trim(args.predictor)
     flags += f" --others {args.others}" if others else ""
     lines = [
         "# The operator's view on MuJoCo (generated)",
@@ -172,7 +189,7 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
-        "config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, the object's measured lag behind the operator's intent trimmed by at most 50 ms, eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
+        f"config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, {trim}eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
         "the MuJoCo gains, the grasp planned 3 mm inside, the goal held within the by-shape grasps' reach of 0.4 rad about y), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",

@@ -78,16 +78,18 @@ impl GraspKind {
 #[serde(rename_all = "kebab-case")]
 pub enum FeedForwardRate {
     /// The trajectory's slope at the goal's own sample (the intent's delay
-    /// plus the robot's lag ahead of its glove sample).
+    /// plus the robot's lag and the trim ahead of its glove sample).
     #[default]
     Goal,
-    /// The trajectory's slope at the present (the intent's delay ahead of
-    /// its glove sample): the rate the operator is predicted to turn at
-    /// now. A predictor trained on squared error hedges more the further
-    /// it looks, so the slope at the goal's sample falls short of the
-    /// operator's rate while the turn lasts; the robot then trails its goal
-    /// by more than its own lag, and the lag it measures (and the lookahead
-    /// it chooses from it) grows with the shortfall.
+    /// The trajectory's slope at the present (the intent's delay, plus the
+    /// trim, ahead of its glove sample): the rate the operator is predicted
+    /// to turn at now. A predictor trained on squared error hedges more the
+    /// further it looks, so the slope at the goal's sample falls short of
+    /// the operator's rate while the turn lasts; the robot then trails its
+    /// goal by more than its own lag, and the lag it measures behind the
+    /// goal (and the lookahead it chooses from it) grows with the
+    /// shortfall. With this rate the robot's lag is measured behind the
+    /// trajectory at the present, which drives the object.
     Present,
 }
 
@@ -133,7 +135,8 @@ pub struct SlaveConfig {
     /// cube, the round-object tripod on a sphere or cylinder).
     #[serde(default = "default_grasp")]
     pub grasp: GraspKind,
-    /// The robot's response lag (goal to object) that the delay
+    /// The robot's response lag (goal, or with the present's rate the
+    /// trajectory at the present, to object) that the delay
     /// compensation assumes on each axis until the slave has fitted its own
     /// (`pipeline::ResponseLag`), ms.
     #[serde(default = "default_response_lag_ms")]
@@ -142,8 +145,9 @@ pub struct SlaveConfig {
     /// shared clock only): every 250 ms the extra reach along the predicted
     /// trajectory moves this share of the way to the one that would have
     /// cancelled the object's measured lag behind the operator's intent, in
-    /// [0, 1]; 0 (the default, and both shipped configurations') reaches
-    /// only the intent's delay plus the robot's own lag.
+    /// [0, 1]; 0 (the default, and config/teleopd.toml's) reaches only the
+    /// intent's delay plus the robot's own lag (config/teleopd-mujoco.toml:
+    /// 0.5).
     #[serde(default = "default_lag_trim_gain")]
     pub lag_trim_gain: f64,
     /// The span over which the trim measures that lag (ms): long enough to
@@ -153,7 +157,8 @@ pub struct SlaveConfig {
     pub lag_trim_window_ms: f64,
     /// The trim's bound either way (ms): where a further reach does not
     /// cancel the lag (a hand that cannot turn its object sooner), the trim
-    /// stops here instead of winding up to the end of the horizon.
+    /// stops here (an anti-windup). The default, 200 ms, is wide: on MuJoCo
+    /// the trim wound up to it, and config/teleopd-mujoco.toml sets 50.
     #[serde(default = "default_lag_trim_max_ms")]
     pub lag_trim_max_ms: f64,
     /// The rate fed forward to the controller along a predicted trajectory:
@@ -169,7 +174,7 @@ pub struct SlaveConfig {
     /// "goal", the trajectory's slope at the goal's sample; "present", its
     /// slope at the present, the intent's own delay ahead (see
     /// [`FeedForwardRate`]). The goal itself is the sample the intent's
-    /// delay plus the robot's lag ahead either way.
+    /// delay plus the robot's lag and the trim ahead either way.
     #[serde(default)]
     pub feed_forward_rate: FeedForwardRate,
     /// The grasp's reach: the largest goal rotation the slave applies about

@@ -1,5 +1,6 @@
 //! The robot's own response lag, measured online by the slave: how long its
-//! object trails the goal it is given. Only what the robot measures is used
+//! object trails the goal it is given (with the present's rate fed forward,
+//! the trajectory at the present, which drives it). Only what the robot measures is used
 //! (its goal and its object's rotation), never the operator's truth.
 
 use std::collections::VecDeque;

@@ -39,8 +39,8 @@ struct Aim {
     /// a trajectory, the goal). Where the rate fed forward is the
     /// present's, that rate, not the goal, drives the object, and the
     /// robot's lag is measured behind this: measured behind the goal, the
-    /// lag grew with the reach it chose (the goal 93-184 ms ahead over the
-    /// daemon's 48 s on MuJoCo).
+    /// lag grew with the reach it chose (to 93-184 ms over the daemon's
+    /// 48 s on MuJoCo with the trim on).
     present: Vector3<f64>,
 }
 
@@ -336,12 +336,18 @@ impl SlaveStage {
 
     /// What the robot's response lag is measured behind once `goal` (held
     /// within the grasp's reach) is in force: the goal itself, or, where
-    /// the rate fed forward is the present's, the trajectory at the
-    /// present, held within the same reach.
+    /// the rate fed forward is the trajectory's at the present (not the
+    /// goals' own rate, once `slave.goal_rate_window_ms` measures one), the
+    /// trajectory at the present, held within the same reach. There the
+    /// measured lag is the object's behind the present; the search starts
+    /// at 0, so an object that leads it reads 0, and the trim carries the
+    /// rest.
     fn lag_reference_of(&self, aim: &Aim, goal: Vector3<f64>) -> Vector3<f64> {
         match self.feed_forward_rate {
-            FeedForwardRate::Goal => goal,
-            FeedForwardRate::Present => self.within_reach(aim.present, Vector3::zeros()).0,
+            FeedForwardRate::Present if self.goal_rate.rate().is_none() => {
+                self.within_reach(aim.present, Vector3::zeros()).0
+            }
+            _ => goal,
         }
     }
 
@@ -926,6 +932,58 @@ mod tests {
             assert!((aim.rate.y - expected_rate).abs() < 1e-9, "{rate:?}: rate {}", aim.rate);
             assert_eq!(s.lag_reference_of(&aim, aim.goal), reference, "{rate:?}");
         }
+    }
+
+    /// With the present's rate, the slave measures its lag behind the
+    /// trajectory at the present. The external plant's object follows the
+    /// operator's rotation 30 ms late; the predictor is perfect, the link
+    /// 20 ms, and the configured guess takes the goal 60 ms further. The
+    /// slave measures 30 ms. Behind the goal it read more, since the goal
+    /// leads the present by the lag the slave chose (the goal's rate,
+    /// checked with the same plant, measures the lag behind the goal).
+    #[test]
+    fn with_the_presents_rate_the_robots_lag_is_measured_behind_the_present() {
+        let theta = |t: f64| 0.3 * (2.0 * t).sin() + 0.1 * (5.3 * t).sin();
+        let measure = |rate: FeedForwardRate| {
+            let mut c = Config::default();
+            c.slave.plant = PlantKind::External;
+            c.slave.feed_forward_rate = rate;
+            c.slave.goal_rate_window_ms = 0.0;
+            c.slave.response_lag_ms = 60.0;
+            let mut s = SlaveStage::new(&c.slave).unwrap();
+            let t0 = 1_000 * MS;
+            for ms in 0..6_000u64 {
+                let now = t0 + ms * MS;
+                let t = ms as f64 * 1e-3;
+                if ms % 10 == 0 && ms >= 20 {
+                    // the intent sampled 20 ms ago, its horizon the truth
+                    let stamp = now - 20 * MS;
+                    let ts = t - 0.020;
+                    let mut i = intent(ms, stamp);
+                    i.theta = [0.0, 0.0, theta(ts)];
+                    for k in 1..=40 {
+                        i.horizon[k - 1] = [0.0, 0.0, theta(ts + k as f64 * 0.01)];
+                    }
+                    i.horizon_len = 40;
+                    i.horizon_period_ns = 10 * MS;
+                    assert!(s.on_intent(&i, now));
+                }
+                // the object: the operator's rotation 30 ms late (still for the ramp's first second)
+                let object = if ms < 1_200 { 0.0 } else { theta(t - 0.030) };
+                let mut state = at_rest(&s, ms);
+                state.header.stamp_ns = now;
+                state.object.orientation = telehand_intent::quaternion_xyzw(
+                    &(exp_so3(&Vector3::new(0.0, 0.0, object)) * s.reference.rotation),
+                );
+                assert!(s.on_plant_state(&state, now));
+                s.tick(now).unwrap();
+            }
+            s.response_lag.axis_lag_ns().z * 1e-6
+        };
+        let present = measure(FeedForwardRate::Present);
+        assert!((present - 30.0).abs() < 3.0, "behind the present: {present:.1} ms");
+        let goal = measure(FeedForwardRate::Goal);
+        assert!(goal > present + 15.0, "behind the goal: {goal:.1} ms, behind the present {present:.1} ms");
     }
 
     /// On the Rust plant the object follows a goal turning at 0.5 rad/s

@@ -54,7 +54,8 @@ struct Measured {
 /// Added to the trim now (an integrator), each refit of much the same
 /// window counted it again, and the trim cycled (over 3 s windows, 19-64 ms
 /// around a robot's 40 ms). The robot's lag is measured behind the goal,
-/// which the trim takes further ahead, so it grows with the trim. Left out
+/// which the trim takes further ahead, so it grows with the trim (with the
+/// goal's rate; with the present's, it is measured behind the present). Left out
 /// of the window's reach, it was counted twice, and the daemon on MuJoCo
 /// took its goal 257 ms ahead after 10 s; counted in, 87-115 ms over 20 s
 /// (85-95 ms without the trim). With a predictor that
@@ -108,8 +109,9 @@ impl TrackingTrim {
     /// The trim bounded to ±`max_ns` (`slave.lag_trim_max_ms`; 200 ms
     /// unless set). A lag that no further reach cancels (on MuJoCo, the
     /// 55 mm cube about z trailed by 20-28 ms whatever the reach) is the
-    /// windup of an integrator whose actuator has saturated: unbounded, the
-    /// trim took the goal 210-274 ms ahead over the daemon's 48 s.
+    /// windup of an integrator whose actuator has saturated: at the default
+    /// 200 ms bound, the trim took the goal up to 276 ms ahead over the
+    /// daemon's 48 s.
     pub fn bounded(mut self, max_ns: f64) -> Self {
         self.max_trim_ns = max_ns.max(0.0);
         self
@@ -438,7 +440,7 @@ mod tests {
 
     /// An object that trails the intent by 25 ms whatever the reach (a
     /// hand that cannot turn it sooner): the trim rises to its bound and
-    /// stays there, where unbounded it climbs on (to 200 ms).
+    /// stays there, where at the default bound it climbs on past 150 ms.
     #[test]
     fn a_lag_no_reach_cancels_stops_the_trim_at_its_bound() {
         let run = |max_ns: f64| {
@@ -457,8 +459,8 @@ mod tests {
         };
         let (highest, end) = run(50e6);
         assert!(highest <= 50.0 + 1e-9 && end > 45.0, "bounded: highest {highest:.1} ms, at the end {end:.1} ms");
-        let (_, unbounded) = run(200e6);
-        assert!(unbounded > 150.0, "unbounded: {unbounded:.1} ms");
+        let (_, at_default) = run(200e6);
+        assert!(at_default > 150.0, "at the default bound: {at_default:.1} ms");
     }
 
     /// A new grasp starts the intent from zero again: the step forgets
