@@ -271,9 +271,8 @@ impl SlaveStage {
         }
         let t = self.seconds(now);
         let aim = self.goal_from(intent, now, now);
-        let (goal, ahead) = (aim.goal, aim.ahead_ns);
-        let rate = self.measured_rate(now, goal, aim.rate, intent.horizon_len > 0);
-        let (goal, rate, held) = self.within_reach(goal, rate);
+        let goals_rate = self.goals_rate(now, aim.goal, intent.horizon_len > 0);
+        let (goal, rate, held) = self.within_reach(aim.goal, goals_rate.unwrap_or(aim.rate));
         let pose = self.goal_pose(&goal);
         if !self.ctrl.set_goal(&pose, t) {
             self.rejected += 1;
@@ -282,8 +281,8 @@ impl SlaveStage {
         self.held_at_reach += u64::from(held);
         self.ctrl.track(&pose, &rate);
         self.goal_theta = goal;
-        self.lag_reference = self.lag_reference_of(&aim, goal);
-        self.goal_lookahead_ns = ahead;
+        self.lag_reference = self.lag_reference_of(&aim, goal, goals_rate.is_some());
+        self.goal_lookahead_ns = aim.ahead_ns;
         if self.trimming {
             self.tracking_trim.push_intent(intent.header.stamp_ns, Vector3::from(intent.theta));
         }
@@ -296,19 +295,19 @@ impl SlaveStage {
         true
     }
 
-    /// The rate fed forward with `goal` at `now`: along a predicted
-    /// trajectory, the applied goals' own slope where
+    /// The applied goals' own slope with `goal` at `now`, the rate fed
+    /// forward in place of the aim's along a predicted trajectory, where
     /// `slave.goal_rate_window_ms` measures it (once it has a window of
-    /// them), otherwise `rate` (the trajectory's slope; without a
-    /// trajectory, the intent's own rate, the estimate's slope, which no
-    /// later intent revises).
-    fn measured_rate(&mut self, now: u64, goal: Vector3<f64>, rate: Vector3<f64>, predicted: bool) -> Vector3<f64> {
+    /// them); `None` otherwise: the aim's rate (the trajectory's slope;
+    /// without a trajectory, the intent's own rate, the estimate's slope,
+    /// which no later intent revises).
+    fn goals_rate(&mut self, now: u64, goal: Vector3<f64>, predicted: bool) -> Option<Vector3<f64>> {
         if !predicted {
             self.goal_rate.reset();
-            return rate;
+            return None;
         }
         self.goal_rate.push(now, goal);
-        self.goal_rate.rate().unwrap_or(rate)
+        self.goal_rate.rate()
     }
 
     /// `goal` and its `rate` held within the grasp's reach
@@ -337,16 +336,13 @@ impl SlaveStage {
     /// What the robot's response lag is measured behind once `goal` (held
     /// within the grasp's reach) is in force: the goal itself, or, where
     /// the rate fed forward is the trajectory's at the present (not the
-    /// goals' own rate, once `slave.goal_rate_window_ms` measures one), the
-    /// trajectory at the present, held within the same reach. There the
-    /// measured lag is the object's behind the present; the search starts
-    /// at 0, so an object that leads it reads 0, and the trim carries the
-    /// rest.
-    fn lag_reference_of(&self, aim: &Aim, goal: Vector3<f64>) -> Vector3<f64> {
+    /// goals' own rate, `goals_rate`), the trajectory at the present, held
+    /// within the same reach. There the measured lag is the object's behind
+    /// the present; the search starts at 0, so an object that leads it
+    /// reads 0, and the trim carries the rest.
+    fn lag_reference_of(&self, aim: &Aim, goal: Vector3<f64>, goals_rate: bool) -> Vector3<f64> {
         match self.feed_forward_rate {
-            FeedForwardRate::Present if self.goal_rate.rate().is_none() => {
-                self.within_reach(aim.present, Vector3::zeros()).0
-            }
+            FeedForwardRate::Present if !goals_rate => self.within_reach(aim.present, Vector3::zeros()).0,
             _ => goal,
         }
     }
@@ -429,11 +425,11 @@ impl SlaveStage {
         // predicted trajectory.
         if let Some(intent) = self.latest.as_ref() {
             let aim = self.goal_from(intent, now, self.last_intent_applied_ns);
-            let rate = self.measured_rate(now, aim.goal, aim.rate, intent.horizon_len > 0);
-            let (goal, rate, _) = self.within_reach(aim.goal, rate);
+            let goals_rate = self.goals_rate(now, aim.goal, intent.horizon_len > 0);
+            let (goal, rate, _) = self.within_reach(aim.goal, goals_rate.unwrap_or(aim.rate));
             if self.ctrl.track(&self.goal_pose(&goal), &rate) {
                 self.goal_theta = goal;
-                self.lag_reference = self.lag_reference_of(&aim, goal);
+                self.lag_reference = self.lag_reference_of(&aim, goal, goals_rate.is_some());
                 self.goal_lookahead_ns = aim.ahead_ns;
             }
         }
@@ -810,6 +806,17 @@ mod tests {
 
     /// An intent whose trajectory turns about z at 1 rad/s: θ(t + k·10 ms)
     /// = 0.01·k rad, from θ = 0 at its glove sample.
+    /// A trajectory that accelerates about y, θ(τ) = ½ a τ², 10 samples
+    /// 10 ms apart.
+    fn accelerating_intent(stamp_ns: u64, a: f64) -> Intent {
+        let mut i = moving_intent(stamp_ns);
+        for k in 1..=10 {
+            let tau = k as f64 * 0.01;
+            i.horizon[k - 1] = [0.0, 0.5 * a * tau * tau, 0.0];
+        }
+        i
+    }
+
     fn moving_intent(stamp_ns: u64) -> Intent {
         let identity = PoseMsg::default();
         let mut i = Intent {
@@ -865,11 +872,7 @@ mod tests {
     fn the_present_rate_is_the_trajectorys_slope_at_the_intents_delay() {
         let a = 4.0; // rad/s²
         let stamp = 1_000 * MS;
-        let mut i = moving_intent(stamp);
-        for k in 1..=10 {
-            let tau = k as f64 * 0.01;
-            i.horizon[k - 1] = [0.0, 0.5 * a * tau * tau, 0.0];
-        }
+        let i = accelerating_intent(stamp, a);
         let read = |rate: FeedForwardRate| {
             let mut c = Config::default();
             c.slave.feed_forward_rate = rate;
@@ -905,11 +908,7 @@ mod tests {
     fn the_trim_moves_the_presents_rate_and_the_lag_is_measured_behind_the_present() {
         let a = 4.0; // rad/s²
         let stamp = 1_000 * MS;
-        let mut i = moving_intent(stamp);
-        for k in 1..=10 {
-            let tau = k as f64 * 0.01;
-            i.horizon[k - 1] = [0.0, 0.5 * a * tau * tau, 0.0];
-        }
+        let i = accelerating_intent(stamp, a);
         let theta = |tau: f64, k0: f64| {
             // the trajectory between its samples k0 and k0 + 10 ms, interpolated
             let (t0, t1) = (k0, k0 + 0.01);
@@ -930,7 +929,7 @@ mod tests {
                 FeedForwardRate::Present => (a * 0.045, aim.present),
             };
             assert!((aim.rate.y - expected_rate).abs() < 1e-9, "{rate:?}: rate {}", aim.rate);
-            assert_eq!(s.lag_reference_of(&aim, aim.goal), reference, "{rate:?}");
+            assert_eq!(s.lag_reference_of(&aim, aim.goal, false), reference, "{rate:?}");
         }
     }
 
