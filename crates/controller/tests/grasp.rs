@@ -16,7 +16,7 @@ const SIZES: [f64; 6] = [0.04, 0.044, 0.05, 0.054, 0.06, 0.065];
 /// normals have no −x part (a ball's a +x part), where the default
 /// tripod's point to −x; the object sits 10 mm nearer the palm than
 /// `BY_SHAPE_CENTRE`, a cylinder lying along the fingers (its axis along
-/// the palm's x) 18 mm.
+/// the palm's x) 26 mm.
 #[test]
 fn the_round_tripod_touches_round_objects_from_plus_x() {
     let model = common::model();

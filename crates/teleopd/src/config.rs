@@ -455,7 +455,7 @@ mod tests {
         assert_eq!(c.slave.controller.grasp_force.min_normal_force, 1.5);
         // untouched keys keep the default, inside a changed table too
         let (rr, drr) = (&c.slave.controller.resolved_rate, &d.slave.controller.resolved_rate);
-        assert_eq!((rr.eta, rr.max_angular_speed, rr.slip_compensation_s), (4.0, 2.0, 1.0));
+        assert_eq!((rr.eta, rr.max_angular_speed, rr.slip_compensation_s), (5.0, 2.0, 1.0));
         assert_eq!(
             (rr.feed_forward, rr.lambda_max, rr.position_margin),
             (drr.feed_forward, drr.lambda_max, drr.position_margin)

@@ -134,20 +134,25 @@ def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, prof
     return rows
 
 
-def _trim(predictor: str) -> str:
-    """The trim's part of the page's description, from the configuration
-    the runs use (none for hold, which has no trajectory to trim)."""
+def _settings(predictor: str) -> str:
+    """The page's description of the settings the runs use, read from
+    their configuration: the trim (none for hold, which has no trajectory
+    to trim), then the resolved rate's gain, speed cap and slip
+    compensation, and the grasp's inset."""
     import tomllib
 
     from .pipeline import MUJOCO_CONFIG
 
     with open(MUJOCO_CONFIG, "rb") as f:
         slave = tomllib.load(f).get("slave", {})
+    rr = slave.get("controller", {}).get("resolved_rate", {})
     gain, bound = float(slave.get("lag_trim_gain", 0.0)), float(slave.get("lag_trim_max_ms", 200.0))
-    if predictor == "hold" or gain <= 0.0:
-        return ""
-    return (f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, "
-            f"by at most {bound:g} ms), ")
+    trim = "" if predictor == "hold" or gain <= 0.0 else (
+        f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, by at most {bound:g} ms), ")
+    slip = float(rr.get("slip_compensation_s", 0.0))
+    return (f"{trim}eta {float(rr.get('eta', 4.0)):g}, at most {float(rr.get('max_angular_speed', 1.0)):g} rad/s, "
+            f"rolling contacts, {f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}, "
+            f"the MuJoCo gains, the grasp planned {1000 * float(slave.get('grasp_inset_m', 0.0)):g} mm inside")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -181,7 +186,7 @@ def main(argv: list[str] | None = None) -> None:
     # The command line as given: --out, the link and predictor where not
     # the defaults, --others.
     flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor") if getattr(args, k) != ap.get_default(k))
-    trim = _trim(args.predictor)
+    settings = _settings(args.predictor)
     flags += f" --others {args.others}" if others else ""
     lines = [
         "# The operator's view on MuJoCo (generated)",
@@ -189,8 +194,8 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
-        f"config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, {trim}eta 4, at most 2 rad/s, rolling contacts, slip compensation over 1 s, "
-        "the MuJoCo gains, the grasp planned 3 mm inside, the goal held within the by-shape grasps' reach of 0.4 rad about y), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
+        f"config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, {settings}, "
+        "the goal held within the by-shape grasps' reach of 0.4 rad about y), MuJoCo as the slave's external plant. Gain, lag, RMS and leak as in docs/fidelity.md (against the "
         "operator's true rotation); a hold is reached when the object is within "
         f"{TOLERANCE} rad of the operator's angle at its end.",
         "",
@@ -199,7 +204,7 @@ def main(argv: list[str] | None = None) -> None:
             "`telehand.sim.hand`), in the grasp the slave plans (`slave.grasp = \"by-shape\"`, `GraspSpec::for_shape`: index and middle "
             "spread wide across the palm, 0.8 of the object's half-width each way, for the lever a turn about z "
             "needs against the contacts' torsional friction; spheres and cylinders touched from +x with the object "
-            "10 mm nearer the palm, a cylinder as long as wide lying along the fingers 18 mm nearer). With the default tripod for every shape, "
+            "10 mm nearer the palm, a cylinder as long as wide lying along the fingers 26 mm nearer). With the default tripod for every shape, "
             "every cylinder and sphere left the grasp (8 of 36 runs held and reached every hold, 24 dropped); with "
             "the narrower by-shape grasp of before (index and middle 0.45 of the half-width to either side, cylinders across the fingers) 15 "
             "of 36 did, 10 dropped, and cubes about z lagged 235-490 ms. With the wide grasp but the speed capped at 1 rad/s, no slip compensation and every round object 10 mm nearer the palm, 34 did, the 60 mm cylinder dropped about y, and the lag median was 48 ms (cubes about z 96-195 ms, every object about y 44-81 ms)."
