@@ -92,6 +92,21 @@ def test_the_cube_follows_the_operator_about_z_with_slip_compensation():
     assert rr["slip_compensation_s"] > 0
 
 
+def test_the_60_mm_cylinder_stays_in_the_grasp_about_y():
+    # A cylinder as long as wide lies along the fingers. 8 mm nearer the
+    # palm than a ball, at the resolved rate's eta 5 the index left the
+    # 60 mm one about y at 0.15-0.2 rad, on the ideal link with hold, and
+    # it pivoted on the two contacts left until it fell (1.7 s into this
+    # run); 16 mm nearer (ALONG_CYLINDER_PALM_SHIFT) it stays and reaches
+    # each of the operator's holds.
+    r = teleoperate("O12", "y", duration=8.0, predictor="hold", link="ideal", seed=31 * 11 + 1)
+    assert not r.summary["dropped"]
+    ends = held_goals(r, 1)
+    assert len(ends) >= 3, "the operator held no rotation about y"
+    for goal, achieved, err in ends:
+        assert abs(achieved - goal) < TOLERANCE and err < TOLERANCE, (goal, achieved, err)
+
+
 def test_deterministic_and_prediction_beats_holding():
     a = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)
     b = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)
