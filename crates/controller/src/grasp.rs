@@ -107,10 +107,10 @@ pub const ROUND_PALM_SHIFT: f64 = 0.01;
 /// (m). At [`ROUND_PALM_SHIFT`] alone, MuJoCo's 60 mm cylinder left the
 /// grasp about y and missed holds about z through the whole pipeline; 4
 /// and 8 mm further each held it (docs/fidelity-mujoco.md) at the
-/// resolved rate's eta 4. At eta 5 the index left it about y at 0.15-0.2 rad
-/// 8 mm further, and it pivoted on the two contacts left and dropped (on the
-/// ideal link with hold; with the 5g link and the attention-CNN, for the
-/// hesitant and large-amplitude operators). 16 mm further, the four
+/// resolved rate's eta 4. At eta 5, 8 mm further, the index left it about
+/// y at 0.15-0.2 rad, and it pivoted on the two contacts left and dropped
+/// (on the ideal link with hold; with the 5g link and the attention-CNN,
+/// for the hesitant and large-amplitude operators). 16 mm further, the four
 /// cylinders' 96 runs over the 8 operators dropped none (2 at 8 mm), 84
 /// reached every hold (80) and 46 were within 15 ms and 10 % (41); 20 mm
 /// dropped none either (docs/fidelity-notes.md, stop 37).

@@ -151,7 +151,8 @@ def _settings(predictor: str) -> str:
         f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, by at most {bound:g} ms), ")
     slip = float(rr.get("slip_compensation_s", 0.0))
     return (f"{trim}eta {float(rr.get('eta', 4.0)):g}, at most {float(rr.get('max_angular_speed', 1.0)):g} rad/s, "
-            f"rolling contacts, {f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}, "
+            f"{'rolling contacts' if rr.get('rolling_contacts', False) else 'the tip centres moved with the object'}, "
+            f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}, "
             f"the MuJoCo gains, the grasp planned {1000 * float(slave.get('grasp_inset_m', 0.0)):g} mm inside")
 
 
