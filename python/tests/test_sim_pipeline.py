@@ -99,7 +99,11 @@ def test_the_60_mm_cylinder_stays_in_the_grasp_about_y():
     # it pivoted on the two contacts left until it fell (1.7 s into this
     # run); 16 mm nearer (ALONG_CYLINDER_PALM_SHIFT) it stays and reaches
     # each of the operator's holds.
-    r = teleoperate("O12", "y", duration=8.0, predictor="hold", link="ideal", seed=31 * 11 + 1)
+    from telehand.sim.fidelity import run_seed
+    from telehand.sim.objects import OBJECTS
+
+    seed = run_seed([o.key for o in OBJECTS], "O12", "y")  # the run of docs/fidelity-mujoco-ideal-hold.md
+    r = teleoperate("O12", "y", duration=8.0, predictor="hold", link="ideal", seed=seed)
     assert not r.summary["dropped"]
     ends = held_goals(r, 1)
     assert len(ends) >= 3, "the operator held no rotation about y"

@@ -121,14 +121,19 @@ def summarise(rows: list[dict]) -> dict:
     }
 
 
+def run_seed(keys: list[str], key: str, axis: str) -> int:
+    """The seed of the run of object `key` about `axis`: from the object's
+    place in the catalogue `keys`, so a subset reproduces the full table's
+    rows."""
+    return 31 * keys.index(key) + AXES.index(axis)
+
+
 def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, profile: str) -> list[dict]:
     """Every object of `objs` about x, y and z for one operator profile."""
     rows = []
     for key in objs:
-        for j, axis in enumerate(AXES):
-            # The seed from the object's place in the catalogue, so a subset
-            # reproduces the full table's rows.
-            seed = 31 * keys.index(key) + j
+        for axis in AXES:
+            seed = run_seed(keys, key, axis)
             rows.append(score(key, axis, args.duration, args.predictor, args.link, profile, seed=seed))
             print(profile, rows[-1], flush=True)
     return rows

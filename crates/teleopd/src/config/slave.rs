@@ -229,7 +229,7 @@ fn default_lag_trim_window_ms() -> f64 {
 }
 
 fn default_lag_trim_max_ms() -> f64 {
-    200.0
+    crate::pipeline::DEFAULT_MAX_TRIM_NS * 1e-6
 }
 
 fn default_clock() -> ClockKind {

@@ -18,4 +18,4 @@ pub use link_stage::LinkStage;
 pub use master_stage::{GloveInput, MasterStage, make_predictor};
 pub use response_lag::ResponseLag;
 pub use slave_stage::{SlaveStage, object_model};
-pub use tracking_trim::TrackingTrim;
+pub use tracking_trim::{DEFAULT_MAX_TRIM_NS, TrackingTrim};

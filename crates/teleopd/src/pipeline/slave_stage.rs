@@ -804,8 +804,6 @@ mod tests {
         }
     }
 
-    /// An intent whose trajectory turns about z at 1 rad/s: θ(t + k·10 ms)
-    /// = 0.01·k rad, from θ = 0 at its glove sample.
     /// A trajectory that accelerates about y, θ(τ) = ½ a τ², 10 samples
     /// 10 ms apart.
     fn accelerating_intent(stamp_ns: u64, a: f64) -> Intent {
@@ -817,6 +815,8 @@ mod tests {
         i
     }
 
+    /// An intent whose trajectory turns about z at 1 rad/s: θ(t + k·10 ms)
+    /// = 0.01·k rad, from θ = 0 at its glove sample.
     fn moving_intent(stamp_ns: u64) -> Intent {
         let identity = PoseMsg::default();
         let mut i = Intent {

@@ -20,6 +20,10 @@ use super::response_lag::{SETTLE_NS, axes_to_fit, stepped};
 /// Step of the coarse lag search (ns).
 const COARSE_NS: i64 = 5_000_000;
 
+/// The trim's bound either way unless [`TrackingTrim::bounded`] sets one
+/// (ns; `slave.lag_trim_max_ms`'s default).
+pub const DEFAULT_MAX_TRIM_NS: f64 = 200e6;
+
 /// A measured object, with the reach its goal was taken at beyond the
 /// intent's delay (the trim and the robot's own lag beside it).
 #[derive(Clone, Copy, Debug)]
@@ -97,7 +101,7 @@ impl TrackingTrim {
             min_motion: 0.02,
             max_unexplained: 0.25,
             gain,
-            max_trim_ns: 200e6,
+            max_trim_ns: DEFAULT_MAX_TRIM_NS,
             last_fit_ns: 0,
             settle_until_ns: 0,
             trim_ns: Vector3::zeros(),
