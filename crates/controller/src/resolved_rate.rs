@@ -142,7 +142,8 @@ impl ResolvedRate {
         let e_world = object.rotation * e_body;
         let e_pos = if c.track_position { goal.translation - object.translation } else { Vector3::zeros() };
         // The commanded object twist is η · error (plus the goal's own rate
-        // when fed forward), capped in speed.
+        // when fed forward), capped in speed: the speed the object is to
+        // realise.
         if !goal_rate.iter().all(|x| x.is_finite()) {
             return Err(ControllerError::NonFinite { what: "goal rate" });
         }
@@ -150,19 +151,15 @@ impl ResolvedRate {
         if c.feed_forward {
             w += goal_rate * feed_forward_share(&e_world, goal_rate, c.feed_forward_lead_rad);
         }
+        cap_norm(&mut w, c.max_angular_speed);
         // What the object did with the last command, and this one scaled
-        // to make up the share it does not realise.
+        // to make up the share it does not realise, the fingers at most
+        // `slip_speed_headroom` times as fast as the cap.
         self.slip.update(&object.rotation, dt);
         w = self.slip.compensate(&w);
-        let wn = w.norm();
-        if wn > c.max_angular_speed {
-            w *= c.max_angular_speed / wn;
-        }
+        cap_norm(&mut w, c.max_angular_speed * c.slip_speed_headroom);
         let mut v = e_pos * c.eta;
-        let vn = v.norm();
-        if vn > c.max_linear_speed {
-            v *= c.max_linear_speed / vn;
-        }
+        cap_norm(&mut v, c.max_linear_speed);
         frames_forward_kinematics(model, &mut self.data, q)?;
         self.qdot.iter_mut().for_each(|x| *x = 0.0);
         let mut smin_all = f64::INFINITY;
@@ -264,6 +261,14 @@ impl ResolvedRate {
         self.out.min_singular_value = smin_all;
         self.out.limited = limited;
         Ok(&self.out)
+    }
+}
+
+/// `x` scaled down, direction kept, to a norm of at most `cap`.
+fn cap_norm(x: &mut Vector3<f64>, cap: f64) {
+    let n = x.norm();
+    if n > cap {
+        *x *= cap / n;
     }
 }
 

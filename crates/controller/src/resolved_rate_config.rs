@@ -14,7 +14,9 @@ pub struct ResolvedRateConfig {
     /// Also correct the object's position error (`v = o_goal − o`); the
     /// paper's rotation-only intent leaves the goal position at the start.
     pub track_position: bool,
-    /// Largest commanded object angular speed `η |ω|` (rad/s).
+    /// Largest object angular speed the loop asks for, `|ω_goal + η e|`
+    /// (rad/s), before slip compensation scales it
+    /// ([`ResolvedRateConfig::slip_speed_headroom`]).
     pub max_angular_speed: f64,
     /// Largest commanded object speed `η |v|` (m/s).
     pub max_linear_speed: f64,
@@ -64,6 +66,13 @@ pub struct ResolvedRateConfig {
     /// forgetting over this many seconds) and the commanded twist is
     /// divided by it, within [0.5, 1.5].
     pub slip_compensation_s: f64,
+    /// How much faster than [`ResolvedRateConfig::max_angular_speed`] the
+    /// slip-compensated command may turn the fingers (≥ 1): the cap bounds
+    /// the speed the object is to realise, and an object that realises a
+    /// share `r` needs the fingers at `1/r` of it. 1: the cap bounds the
+    /// command as sent, so an object that slips turns at no more than `r`
+    /// times the cap.
+    pub slip_speed_headroom: f64,
 }
 
 impl Default for ResolvedRateConfig {
@@ -83,6 +92,7 @@ impl Default for ResolvedRateConfig {
             null_space_gain: 0.0,
             rolling_contacts: false,
             slip_compensation_s: 0.0,
+            slip_speed_headroom: 1.0,
         }
     }
 }
@@ -103,7 +113,9 @@ impl ResolvedRateConfig {
             && self.null_space_gain.is_finite()
             && self.null_space_gain >= 0.0
             && self.slip_compensation_s.is_finite()
-            && self.slip_compensation_s >= 0.0)
+            && self.slip_compensation_s >= 0.0
+            && self.slip_speed_headroom.is_finite()
+            && self.slip_speed_headroom >= 1.0)
         {
             return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
         }

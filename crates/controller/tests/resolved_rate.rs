@@ -269,6 +269,50 @@ fn slip_compensation_cancels_the_lag_of_an_object_that_slips() {
     assert!(errors[1].abs() < 0.05 * analytic, "with slip compensation trails {} rad", errors[1]);
 }
 
+/// The speed cap bounds what the object is to realise, not what the
+/// fingers are sent: an object that realises half of every command follows
+/// a goal turning at 0.6 of the cap once the fingers may move 1.5 times as
+/// fast as the cap (they need 1.2), and never faster than that. Without
+/// the headroom the fingers stop at the cap, the object turns at half of
+/// it, and the error grows by the 0.1 rad/s it falls short.
+#[test]
+fn the_speed_cap_bounds_the_objects_speed_and_slip_compensation_gets_headroom() {
+    let model = common::model();
+    let grasp = common::sphere_grasp(&model);
+    let (share, cap, omega, eta, dt, steps) = (0.5, 1.0, 0.6, 4.0, 0.01, 500);
+    let mut errors = vec![];
+    for headroom in [1.0, 1.5] {
+        let cfg = ResolvedRateConfig {
+            eta,
+            feed_forward: true,
+            max_angular_speed: cap,
+            slip_compensation_s: 1.0,
+            slip_speed_headroom: headroom,
+            ..Default::default()
+        };
+        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
+        let start = grasp.reference_pose;
+        let mut object = start;
+        let rate = Vector3::new(0.0, 0.0, omega);
+        let mut fastest: f64 = 0.0;
+        for k in 0..steps {
+            let goal = Se3::new(exp_so3(&(rate * (k as f64 * dt))) * start.rotation, start.translation);
+            let out = rr.step_with_rate(&model, &grasp.q_ref, &object, &goal, &rate, dt).unwrap();
+            let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
+            fastest = fastest.max(w.norm());
+            object.rotation = exp_so3(&(w * share * dt)) * object.rotation;
+        }
+        assert!(fastest <= headroom * cap + 1e-9, "headroom {headroom}: sent {fastest} rad/s");
+        let goal = Se3::new(exp_so3(&(rate * (steps as f64 * dt))) * start.rotation, start.translation);
+        errors.push(log_so3(&(object.rotation.transpose() * goal.rotation)).z);
+    }
+    // Capped at the command: at least (ω − r·cap)·T short (0.5 rad).
+    let short = (omega - share * cap) * steps as f64 * dt;
+    assert!(errors[0] > short - 1e-6 && errors[0] < short + 0.02, "without headroom trails {} rad", errors[0]);
+    // With it: the ramp followed once the share is measured.
+    assert!(errors[1].abs() < 0.01, "with headroom trails {} rad", errors[1]);
+}
+
 /// A goal that turns at ω and stops, whose rate arrives `d` late (the
 /// windowed estimate's, or a predicted trajectory that runs on past the
 /// stop): fed forward whole, it carries an object that realises every

@@ -295,6 +295,10 @@ mod tests {
                 "config/x.toml: slave.controller.resolved_rate.slip_compensation_s: must be >= 0, got -1",
             ),
             (
+                "[slave.controller.resolved_rate]\nslip_speed_headroom = 0.5",
+                "config/x.toml: slave.controller.resolved_rate.slip_speed_headroom: must be >= 1 (times max_angular_speed), got 0.5",
+            ),
+            (
                 "[slave.controller.resolved_rate]\nvelocity_fraction = 1.5",
                 "config/x.toml: slave.controller.resolved_rate.velocity_fraction: must be in (0, 1], got 1.5",
             ),
@@ -455,7 +459,10 @@ mod tests {
         assert_eq!(c.slave.controller.grasp_force.min_normal_force, 1.5);
         // untouched keys keep the default, inside a changed table too
         let (rr, drr) = (&c.slave.controller.resolved_rate, &d.slave.controller.resolved_rate);
-        assert_eq!((rr.eta, rr.max_angular_speed, rr.slip_compensation_s), (5.0, 2.0, 1.0));
+        assert_eq!(
+            (rr.eta, rr.max_angular_speed, rr.slip_compensation_s, rr.slip_speed_headroom),
+            (5.0, 2.0, 1.0, 1.5)
+        );
         assert_eq!(
             (rr.feed_forward, rr.lambda_max, rr.position_margin),
             (drr.feed_forward, drr.lambda_max, drr.position_margin)

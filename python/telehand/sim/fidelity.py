@@ -154,10 +154,11 @@ def _settings(predictor: str) -> str:
     gain, bound = float(slave.get("lag_trim_gain", 0.0)), float(slave.get("lag_trim_max_ms", 200.0))
     trim = "" if predictor == "hold" or gain <= 0.0 else (
         f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, by at most {bound:g} ms), ")
-    slip = float(rr.get("slip_compensation_s", 0.0))
+    slip, head = float(rr.get("slip_compensation_s", 0.0)), float(rr.get("slip_speed_headroom", 1.0))
     return (f"{trim}eta {float(rr.get('eta', 4.0)):g}, at most {float(rr.get('max_angular_speed', 1.0)):g} rad/s, "
             f"{'rolling contacts' if rr.get('rolling_contacts', False) else 'the tip centres moved with the object'}, "
-            f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}, "
+            f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}"
+            f"{f' (the fingers at most {head:g} times as fast as the cap)' if slip > 0 and head > 1 else ''}, "
             f"the MuJoCo gains, the grasp planned {1000 * float(slave.get('grasp_inset_m', 0.0)):g} mm inside")
 
 
