@@ -111,6 +111,29 @@ def test_the_60_mm_cylinder_stays_in_the_grasp_about_y():
         assert abs(achieved - goal) < TOLERANCE and err < TOLERANCE, (goal, achieved, err)
 
 
+def test_the_45_mm_cube_keeps_up_about_z():
+    # About z a cube realises about 0.6 of each command, which slip
+    # compensation divides by. With the speed cap on the divided command it
+    # turned at no more than 0.6 of the cap, 1.2 rad/s, and trailed the
+    # steady operator by 15 ms over this run (the shift that best aligns
+    # it with the operator's true rotation, found here by brute force);
+    # capped before the division, with the fingers allowed 1.5 times the
+    # cap (slip_speed_headroom), it keeps up.
+    from telehand.sim.fidelity import run_seed
+    from telehand.sim.objects import OBJECTS
+
+    seed = run_seed([o.key for o in OBJECTS], "O4", "z")  # the run of docs/fidelity-mujoco.md
+    r = teleoperate("O4", "z", duration=8.0, seed=seed)
+    assert not r.summary["dropped"]
+    t, truth, obj = r.t, r.truth[:, 2], r.achieved[:, 2]
+    m = t > 1.0
+    shifts = np.arange(-0.1, 0.2001, 0.001)
+    rms = [np.sqrt(np.mean((np.interp(t[m] - s, t, truth) - obj[m]) ** 2)) for s in shifts]
+    lag = shifts[int(np.argmin(rms))]
+    assert np.ptp(truth) > 0.3, "the operator hardly turned"
+    assert lag < 0.008, f"the cube trails the operator by {1000 * lag:.0f} ms"
+
+
 def test_deterministic_and_prediction_beats_holding():
     a = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)
     b = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)
