@@ -31,6 +31,32 @@ fn merge(base: &mut toml::Table, overlay: toml::Table) {
     }
 }
 
+/// The daemon's configuration from TOML layers over its embedded default,
+/// each an `(origin, text)` pair, later layers winning key by key; with
+/// the layers' origins joined, which name them in errors.
+fn layered_config(layers: &[(String, String)]) -> PyResult<(Config, String)> {
+    let mut merged = toml::Table::new();
+    for (origin, text) in layers {
+        let t: toml::Table = toml::from_str(text).map_err(|e| errors::stage(format!("{origin}: {e}")))?;
+        merge(&mut merged, t);
+    }
+    let origin = if layers.is_empty() {
+        "<embedded default>".to_string()
+    } else {
+        layers.iter().map(|l| l.0.as_str()).collect::<Vec<_>>().join(" + ")
+    };
+    let text = toml::to_string(&merged).map_err(|e| errors::stage(format!("{origin}: {e}")))?;
+    let config = Config::from_overlay_str(&text, &origin).map_err(|e| errors::stage(format!("{e:#}")))?;
+    Ok((config, origin))
+}
+
+/// The configuration a [`Lockstep`] built from `layers` runs, every key
+/// resolved (the embedded default's where no layer sets it), as a dict.
+#[pyfunction]
+fn daemon_config(py: Python<'_>, layers: Vec<(String, String)>) -> PyResult<Bound<'_, PyAny>> {
+    crate::controller::config_to(py, &layered_config(&layers)?.0)
+}
+
 /// teleopd's master, link and slave in one thread on a simulated clock
 /// (`teleopd sim`'s loop), stepped one plant period at a time. Built from
 /// TOML layers over the daemon's embedded default configuration, each an
@@ -51,18 +77,7 @@ pub struct Lockstep {
 impl Lockstep {
     #[new]
     fn new(layers: Vec<(String, String)>) -> PyResult<Self> {
-        let mut merged = toml::Table::new();
-        for (origin, text) in &layers {
-            let t: toml::Table = toml::from_str(text).map_err(|e| errors::stage(format!("{origin}: {e}")))?;
-            merge(&mut merged, t);
-        }
-        let origin = if layers.is_empty() {
-            "<embedded default>".to_string()
-        } else {
-            layers.iter().map(|l| l.0.as_str()).collect::<Vec<_>>().join(" + ")
-        };
-        let text = toml::to_string(&merged).map_err(|e| errors::stage(format!("{origin}: {e}")))?;
-        let config = Config::from_overlay_str(&text, &origin).map_err(|e| errors::stage(format!("{e:#}")))?;
+        let (config, origin) = layered_config(&layers)?;
         if config.master.glove_source != GloveSourceKind::Synthetic {
             return Err(errors::stage(format!(
                 "{origin}: master.glove_source must be \"synthetic\" on the simulated clock"
@@ -282,5 +297,6 @@ fn fields<'py>(py: Python<'py>, msg: &Msg) -> PyResult<Bound<'py, PyDict>> {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Lockstep>()?;
+    m.add_function(wrap_pyfunction!(daemon_config, m)?)?;
     Ok(())
 }

@@ -49,6 +49,7 @@ __all__ = [
     "__version__",
     "compute_generalized_gravity",
     "crba",
+    "daemon_config",
     "encoder_names",
     "exp3",
     "export_dataset",
@@ -481,6 +482,8 @@ class Lockstep:
     def goal(self) -> npt.NDArray[np.float64]: ...
     def summary(self) -> dict[str, Any]: ...
     def link_stats(self) -> dict[str, float]: ...
+
+def daemon_config(layers: list[tuple[str, str]]) -> dict[str, Any]: ...
 
 # ---- messages --------------------------------------------------------------
 

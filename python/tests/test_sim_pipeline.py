@@ -92,6 +92,20 @@ def test_the_cube_follows_the_operator_about_z_with_slip_compensation():
     assert rr["slip_compensation_s"] > 0
 
 
+def test_the_daemon_configuration_is_the_embedded_default_under_the_layers():
+    # Keys the MuJoCo layer sets come from it; the others from
+    # config/teleopd.toml (the embedded default), both read here by tomllib.
+    with open(MUJOCO_CONFIG, "rb") as f:
+        layer = tomllib.load(f)["slave"]["controller"]["resolved_rate"]
+    with open(MUJOCO_CONFIG.parent / "teleopd.toml", "rb") as f:
+        base = tomllib.load(f)["slave"]["controller"]["resolved_rate"]
+    rr = th.daemon_config([(str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text())])["slave"]["controller"]["resolved_rate"]
+    assert (rr["eta"], rr["slip_speed_headroom"]) == (layer["eta"], layer["slip_speed_headroom"])
+    assert "lambda_max" not in layer and rr["lambda_max"] == base["lambda_max"]
+    with pytest.raises(th.StageError, match="bad.toml"):
+        th.daemon_config([("bad.toml", "[slave.controller.resolved_rate]\nslip_speed_headroom = 0.5")])
+
+
 def test_the_60_mm_cylinder_stays_in_the_grasp_about_y():
     # A cylinder as long as wide lies along the fingers. 8 mm nearer the
     # palm than a ball, at the resolved rate's eta 5 the index left the

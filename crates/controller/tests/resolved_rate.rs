@@ -2,10 +2,10 @@ mod common;
 
 use nalgebra::{DMatrix, Vector3};
 use proptest::prelude::*;
-use telehand_controller::{Finger, FingerChain, ResolvedRate, ResolvedRateConfig};
+use telehand_controller::{Finger, FingerChain, Grasp, ResolvedRate, ResolvedRateConfig};
 use telehand_kinematics::linalg::{damped_pseudo_inverse, singular_values};
 use telehand_kinematics::spatial::{Se3, so3::exp_so3, so3::log_so3};
-use telehand_kinematics::{Data, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
+use telehand_kinematics::{Data, Model, ReferenceFrame, frame_jacobian, frames_forward_kinematics};
 
 fn rr_error(axis: Vector3<f64>, angle: f64, base: Vector3<f64>) -> Vector3<f64> {
     let model = common::model();
@@ -229,6 +229,44 @@ fn rolling_contacts_move_each_contact_point_with_the_object() {
     }
 }
 
+/// What [`follow_a_ramp_that_slips`] saw.
+struct SlippingRamp {
+    /// The goal less the object about z at the end (rad).
+    error: f64,
+    /// The fastest object twist commanded (rad/s).
+    fastest: f64,
+    /// The slip compensation's shares at the end.
+    realised_share: Vector3<f64>,
+}
+
+/// `steps` resolved-rate steps of `dt` toward a goal turning about z at
+/// `omega` from the grasp's reference pose, its rate fed forward, on an
+/// object that turns by `share` of each commanded rotation.
+fn follow_a_ramp_that_slips(
+    model: &Model,
+    grasp: &Grasp,
+    cfg: ResolvedRateConfig,
+    share: f64,
+    omega: f64,
+    dt: f64,
+    steps: usize,
+) -> SlippingRamp {
+    let mut rr = ResolvedRate::new(model, grasp, cfg).unwrap();
+    let start = grasp.reference_pose;
+    let mut object = start;
+    let rate = Vector3::new(0.0, 0.0, omega);
+    let goal_at = |k: usize| Se3::new(exp_so3(&(rate * (k as f64 * dt))) * start.rotation, start.translation);
+    let mut fastest: f64 = 0.0;
+    for k in 0..steps {
+        let out = rr.step_with_rate(model, &grasp.q_ref, &object, &goal_at(k), &rate, dt).unwrap();
+        let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
+        fastest = fastest.max(w.norm());
+        object.rotation = exp_so3(&(w * share * dt)) * object.rotation;
+    }
+    let error = log_so3(&(object.rotation.transpose() * goal_at(steps).rotation)).z;
+    SlippingRamp { error, fastest, realised_share: rr.output().realised_share }
+}
+
 /// A hand whose object turns by only half of the commanded rotation (soft
 /// fingertips that slip) trails a goal turning at ω by the analytic
 /// `(1 − r) ω / (r η)` with the feedforward alone; with slip compensation
@@ -249,20 +287,10 @@ fn slip_compensation_cancels_the_lag_of_an_object_that_slips() {
             slip_compensation_s: slip,
             ..Default::default()
         };
-        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
-        let start = grasp.reference_pose;
-        let mut object = start;
-        let rate = Vector3::new(0.0, 0.0, omega);
-        for k in 0..400 {
-            let goal = Se3::new(exp_so3(&(rate * (k as f64 * dt))) * start.rotation, start.translation);
-            let out = rr.step_with_rate(&model, &grasp.q_ref, &object, &goal, &rate, dt).unwrap();
-            let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
-            object.rotation = exp_so3(&(w * share * dt)) * object.rotation;
-        }
-        let goal = Se3::new(exp_so3(&(rate * (400.0 * dt))) * start.rotation, start.translation);
-        errors.push(log_so3(&(object.rotation.transpose() * goal.rotation)).z);
+        let run = follow_a_ramp_that_slips(&model, &grasp, cfg, share, omega, dt, 400);
+        errors.push(run.error);
         if slip > 0.0 {
-            assert!((rr.output().realised_share.z - share).abs() < 0.02, "{:?}", rr.output().realised_share);
+            assert!((run.realised_share.z - share).abs() < 0.02, "{:?}", run.realised_share);
         }
     }
     assert!((errors[0] - analytic).abs() < 0.05 * analytic, "trails {} rad, analytic {analytic}", errors[0]);
@@ -290,21 +318,9 @@ fn the_speed_cap_bounds_the_objects_speed_and_slip_compensation_gets_headroom() 
             slip_speed_headroom: headroom,
             ..Default::default()
         };
-        let mut rr = ResolvedRate::new(&model, &grasp, cfg).unwrap();
-        let start = grasp.reference_pose;
-        let mut object = start;
-        let rate = Vector3::new(0.0, 0.0, omega);
-        let mut fastest: f64 = 0.0;
-        for k in 0..steps {
-            let goal = Se3::new(exp_so3(&(rate * (k as f64 * dt))) * start.rotation, start.translation);
-            let out = rr.step_with_rate(&model, &grasp.q_ref, &object, &goal, &rate, dt).unwrap();
-            let w = Vector3::new(out.object_twist[3], out.object_twist[4], out.object_twist[5]);
-            fastest = fastest.max(w.norm());
-            object.rotation = exp_so3(&(w * share * dt)) * object.rotation;
-        }
-        assert!(fastest <= headroom * cap + 1e-9, "headroom {headroom}: sent {fastest} rad/s");
-        let goal = Se3::new(exp_so3(&(rate * (steps as f64 * dt))) * start.rotation, start.translation);
-        errors.push(log_so3(&(object.rotation.transpose() * goal.rotation)).z);
+        let run = follow_a_ramp_that_slips(&model, &grasp, cfg, share, omega, dt, steps);
+        assert!(run.fastest <= headroom * cap + 1e-9, "headroom {headroom}: sent {} rad/s", run.fastest);
+        errors.push(run.error);
     }
     // Capped at the command: at least (ω − r·cap)·T short (0.5 rad).
     let short = (omega - share * cap) * steps as f64 * dt;

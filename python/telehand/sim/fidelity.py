@@ -141,25 +141,23 @@ def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, prof
 
 def _settings(predictor: str) -> str:
     """The page's description of the settings the runs use, read from
-    their configuration: the trim (none for hold, which has no trajectory
-    to trim), then the resolved rate's gain, speed cap and slip
-    compensation, and the grasp's inset."""
-    import tomllib
-
+    their configuration as the daemon resolves it (`th.daemon_config`):
+    the trim (none for hold, which has no trajectory to trim), then the
+    resolved rate's gain, speed cap and slip compensation, and the grasp's
+    inset."""
     from .pipeline import MUJOCO_CONFIG
 
-    with open(MUJOCO_CONFIG, "rb") as f:
-        slave = tomllib.load(f).get("slave", {})
-    rr = slave.get("controller", {}).get("resolved_rate", {})
-    gain, bound = float(slave.get("lag_trim_gain", 0.0)), float(slave.get("lag_trim_max_ms", 200.0))
+    slave = th.daemon_config([(str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text())])["slave"]
+    rr = slave["controller"]["resolved_rate"]
+    gain, bound = slave["lag_trim_gain"], slave["lag_trim_max_ms"]
     trim = "" if predictor == "hold" or gain <= 0.0 else (
         f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, by at most {bound:g} ms), ")
-    slip, head = float(rr.get("slip_compensation_s", 0.0)), float(rr.get("slip_speed_headroom", 1.0))
-    return (f"{trim}eta {float(rr.get('eta', 4.0)):g}, at most {float(rr.get('max_angular_speed', 1.0)):g} rad/s, "
-            f"{'rolling contacts' if rr.get('rolling_contacts', False) else 'the tip centres moved with the object'}, "
+    slip, head = rr["slip_compensation_s"], rr["slip_speed_headroom"]
+    return (f"{trim}eta {rr['eta']:g}, at most {rr['max_angular_speed']:g} rad/s, "
+            f"{'rolling contacts' if rr['rolling_contacts'] else 'the tip centres moved with the object'}, "
             f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}"
             f"{f' (the fingers at most {head:g} times as fast as the cap)' if slip > 0 and head > 1 else ''}, "
-            f"the MuJoCo gains, the grasp planned {1000 * float(slave.get('grasp_inset_m', 0.0)):g} mm inside")
+            f"the MuJoCo gains, the grasp planned {1000 * slave['grasp_inset_m']:g} mm inside")
 
 
 def main(argv: list[str] | None = None) -> None:
