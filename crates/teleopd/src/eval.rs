@@ -191,6 +191,11 @@ pub struct RunResult {
     pub lag_ms: f64,
     /// RMS error at zero lag / range.
     pub rms_share: f64,
+    /// RMS of the object against the estimated intent θ (at its glove
+    /// sample's time), at zero lag / range: the error that the link and the
+    /// robot's response add to what the master knows, the only part of
+    /// `rms_share` a predictor can cancel.
+    pub delay_rms_share: f64,
     /// 99th percentile of the rotation error (rad).
     pub p99_rad: f64,
     /// Off-axis rotation RMS / range.
@@ -289,6 +294,17 @@ pub fn fit_gain_lag(t_u: &[f64], u: &[f64], t_o: &[f64], o: &[f64]) -> (f64, f64
     (best.1, best.2, best.3)
 }
 
+/// `sqrt(mean((o − r)²))` over the samples of `o`, with `r` linearly
+/// interpolated at their times (clamped at the ends); NaN without a
+/// reference.
+pub fn rms_at_zero_lag(t_r: &[f64], r: &[f64], t_o: &[f64], o: &[f64]) -> f64 {
+    if r.is_empty() || o.is_empty() {
+        return f64::NAN;
+    }
+    let se: f64 = t_o.iter().zip(o).map(|(&t, &y)| (y - interpolate(t_r, r, t)).powi(2)).sum();
+    (se / o.len() as f64).sqrt()
+}
+
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -384,6 +400,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
     }
     let n = o.len().max(1) as f64;
     let iu: Vec<f64> = trace.intent.iter().map(|v| v[a]).collect();
+    let delay_rms_share = rms_at_zero_lag(&trace.t_intent_sample, &iu, &trace.t_object, &o) / range;
     let (intent_gain, intent_lag_ms, _) = fit_gain_lag(&trace.t_truth, &u, &trace.t_intent_sample, &iu);
     let intent_leak =
         (trace.intent.iter().map(|v| (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>()).sum::<f64>()
@@ -398,6 +415,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
         gain,
         lag_ms,
         rms_share: (se / n).sqrt() / range,
+        delay_rms_share,
         p99_rad: percentile(&mut angles, 99.0),
         leak_share: (leak / n).sqrt() / range,
         range_rad: range,
@@ -493,12 +511,12 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 /// Every run as CSV (one header line).
 pub fn csv(results: &[RunResult]) -> String {
     let mut s = String::from(
-        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead,intent_gain,intent_leak,intent_lag_ms\n",
+        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead,intent_gain,intent_leak,intent_lag_ms,delay_rms_share\n",
     );
     for r in results {
         let p = &r.spec;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:.4},{:.0}\n",
+            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:.4},{:.0},{:.4}\n",
             p.variant.name(),
             p.link,
             p.predictor,
@@ -517,7 +535,8 @@ pub fn csv(results: &[RunResult]) -> String {
             r.lookahead,
             r.intent_gain,
             r.intent_leak,
-            r.intent_lag_ms
+            r.intent_lag_ms,
+            r.delay_rms_share
         ));
     }
     s
@@ -573,6 +592,10 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
          samples) for every L from −100 to 500 ms in 1 ms steps; the L with the smallest mean squared \
          residual and its k;\n\
          - **RMS**: `sqrt(mean((o − u)²))` at zero lag, as a share of the motion's range `max u − min u`;\n\
+         - **RMS vs θ**: the same against the estimated intent θ(t) the intents carried (at their glove \
+         sample's time) instead of u: the error that the link and the robot's response add to what the \
+         master knows, the only part of the RMS a predictor can cancel (the rest is the estimator's, the \
+         same for every predictor);\n\
          - **p99**: 99th percentile of the angle between the two rotations (all axes, rad);\n\
          - **leak**: RMS of the object's rotation about the two other axes, as a share of the range;\n\
          - **dropped**: the object's pose was lost or it moved more than 15 mm.\n\n\
@@ -589,9 +612,9 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
     }
     md.push_str("## Every group\n\n");
     md.push_str(
-        "| estimator | link | predictor | runs | gain median [min, max] | lag ms median [min, max] | RMS median / max | p99 rad median | leak max | dropped | gain ok | lag ok |\n",
+        "| estimator | link | predictor | runs | gain median [min, max] | lag ms median [min, max] | RMS median / max | RMS vs θ median / max | p99 rad median | leak max | dropped | gain ok | lag ok |\n",
     );
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (variant, link, pred) in &keys {
         let g: Vec<&RunResult> = results
             .iter()
@@ -600,17 +623,20 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
         let (gm, gl, gh) = stats(&mut g.iter().map(|r| r.gain).collect::<Vec<_>>());
         let (lm, ll, lh) = stats(&mut g.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
         let (rm, _, rh) = stats(&mut g.iter().map(|r| r.rms_share).collect::<Vec<_>>());
+        let (dm, _, dh) = stats(&mut g.iter().map(|r| r.delay_rms_share).collect::<Vec<_>>());
         let (pm, _, _) = stats(&mut g.iter().map(|r| r.p99_rad).collect::<Vec<_>>());
         let (_, _, kh) = stats(&mut g.iter().map(|r| r.leak_share).collect::<Vec<_>>());
         let dropped = g.iter().filter(|r| r.dropped).count();
         let gain_ok = g.iter().filter(|r| passes(r).0).count();
         let lag_ok = g.iter().filter(|r| passes(r).1).count();
         md.push_str(&format!(
-            "| {} | {link} | {pred} | {} | {gm:.2} [{gl:.2}, {gh:.2}] | {lm:.0} [{ll:.0}, {lh:.0}] | {:.1} % / {:.1} % | {pm:.3} | {:.1} % | {dropped} | {gain_ok} | {lag_ok} |\n",
+            "| {} | {link} | {pred} | {} | {gm:.2} [{gl:.2}, {gh:.2}] | {lm:.0} [{ll:.0}, {lh:.0}] | {:.1} % / {:.1} % | {:.1} % / {:.1} % | {pm:.3} | {:.1} % | {dropped} | {gain_ok} | {lag_ok} |\n",
             variant.name(),
             g.len(),
             100.0 * rm,
             100.0 * rh,
+            100.0 * dm,
+            100.0 * dh,
             100.0 * kh
         ));
     }
@@ -872,6 +898,25 @@ mod tests {
         let (k, lag_ms, _) = fit_gain_lag(&t_u, &u, &t_o, &o_early);
         assert!((k - 1.1).abs() < 1e-3, "gain {k}");
         assert_eq!(lag_ms, -20.0);
+    }
+
+    /// A ramp of slope v trailed by L has the analytic RMS v·L at zero lag;
+    /// a sine of amplitude A trailed by a quarter period, A (the RMS of
+    /// A·(sin + cos)); with no reference it is NaN.
+    #[test]
+    fn the_rms_at_zero_lag_is_the_analytic_one() {
+        let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 1e-3).collect();
+        let (v, lag) = (1.7, 0.045);
+        let ramp: Vec<f64> = t.iter().map(|&t| v * t).collect();
+        let t_o: Vec<f64> = (0..300).map(|i| 0.1 + i as f64 * 3e-3).collect();
+        let trailing: Vec<f64> = t_o.iter().map(|&t| v * (t - lag)).collect();
+        assert!((rms_at_zero_lag(&t, &ramp, &t_o, &trailing) - v * lag).abs() < 1e-9);
+        let w = 2.0 * std::f64::consts::PI;
+        let sine: Vec<f64> = t.iter().map(|&t| 0.3 * (w * t).sin()).collect();
+        let t_o: Vec<f64> = (0..1000).map(|i| i as f64 * 1e-3).collect();
+        let quarter: Vec<f64> = t_o.iter().map(|&t| 0.3 * (w * (t - 0.25)).sin()).collect();
+        assert!((rms_at_zero_lag(&t, &sine, &t_o, &quarter) - 0.3).abs() < 1e-3);
+        assert!(rms_at_zero_lag(&[], &[], &t_o, &quarter).is_nan());
     }
 
     #[test]
