@@ -154,10 +154,14 @@ impl ResolvedRate {
         cap_norm(&mut w, c.max_angular_speed);
         // What the object did with the last command, and this one scaled
         // to make up the share it does not realise, the fingers at most
-        // `slip_speed_headroom` times as fast as the cap.
+        // the shape's `slip_speed_headroom` times as fast as the cap.
         self.slip.update(&object.rotation, dt);
         w = self.slip.compensate(&w);
-        cap_norm(&mut w, c.max_angular_speed * c.slip_speed_headroom);
+        let headroom = match self.shape {
+            ObjectShape::Sphere { .. } => c.sphere_slip_speed_headroom,
+            _ => c.slip_speed_headroom,
+        };
+        cap_norm(&mut w, c.max_angular_speed * headroom);
         let mut v = e_pos * c.eta;
         cap_norm(&mut v, c.max_linear_speed);
         frames_forward_kinematics(model, &mut self.data, q)?;

@@ -71,8 +71,16 @@ pub struct ResolvedRateConfig {
     /// the speed the object is to realise, and an object that realises a
     /// share `r` needs the fingers at `1/r` of it. 1: the cap bounds the
     /// command as sent, so an object that slips turns at no more than `r`
-    /// times the cap.
+    /// times the cap. Applies to objects with a flat face or a straight
+    /// side (cubes, cylinders); a sphere's is
+    /// [`ResolvedRateConfig::sphere_slip_speed_headroom`].
     pub slip_speed_headroom: f64,
+    /// [`ResolvedRateConfig::slip_speed_headroom`] for a sphere (≥ 1). A
+    /// fingertip driven faster than a flat face turns slides on it; one
+    /// driven faster than a ball turns rolls the ball about another axis,
+    /// and on MuJoCo the extra speed bought a ball no lag and cost it grips
+    /// (docs/fidelity-notes.md, stop 39).
+    pub sphere_slip_speed_headroom: f64,
 }
 
 impl Default for ResolvedRateConfig {
@@ -93,6 +101,7 @@ impl Default for ResolvedRateConfig {
             rolling_contacts: false,
             slip_compensation_s: 0.0,
             slip_speed_headroom: 1.0,
+            sphere_slip_speed_headroom: 1.0,
         }
     }
 }
@@ -115,7 +124,9 @@ impl ResolvedRateConfig {
             && self.slip_compensation_s.is_finite()
             && self.slip_compensation_s >= 0.0
             && self.slip_speed_headroom.is_finite()
-            && self.slip_speed_headroom >= 1.0)
+            && self.slip_speed_headroom >= 1.0
+            && self.sphere_slip_speed_headroom.is_finite()
+            && self.sphere_slip_speed_headroom >= 1.0)
         {
             return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
         }

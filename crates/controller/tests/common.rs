@@ -9,3 +9,7 @@ pub fn model() -> Model {
 pub fn sphere_grasp(model: &Model) -> Grasp {
     Grasp::tripod(model, ObjectModel::new(ObjectShape::Sphere { radius: 0.035 }, 0.1, 0.6)).unwrap()
 }
+
+pub fn cube_grasp(model: &Model) -> Grasp {
+    Grasp::tripod(model, ObjectModel::new(ObjectShape::Cube { side: 0.05 }, 0.1, 0.6)).unwrap()
+}

@@ -302,31 +302,42 @@ fn slip_compensation_cancels_the_lag_of_an_object_that_slips() {
 /// a goal turning at 0.6 of the cap once the fingers may move 1.5 times as
 /// fast as the cap (they need 1.2), and never faster than that. Without
 /// the headroom the fingers stop at the cap, the object turns at half of
-/// it, and the error grows by the 0.1 rad/s it falls short.
+/// it, and the error grows by the 0.1 rad/s it falls short. A sphere's
+/// headroom is its own: with `slip_speed_headroom` 1.5 and
+/// `sphere_slip_speed_headroom` 1, the cube follows and the sphere falls
+/// short as without it.
 #[test]
 fn the_speed_cap_bounds_the_objects_speed_and_slip_compensation_gets_headroom() {
     let model = common::model();
-    let grasp = common::sphere_grasp(&model);
+    let (cube, sphere) = (common::cube_grasp(&model), common::sphere_grasp(&model));
     let (share, cap, omega, eta, dt, steps) = (0.5, 1.0, 0.6, 4.0, 0.01, 500);
+    // (grasp, slip_speed_headroom, sphere_slip_speed_headroom, the
+    // headroom that applies)
+    let cases = [(&cube, 1.0, 1.5, 1.0), (&cube, 1.5, 1.0, 1.5), (&sphere, 1.5, 1.0, 1.0), (&sphere, 1.0, 1.5, 1.5)];
     let mut errors = vec![];
-    for headroom in [1.0, 1.5] {
+    for (grasp, headroom, sphere_headroom, applies) in cases {
         let cfg = ResolvedRateConfig {
             eta,
             feed_forward: true,
             max_angular_speed: cap,
             slip_compensation_s: 1.0,
             slip_speed_headroom: headroom,
+            sphere_slip_speed_headroom: sphere_headroom,
             ..Default::default()
         };
-        let run = follow_a_ramp_that_slips(&model, &grasp, cfg, share, omega, dt, steps);
-        assert!(run.fastest <= headroom * cap + 1e-9, "headroom {headroom}: sent {} rad/s", run.fastest);
+        let run = follow_a_ramp_that_slips(&model, grasp, cfg, share, omega, dt, steps);
+        assert!(run.fastest <= applies * cap + 1e-9, "headroom {applies}: sent {} rad/s", run.fastest);
         errors.push(run.error);
     }
     // Capped at the command: at least (ω − r·cap)·T short (0.5 rad).
     let short = (omega - share * cap) * steps as f64 * dt;
-    assert!(errors[0] > short - 1e-6 && errors[0] < short + 0.02, "without headroom trails {} rad", errors[0]);
+    for e in [errors[0], errors[2]] {
+        assert!(e > short - 1e-6 && e < short + 0.02, "without headroom trails {e} rad");
+    }
     // With it: the ramp followed once the share is measured.
-    assert!(errors[1].abs() < 0.01, "with headroom trails {} rad", errors[1]);
+    for e in [errors[1], errors[3]] {
+        assert!(e.abs() < 0.01, "with headroom trails {e} rad");
+    }
 }
 
 /// A goal that turns at ω and stops, whose rate arrives `d` late (the

@@ -299,6 +299,10 @@ mod tests {
                 "config/x.toml: slave.controller.resolved_rate.slip_speed_headroom: must be >= 1 (times max_angular_speed), got 0.5",
             ),
             (
+                "[slave.controller.resolved_rate]\nsphere_slip_speed_headroom = nan",
+                "config/x.toml: slave.controller.resolved_rate.sphere_slip_speed_headroom: must be >= 1 (times max_angular_speed), got NaN",
+            ),
+            (
                 "[slave.controller.resolved_rate]\nvelocity_fraction = 1.5",
                 "config/x.toml: slave.controller.resolved_rate.velocity_fraction: must be in (0, 1], got 1.5",
             ),
@@ -460,8 +464,14 @@ mod tests {
         // untouched keys keep the default, inside a changed table too
         let (rr, drr) = (&c.slave.controller.resolved_rate, &d.slave.controller.resolved_rate);
         assert_eq!(
-            (rr.eta, rr.max_angular_speed, rr.slip_compensation_s, rr.slip_speed_headroom),
-            (5.0, 2.0, 1.0, 1.5)
+            (
+                rr.eta,
+                rr.max_angular_speed,
+                rr.slip_compensation_s,
+                rr.slip_speed_headroom,
+                rr.sphere_slip_speed_headroom
+            ),
+            (5.0, 2.0, 1.0, 1.5, 1.0)
         );
         assert_eq!(
             (rr.feed_forward, rr.lambda_max, rr.position_margin),

@@ -152,11 +152,12 @@ def _settings(predictor: str) -> str:
     gain, bound = slave["lag_trim_gain"], slave["lag_trim_max_ms"]
     trim = "" if predictor == "hold" or gain <= 0.0 else (
         f"the object's measured lag behind the operator's intent trimmed (gain {gain:g}, by at most {bound:g} ms), ")
-    slip, head = rr["slip_compensation_s"], rr["slip_speed_headroom"]
+    slip, head, ball = rr["slip_compensation_s"], rr["slip_speed_headroom"], rr["sphere_slip_speed_headroom"]
+    headroom = "" if slip <= 0 or max(head, ball) <= 1 else (
+        f" (the fingers at most {head:g} times as fast as the cap" + (f", {ball:g} on a sphere)" if ball != head else ")"))
     return (f"{trim}eta {rr['eta']:g}, at most {rr['max_angular_speed']:g} rad/s, "
             f"{'rolling contacts' if rr['rolling_contacts'] else 'the tip centres moved with the object'}, "
-            f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}"
-            f"{f' (the fingers at most {head:g} times as fast as the cap)' if slip > 0 and head > 1 else ''}, "
+            f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}{headroom}, "
             f"the MuJoCo gains, the grasp planned {1000 * slave['grasp_inset_m']:g} mm inside")
 
 

@@ -346,8 +346,12 @@ fn check_controller(c: &ControllerConfig) -> Result<()> {
     check::non_negative(&key("position_margin"), rr.position_margin)?;
     check::non_negative(&key("null_space_gain"), rr.null_space_gain)?;
     check::non_negative(&key("slip_compensation_s"), rr.slip_compensation_s)?;
-    if !(rr.slip_speed_headroom.is_finite() && rr.slip_speed_headroom >= 1.0) {
-        bail!("{}: must be >= 1 (times max_angular_speed), got {}", key("slip_speed_headroom"), rr.slip_speed_headroom);
+    for (name, headroom) in
+        [("slip_speed_headroom", rr.slip_speed_headroom), ("sphere_slip_speed_headroom", rr.sphere_slip_speed_headroom)]
+    {
+        if !(headroom.is_finite() && headroom >= 1.0) {
+            bail!("{}: must be >= 1 (times max_angular_speed), got {headroom}", key(name));
+        }
     }
     let imp = &c.impedance;
     for (i, (k, d)) in imp.stiffness.iter().zip(&imp.damping).enumerate() {
