@@ -124,5 +124,9 @@ pub enum Command {
         /// Only these axes (comma-separated: x, y, z).
         #[arg(long, value_delimiter = ',')]
         axes: Option<Vec<String>>,
+        /// The operators' motion: `move-and-wait` (the profiles' own, the
+        /// default), `sines` or `via-points` (never trained on).
+        #[arg(long)]
+        motion: Option<String>,
     },
 }

@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow};
 use nalgebra::Vector3;
-use telehand_glove::{Axis, DatasetSpec, ObjectSpec, Operator, OperatorProfile, Shape, Split, TaskSpec};
+use telehand_glove::{Axis, DatasetSpec, MotionModel, ObjectSpec, Operator, OperatorProfile, Shape, Split, TaskSpec};
 use telehand_intent::Binding;
 use telehand_kinematics::spatial::{exp_so3, log_so3};
 
@@ -159,6 +159,10 @@ pub struct RunSpec {
     pub duration_s: f64,
     /// Seed of the operator and the link.
     pub seed: u64,
+    /// The operator's motion family (`teleopd eval --motion`; the
+    /// profiles' own move-and-wait by default, which the predictors' other
+    /// families, sines and via-points, test).
+    pub motion: MotionModel,
 }
 
 /// Estimator variant of a run.
@@ -350,7 +354,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
     let t0: u64 = 1_000_000_000;
     let task = TaskSpec::new(spec.axis).with_duration(spec.duration_s).with_rate(config.master.glove_rate_hz);
     let task = TaskSpec { start_ns: t0, ..task };
-    let operator = Operator::new(spec.operator.clone(), spec.object.spec(), task, spec.seed)
+    let operator = Operator::with_motion(spec.operator.clone(), spec.object.spec(), task, spec.seed, spec.motion)
         .with_context(|| format!("operator {}", spec.operator.name))?;
     let binding = Binding::dexmo_to_allegro();
     let mut trace = Trace::default();
@@ -485,6 +489,7 @@ pub fn grid(
                         variant,
                         duration_s,
                         seed: run_seed(&op.name, obj.key, axis),
+                        motion: MotionModel::MoveAndWait,
                     });
                 }
             }
@@ -718,6 +723,9 @@ pub struct Only {
     pub objects: Option<Vec<String>>,
     /// Axes to keep (`x`, `y`, `z`).
     pub axes: Option<Vec<String>>,
+    /// The operators' motion family by name (`move-and-wait`, `sines`,
+    /// `via-points`); move-and-wait when absent.
+    pub motion: Option<String>,
 }
 
 impl Only {
@@ -727,6 +735,7 @@ impl Only {
             || self.operators.is_some()
             || self.objects.is_some()
             || self.axes.is_some()
+            || self.motion.is_some()
     }
 }
 
@@ -740,6 +749,15 @@ fn objects_by_key(among: &[EvalObject], keys: &[String]) -> Result<Vec<EvalObjec
             })
         })
         .collect()
+}
+
+/// The motion family named `name` (`--motion`; move-and-wait when absent).
+fn motion_by_name(name: Option<&str>) -> Result<MotionModel> {
+    let Some(name) = name else { return Ok(MotionModel::MoveAndWait) };
+    MotionModel::by_name(name).ok_or_else(|| {
+        let known: Vec<&str> = MotionModel::ALL.iter().map(|m| m.name()).collect();
+        anyhow!("--motion: unknown motion {name:?} (the families are {})", known.join(", "))
+    })
 }
 
 /// The axes named `x`, `y` or `z` (`--axes`).
@@ -807,6 +825,8 @@ pub fn main(
     let paper: &[&str] = if only.restricts() { &[] } else { &["5g"] };
     let mut specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
     specs.retain(|s| axes.contains(&s.axis));
+    let motion = motion_by_name(only.motion.as_deref())?;
+    specs.iter_mut().for_each(|s| s.motion = motion);
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!("eval: {} runs on {threads} threads", specs.len());
     let started = std::time::Instant::now();
@@ -819,8 +839,11 @@ pub fn main(
         ),
         None => "none".into(),
     };
-    let command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" };
-    let mut md = markdown(&results, command, &calibration, &default_predictor);
+    let mut command = if quick { "teleopd eval --quick" } else { "scripts/eval_fidelity.sh" }.to_string();
+    if motion != MotionModel::MoveAndWait {
+        command.push_str(&format!(" --motion {}", motion.name()));
+    }
+    let mut md = markdown(&results, &command, &calibration, &default_predictor);
     // The hand-written reading of the figures, kept beside the page.
     let notes = output
         .with_file_name(format!("{}-notes.md", output.file_stem().and_then(|s| s.to_str()).unwrap_or("fidelity")));
@@ -966,6 +989,52 @@ mod tests {
         assert_eq!(axes_by_name(&names(&["z", "x"])).unwrap(), [Axis::Z, Axis::X]);
         let e = format!("{:#}", axes_by_name(&names(&["w"])).unwrap_err());
         assert!(e.contains("--axes") && e.contains("\"w\""), "{e}");
+    }
+
+    /// `--motion` names a family, and a bad name lists them.
+    #[test]
+    fn the_motion_is_picked_by_name_and_a_bad_one_says_what_is_wrong() {
+        assert_eq!(motion_by_name(None).unwrap(), MotionModel::MoveAndWait);
+        assert_eq!(motion_by_name(Some("via-points")).unwrap(), MotionModel::ViaPoints);
+        let e = format!("{:#}", motion_by_name(Some("waves")).unwrap_err());
+        assert!(e.contains("--motion") && e.contains("\"waves\"") && e.contains("sines"), "{e}");
+    }
+
+    /// A run follows its spec's motion family: move-and-wait holds still
+    /// between moves (the steady profile), via-points dwell at one in ten
+    /// via-points and pass the others with speed, so the operator's true
+    /// rotation is still (under 0.05 rad/s over 50 ms) over far less of a
+    /// via-points run; the pipeline scores either.
+    #[test]
+    fn a_run_follows_its_motion_family() {
+        let config = Config::default();
+        let op = operator_by_name("steady").unwrap();
+        let object = *OBJECTS.iter().find(|o| o.key == "O1").unwrap();
+        let still = |motion: MotionModel| {
+            let spec = RunSpec {
+                operator: op.clone(),
+                object,
+                axis: Axis::X,
+                link: "ideal".into(),
+                predictor: "hold".into(),
+                variant: Variant::Calibrated,
+                duration_s: 8.0,
+                seed: 11,
+                motion,
+            };
+            let r = run_one(&config, &spec).unwrap();
+            assert!(!r.dropped && r.gain.is_finite(), "{motion:?}: {r:?}");
+            let (t, a) = (&r.trace.t_truth, spec.axis.index());
+            let n = t.len() - 1;
+            // The truth carries tremor: its speed over 50 ms.
+            let k = 5;
+            (k..n)
+                .filter(|&i| ((r.trace.truth[i][a] - r.trace.truth[i - k][a]) / (t[i] - t[i - k])).abs() < 0.05)
+                .count() as f64
+                / (n - k) as f64
+        };
+        let (waits, via) = (still(MotionModel::MoveAndWait), still(MotionModel::ViaPoints));
+        assert!(waits > 0.2 && via < 0.5 * waits, "still {waits:.2} of move-and-wait, {via:.2} of via-points");
     }
 
     #[test]

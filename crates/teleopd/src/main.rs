@@ -113,8 +113,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.display()
             );
         }
-        Command::Eval { output, quick, threads, task_s, links, predictors, operators, objects, axes } => {
-            let only = teleopd::eval::Only { links, predictors, operators, objects, axes };
+        Command::Eval { output, quick, threads, task_s, links, predictors, operators, objects, axes, motion } => {
+            let only = teleopd::eval::Only { links, predictors, operators, objects, axes, motion };
             teleopd::eval::main(&config, &output, quick, threads, task_s, &only)?;
         }
         Command::Replay { input, record } => {
