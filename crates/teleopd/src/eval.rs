@@ -159,9 +159,9 @@ pub struct RunSpec {
     pub duration_s: f64,
     /// Seed of the operator and the link.
     pub seed: u64,
-    /// The operator's motion family (`teleopd eval --motion`; the
-    /// profiles' own move-and-wait by default, which the predictors' other
-    /// families, sines and via-points, test).
+    /// The operator's motion family (`teleopd eval --motion`): the
+    /// profiles' own move-and-wait unless asked; sines and via-points try
+    /// the pipeline on motion of another shape.
     pub motion: MotionModel,
 }
 
