@@ -246,6 +246,16 @@ def test_configuration_errors_name_the_layer_and_the_key():
         teleoperate("O4", "z", duration=0.1, predictor="oracle")
 
 
+def test_the_operators_motion_reaches_the_daemon_and_a_bad_one_names_the_layer():
+    layer = pipeline_config("cube", 0.05, "z", 1.0, "hold", "5g", 4, "steady", 0, motion="via-points")
+    base = (str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text())
+    assert th.daemon_config([base, ("telehand.sim.pipeline", layer)])["master"]["motion"] == "via-points"
+    assert th.daemon_config([base])["master"]["motion"] == "move-and-wait"
+    bad = layer.replace('"via-points"', '"waves"')
+    with pytest.raises(th.StageError, match="telehand.sim.pipeline.*master.motion.*waves"):
+        th.daemon_config([base, ("telehand.sim.pipeline", bad)])
+
+
 def test_the_operator_summary_tells_runs_without_a_hold_and_the_estimates_misses():
     from telehand.sim.fidelity import summarise
 

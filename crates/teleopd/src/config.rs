@@ -375,6 +375,10 @@ mod tests {
             ("[master]\npredictor = \"oracle\"", "config/x.toml: master.predictor: unknown variant `oracle`"),
             ("[master]\nintegration = \"euler\"", "config/x.toml: master.integration: unknown variant `euler`"),
             ("[master]\nestimator = \"camera\"", "config/x.toml: master.estimator: unknown variant `camera`"),
+            (
+                "[master]\nmotion = \"waves\"",
+                "config/x.toml: master.motion: unknown variant `waves`, expected one of `move-and-wait`, `sines`, `via-points`",
+            ),
             ("[master]\nglove_source = \"usb\"", "config/x.toml: master.glove_source: unknown variant `usb`"),
             (
                 "[master]\nlookahead = \"later\"",

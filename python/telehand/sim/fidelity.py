@@ -60,8 +60,10 @@ def holds(t: np.ndarray, u: np.ndarray) -> list[tuple[float, float]]:
     return out
 
 
-def score(obj: str, axis: str, duration: float, predictor: str, link: str, profile: str, seed: int) -> dict:
-    r = teleoperate(obj, axis, duration=duration, predictor=predictor, link=link, profile=profile, seed=seed)
+def score(obj: str, axis: str, duration: float, predictor: str, link: str, profile: str, seed: int,
+          motion: str = "move-and-wait") -> dict:
+    r = teleoperate(obj, axis, duration=duration, predictor=predictor, link=link, profile=profile, seed=seed,
+                    motion=motion)
     a = AXES.index(axis)
     u, o = r.truth[:, a], r.achieved[:, a]
     k, lag = fit_gain_lag(r.t, u, r.t, o)
@@ -134,7 +136,8 @@ def run_profile(objs: list[str], keys: list[str], args: argparse.Namespace, prof
     for key in objs:
         for axis in AXES:
             seed = run_seed(keys, key, axis)
-            rows.append(score(key, axis, args.duration, args.predictor, args.link, profile, seed=seed))
+            rows.append(score(key, axis, args.duration, args.predictor, args.link, profile, seed=seed,
+                              motion=args.motion))
             print(profile, rows[-1], flush=True)
     return rows
 
@@ -168,6 +171,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--predictor", default="attention-cnn")
     ap.add_argument("--link", default="5g")
     ap.add_argument("--profile", default="steady")
+    ap.add_argument("--motion", default="move-and-wait", choices=["move-and-wait", "sines", "via-points"],
+                    help="the operators' motion (master.motion); via-points were never trained on")
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
     ap.add_argument("--others", default="", help="other operator profiles for the summary (comma-separated, 'all')")
     args = ap.parse_args(argv)
@@ -191,13 +196,15 @@ def main(argv: list[str] | None = None) -> None:
     mine = summarise(rows)
     # The command line as given: --out, the link and predictor where not
     # the defaults, --others.
-    flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor") if getattr(args, k) != ap.get_default(k))
+    flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor", "motion")
+                    if getattr(args, k) != ap.get_default(k))
     settings = _settings(args.predictor)
     flags += f" --others {args.others}" if others else ""
     lines = [
         "# The operator's view on MuJoCo (generated)",
         "",
-        f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`, "
+        f"Command: `python -m telehand.sim.fidelity --out {args.out}{flags}` ({took:.0f} s). Operator `{args.profile}`"
+        f"{'' if args.motion == 'move-and-wait' else f' moving by {args.motion}'}, "
         f"{args.duration:.0f} s per run, link `{args.link}`, predictor `{args.predictor}`, the glove estimator with "
         "`calibration/synthetic-steady.toml`, through teleopd's own master, link and slave (`telehand.Lockstep`) as "
         f"config/teleopd-mujoco.toml sets them (100 Hz resolved rate, the trajectory's rate at the present fed forward, {settings}, "

@@ -80,12 +80,12 @@ def _toml(v: object) -> str:
 
 def pipeline_config(
     shape: str, size: float, axis: str, duration: float, predictor: str, link: str, lookahead: int, profile: str,
-    seed: int,
+    seed: int, motion: str = "move-and-wait",
 ) -> str:
     """The call's layer over ``config/teleopd-mujoco.toml`` (TOML): one task
-    of the synthetic operator, the object, the predictor and its weights,
-    a fixed lookahead, the link profile both ways, the seed; paths absolute
-    (the bindings may run anywhere)."""
+    of the synthetic operator (its profile and `master.motion`), the object,
+    the predictor and its weights, a fixed lookahead, the link profile both
+    ways, the seed; paths absolute (the bindings may run anywhere)."""
     if predictor not in PREDICTORS:
         raise th.ArgumentError(f"unknown predictor {predictor!r} ({', '.join(PREDICTORS)})")
     if lookahead < 0:
@@ -94,6 +94,7 @@ def pipeline_config(
         "run": {"seed": seed, "duration_s": float(duration)},
         "master": {
             "operator": profile,
+            "motion": motion,
             "tasks": [{"axis": axis, "shape": shape, "size_m": float(size), "duration_s": float(duration)}],
             "predictor": predictor,
             "calibration": th.CALIBRATION,
@@ -133,12 +134,14 @@ def teleoperate(
     lookahead: int = DEFAULT_LOOKAHEAD,
     profile: str = "steady",
     seed: int = 0,
+    motion: str = "move-and-wait",
 ) -> PipelineResult:
     """Runs `duration` s of teleoperation of an object of the shape and
     size of `obj` (O1-O12; the slave's and the daemon's MuJoCo plant's
     object is 50 g of plastic whatever the paper's material) about `axis` over the `link` profile with `predictor` (teleopd's:
     attention-cnn, lstm, constant-velocity, kalman, hold) asked `lookahead`
-    samples ahead; returns the trace and a summary (tracking error of the
+    samples ahead, the operator moving as `motion` says (`master.motion`:
+    move-and-wait, sines, via-points); returns the trace and a summary (tracking error of the
     object against the estimated intent at the same instant; prediction
     error; drops; the link's counters; the daemon's own report)."""
     so = by_key(obj)
@@ -146,7 +149,7 @@ def teleoperate(
     layers = [
         (str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text()),
         ("telehand.sim.pipeline", pipeline_config(so.shape, size, axis, duration, predictor, link, lookahead, profile,
-                                                  seed)),
+                                                  seed, motion)),
     ]
     run = th.Lockstep(layers)
     if not run.external_plant:

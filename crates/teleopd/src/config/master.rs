@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
-use telehand_glove::{Axis, Shape};
+use telehand_glove::{Axis, MotionModel, Shape};
 use telehand_intent::{ContactModel, Integration};
 
 use super::{Resource, check};
@@ -157,6 +157,11 @@ pub struct MasterConfig {
     pub glove_rate_hz: f64,
     /// Operator profile name.
     pub operator: String,
+    /// The synthetic operator's motion family: "move-and-wait" (the
+    /// profile's own moves and waits), "sines" or "via-points"
+    /// (`telehand_glove::MotionModel`).
+    #[serde(default)]
+    pub motion: MotionModel,
     /// Tasks in order.
     pub tasks: Vec<TaskConfig>,
     /// "paper" (θ += ω dt) or "so3".

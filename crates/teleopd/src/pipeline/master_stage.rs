@@ -138,7 +138,8 @@ impl MasterStage {
             .with_task_id(self.task_index as u32);
         spec.start_ns = now;
         let seed = self.seed.wrapping_mul(1_000_003).wrapping_add(self.task_index as u64);
-        self.operator = Some(Operator::new(profile, ObjectSpec::new(t.shape, t.size_m), spec, seed)?);
+        let object = ObjectSpec::new(t.shape, t.size_m);
+        self.operator = Some(Operator::with_motion(profile, object, spec, seed, self.config.motion)?);
         self.task_index += 1;
         // A new grasp: the operator's intent starts again from zero.
         self.estimator.reset();
@@ -474,6 +475,34 @@ mod tests {
         assert!(filter_ms > 3.0, "the filter lags by {filter_ms:.1} ms");
         assert!((hold_lag - filter_ms).abs() < 0.5 * filter_ms, "hold: {hold_lag} ms, filter {filter_ms:.1} ms");
         assert!(cv_lag.abs() < 0.3 * filter_ms, "constant velocity: {cv_lag} ms, filter {filter_ms:.1} ms");
+    }
+
+    /// `master.motion` drives the synthetic operator: the steady profile's
+    /// moves and waits hold still between moves, via-points pass most of
+    /// their points with speed, so the operator's true rotation is still
+    /// (under 0.05 rad/s over 50 ms) over far less of a via-points task.
+    #[test]
+    fn the_synthetic_operator_moves_as_master_motion_says() {
+        use telehand_glove::MotionModel;
+        let still = |motion: MotionModel| {
+            let mut config = Config::default().master;
+            assert_eq!(config.motion, MotionModel::MoveAndWait, "the default is the profiles' own");
+            config.motion = motion;
+            let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
+            let axis = config.tasks[0].axis.index();
+            let (mut truth, mut now) = (Vec::new(), 1_000_000_000u64);
+            while truth.len() < 800 {
+                if let Some((glove, _)) = master.tick(now).unwrap() {
+                    truth.push(glove.truth_rotation[axis]);
+                }
+                now += 10_000_000;
+            }
+            let k = 5;
+            let still = (k..truth.len()).filter(|&i| ((truth[i] - truth[i - k]) / 0.05).abs() < 0.05).count();
+            still as f64 / (truth.len() - k) as f64
+        };
+        let (waits, via) = (still(MotionModel::MoveAndWait), still(MotionModel::ViaPoints));
+        assert!(waits > 0.2 && via < 0.5 * waits, "still {waits:.2} of move-and-wait, {via:.2} of via-points");
     }
 
     /// Every prediction is scored when the sample it was for arrives, also
