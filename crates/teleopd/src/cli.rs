@@ -94,9 +94,11 @@ pub enum Command {
     /// The operator's view: run the evaluation grid on the simulated clock
     /// and write the fidelity page and tables.
     Eval {
-        /// The markdown page (the CSV tables go beside it).
-        #[arg(long, default_value = "docs/fidelity.md")]
-        output: PathBuf,
+        /// The markdown page (the CSV tables go beside it) [default:
+        /// docs/fidelity.md; with --motion other than move-and-wait,
+        /// docs/fidelity-<motion>.md]
+        #[arg(long)]
+        output: Option<PathBuf>,
         /// A small grid (two operators, four objects, the 5g link) for a
         /// quick look.
         #[arg(long)]

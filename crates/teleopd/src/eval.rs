@@ -197,9 +197,9 @@ pub struct RunResult {
     pub rms_share: f64,
     /// RMS of the object against the estimated intent θ (at its glove
     /// sample's time), at zero lag / range: the error that the link and the
-    /// robot's response add to what the master knows, the only part of
-    /// `rms_share` a predictor can cancel.
-    pub delay_rms_share: f64,
+    /// robot's response add to what the master knows. The estimator's own
+    /// error, θ − u, is the same whatever the predictor.
+    pub rms_vs_intent_share: f64,
     /// 99th percentile of the rotation error (rad).
     pub p99_rad: f64,
     /// Off-axis rotation RMS / range.
@@ -240,6 +240,20 @@ pub struct Trace {
     pub intent: Vec<Vector3<f64>>,
     /// Their glove samples' times (s).
     pub t_intent_sample: Vec<f64>,
+}
+
+impl Trace {
+    /// The intents in the order of their glove samples, each sample once: a
+    /// link may reorder or duplicate them, and the fits interpolate in time.
+    pub fn intents_in_sample_order(&mut self) {
+        let t = &self.t_intent_sample;
+        let mut order: Vec<usize> = (0..t.len()).collect();
+        order.sort_by(|&i, &j| t[i].total_cmp(&t[j]));
+        order.dedup_by(|i, j| t[*i] == t[*j]);
+        self.t_intent = order.iter().map(|&i| self.t_intent[i]).collect();
+        self.intent = order.iter().map(|&i| self.intent[i]).collect();
+        self.t_intent_sample = order.iter().map(|&i| self.t_intent_sample[i]).collect();
+    }
 }
 
 /// `u(t)` by linear interpolation (clamped at the ends).
@@ -386,6 +400,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
         Err(e) if format!("{e:#}").contains("object pose lost") => (0, true),
         Err(e) => return Err(e),
     };
+    trace.intents_in_sample_order();
     let a = spec.axis.index();
     let u: Vec<f64> = trace.truth.iter().map(|v| v[a]).collect();
     let o: Vec<f64> = trace.object.iter().map(|v| v[a]).collect();
@@ -404,7 +419,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
     }
     let n = o.len().max(1) as f64;
     let iu: Vec<f64> = trace.intent.iter().map(|v| v[a]).collect();
-    let delay_rms_share = rms_at_zero_lag(&trace.t_intent_sample, &iu, &trace.t_object, &o) / range;
+    let rms_vs_intent_share = rms_at_zero_lag(&trace.t_intent_sample, &iu, &trace.t_object, &o) / range;
     let (intent_gain, intent_lag_ms, _) = fit_gain_lag(&trace.t_truth, &u, &trace.t_intent_sample, &iu);
     let intent_leak =
         (trace.intent.iter().map(|v| (0..3).filter(|&b| b != a).map(|b| v[b] * v[b]).sum::<f64>()).sum::<f64>()
@@ -419,7 +434,7 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
         gain,
         lag_ms,
         rms_share: (se / n).sqrt() / range,
-        delay_rms_share,
+        rms_vs_intent_share,
         p99_rad: percentile(&mut angles, 99.0),
         leak_share: (leak / n).sqrt() / range,
         range_rad: range,
@@ -457,7 +472,15 @@ pub fn run_grid(base: &Config, specs: &[RunSpec], threads: usize, progress: bool
         .zip(specs)
         .map(|(r, s)| {
             r.expect("every run ran").with_context(|| {
-                format!("run {} / {} / {} / {} / {}", s.operator.name, s.object.key, s.axis.name(), s.link, s.predictor)
+                format!(
+                    "run {} / {} / {} / {} / {} / {}",
+                    s.operator.name,
+                    s.object.key,
+                    s.axis.name(),
+                    s.link,
+                    s.predictor,
+                    s.motion.name()
+                )
             })
         })
         .collect()
@@ -506,7 +529,11 @@ pub fn grid(
     v
 }
 
+/// Median, min and max of the finite values of `v` (a run with no intent
+/// has no error against θ; NaN where none is finite).
 fn stats(v: &mut [f64]) -> (f64, f64, f64) {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    let v = &mut v[..];
     let med = percentile(v, 50.0);
     let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -516,12 +543,12 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
 /// Every run as CSV (one header line).
 pub fn csv(results: &[RunResult]) -> String {
     let mut s = String::from(
-        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead,intent_gain,intent_leak,intent_lag_ms,delay_rms_share\n",
+        "variant,link,predictor,operator,object,shape,size_m,axis,gain,lag_ms,rms_share,p99_rad,leak_share,range_rad,dropped,lookahead,intent_gain,intent_leak,intent_lag_ms,rms_vs_intent_share,motion\n",
     );
     for r in results {
         let p = &r.spec;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:.4},{:.0},{:.4}\n",
+            "{},{},{},{},{},{},{:.3},{},{:.4},{:.0},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:.4},{:.0},{:.4},{}\n",
             p.variant.name(),
             p.link,
             p.predictor,
@@ -541,7 +568,8 @@ pub fn csv(results: &[RunResult]) -> String {
             r.intent_gain,
             r.intent_leak,
             r.intent_lag_ms,
-            r.delay_rms_share
+            r.rms_vs_intent_share,
+            p.motion.name()
         ));
     }
     s
@@ -599,8 +627,8 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
          - **RMS**: `sqrt(mean((o − u)²))` at zero lag, as a share of the motion's range `max u − min u`;\n\
          - **RMS vs θ**: the same against the estimated intent θ(t) the intents carried (at their glove \
          sample's time) instead of u: the error that the link and the robot's response add to what the \
-         master knows, the only part of the RMS a predictor can cancel (the rest is the estimator's, the \
-         same for every predictor);\n\
+         master knows, which a predictor acts on (the estimator's own error, θ − u, is the same for every \
+         predictor);\n\
          - **p99**: 99th percentile of the angle between the two rotations (all axes, rad);\n\
          - **leak**: RMS of the object's rotation about the two other axes, as a share of the range;\n\
          - **dropped**: the object's pose was lost or it moved more than 15 mm.\n\n\
@@ -628,7 +656,7 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
         let (gm, gl, gh) = stats(&mut g.iter().map(|r| r.gain).collect::<Vec<_>>());
         let (lm, ll, lh) = stats(&mut g.iter().map(|r| r.lag_ms).collect::<Vec<_>>());
         let (rm, _, rh) = stats(&mut g.iter().map(|r| r.rms_share).collect::<Vec<_>>());
-        let (dm, _, dh) = stats(&mut g.iter().map(|r| r.delay_rms_share).collect::<Vec<_>>());
+        let (dm, _, dh) = stats(&mut g.iter().map(|r| r.rms_vs_intent_share).collect::<Vec<_>>());
         let (pm, _, _) = stats(&mut g.iter().map(|r| r.p99_rad).collect::<Vec<_>>());
         let (_, _, kh) = stats(&mut g.iter().map(|r| r.leak_share).collect::<Vec<_>>());
         let dropped = g.iter().filter(|r| r.dropped).count();
@@ -735,7 +763,6 @@ impl Only {
             || self.operators.is_some()
             || self.objects.is_some()
             || self.axes.is_some()
-            || self.motion.is_some()
     }
 }
 
@@ -940,6 +967,24 @@ mod tests {
         let quarter: Vec<f64> = t_o.iter().map(|&t| 0.3 * (w * (t - 0.25)).sin()).collect();
         assert!((rms_at_zero_lag(&t, &sine, &t_o, &quarter) - 0.3).abs() < 1e-3);
         assert!(rms_at_zero_lag(&[], &[], &t_o, &quarter).is_nan());
+    }
+
+    /// Intents the link reordered and duplicated are scored in the order of
+    /// their samples, each once; the group statistics skip a run's NaN.
+    #[test]
+    fn reordered_intents_are_sorted_and_nan_is_left_out_of_the_statistics() {
+        let mut trace = Trace {
+            t_intent: vec![0.0; 4],
+            t_intent_sample: vec![0.02, 0.01, 0.02, 0.0],
+            intent: [2.0, 1.0, 2.0, 0.0].iter().map(|&x| Vector3::new(x, 0.0, 0.0)).collect(),
+            ..Trace::default()
+        };
+        trace.intents_in_sample_order();
+        assert_eq!(trace.t_intent_sample, [0.0, 0.01, 0.02]);
+        assert_eq!(trace.intent.iter().map(|v| v.x).collect::<Vec<_>>(), [0.0, 1.0, 2.0]);
+        assert_eq!(trace.t_intent.len(), 3);
+        assert_eq!(stats(&mut [3.0, f64::NAN, 1.0, 2.0]), (2.0, 1.0, 3.0));
+        assert!(stats(&mut [f64::NAN]).0.is_nan());
     }
 
     #[test]

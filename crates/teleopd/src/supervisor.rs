@@ -381,8 +381,12 @@ fn report(
     let _ = writeln!(s, "# teleopd run report\n");
     let _ = writeln!(
         s,
-        "{seconds:.1} s; outcome {outcome:?}; link {} / {}; predictor {}; operator {}\n",
-        config.link.to_robot, config.link.to_operator, config.master.predictor, config.master.operator
+        "{seconds:.1} s; outcome {outcome:?}; link {} / {}; predictor {}; operator {} ({})\n",
+        config.link.to_robot,
+        config.link.to_operator,
+        config.master.predictor,
+        config.master.operator,
+        config.master.motion.name()
     );
     let _ = writeln!(
         s,

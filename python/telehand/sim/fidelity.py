@@ -166,7 +166,8 @@ def _settings(predictor: str) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default="docs/fidelity-mujoco.md")
+    ap.add_argument("--out", default=None,
+                    help="the page (default docs/fidelity-mujoco.md; with --motion, docs/fidelity-mujoco-<motion>.md)")
     ap.add_argument("--duration", type=float, default=8.0)
     ap.add_argument("--predictor", default="attention-cnn")
     ap.add_argument("--link", default="5g")
@@ -176,6 +177,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
     ap.add_argument("--others", default="", help="other operator profiles for the summary (comma-separated, 'all')")
     args = ap.parse_args(argv)
+    if args.out is None:
+        args.out = "docs/fidelity-mujoco.md" if args.motion == "move-and-wait" else f"docs/fidelity-mujoco-{args.motion}.md"
     known = th.operator_profiles()
     if args.profile not in known:
         ap.error(f"--profile: unknown {args.profile} (the profiles are {', '.join(known)})")
@@ -194,8 +197,8 @@ def main(argv: list[str] | None = None) -> None:
     summaries = [(p, summarise(run_profile(objs, keys, args, p))) for p in others]
     took = time.time() - started
     mine = summarise(rows)
-    # The command line as given: --out, the link and predictor where not
-    # the defaults, --others.
+    # The command line as given: --out, the link, predictor and motion where
+    # not the defaults, --others.
     flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor", "motion")
                     if getattr(args, k) != ap.get_default(k))
     settings = _settings(args.predictor)
