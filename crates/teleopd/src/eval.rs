@@ -380,8 +380,8 @@ pub fn run_one(base: &Config, spec: &RunSpec) -> Result<RunResult> {
                 trace.t_truth.push((g.header.stamp_ns - t0) as f64 * 1e-9);
                 trace.truth.push(binding.mirror_rotation(&Vector3::from(g.truth_rotation)));
             }
-            Event::IntentArrived(i) => {
-                trace.t_intent.push(0.0);
+            Event::IntentArrived(i, at) => {
+                trace.t_intent.push(at.saturating_sub(t0) as f64 * 1e-9);
                 trace.t_intent_sample.push((i.header.stamp_ns.saturating_sub(t0)) as f64 * 1e-9);
                 trace.intent.push(Vector3::from(i.theta));
             }
@@ -751,9 +751,9 @@ pub struct Only {
     pub objects: Option<Vec<String>>,
     /// Axes to keep (`x`, `y`, `z`).
     pub axes: Option<Vec<String>>,
-    /// The operators' motion family by name (`move-and-wait`, `sines`,
-    /// `via-points`); move-and-wait when absent.
-    pub motion: Option<String>,
+    /// The operators' motion family (move-and-wait by default; it does not
+    /// narrow the grid).
+    pub motion: MotionModel,
 }
 
 impl Only {
@@ -779,7 +779,7 @@ fn objects_by_key(among: &[EvalObject], keys: &[String]) -> Result<Vec<EvalObjec
 }
 
 /// The motion family named `name` (`--motion`; move-and-wait when absent).
-fn motion_by_name(name: Option<&str>) -> Result<MotionModel> {
+pub fn motion_by_name(name: Option<&str>) -> Result<MotionModel> {
     let Some(name) = name else { return Ok(MotionModel::MoveAndWait) };
     MotionModel::by_name(name).ok_or_else(|| {
         let known: Vec<&str> = MotionModel::ALL.iter().map(|m| m.name()).collect();
@@ -852,7 +852,7 @@ pub fn main(
     let paper: &[&str] = if only.restricts() { &[] } else { &["5g"] };
     let mut specs = grid(&ops, &objects, &links, &predictors, &default_predictor, paper, task_s);
     specs.retain(|s| axes.contains(&s.axis));
-    let motion = motion_by_name(only.motion.as_deref())?;
+    let motion = only.motion;
     specs.iter_mut().for_each(|s| s.motion = motion);
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     eprintln!("eval: {} runs on {threads} threads", specs.len());

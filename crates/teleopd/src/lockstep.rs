@@ -21,8 +21,9 @@ use crate::runner::{Bus, Clock, LinkTask, MasterTask, Msg, Recorded, Runner, Sim
 pub enum Event<'a> {
     /// A glove sample the master read.
     Glove(&'a GloveSample),
-    /// An intent the slave received (applied or not).
-    IntentArrived(&'a Intent),
+    /// An intent the slave received (applied or not), and when (ns, the
+    /// simulated clock).
+    IntentArrived(&'a Intent, u64),
     /// A hand state the slave published (before the link).
     HandState(&'a HandState),
 }
@@ -55,7 +56,7 @@ pub fn run_observed(
     let mut tap = |m: &Recorded| -> Result<()> {
         match (&m.msg, m.service) {
             (Msg::Glove(g), _) => observe(Event::Glove(g)),
-            (Msg::Intent(i), services::INTENT_RX) => observe(Event::IntentArrived(i)),
+            (Msg::Intent(i), services::INTENT_RX) => observe(Event::IntentArrived(i, m.at)),
             (Msg::HandState(h), services::HAND_STATE_TX) => observe(Event::HandState(h)),
             _ => {}
         }

@@ -114,10 +114,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
         }
         Command::Eval { output, quick, threads, task_s, links, predictors, operators, objects, axes, motion } => {
+            let motion = teleopd::eval::motion_by_name(motion.as_deref())?;
             // Another motion's page beside the main one, not over it.
-            let output = output.unwrap_or_else(|| match motion.as_deref() {
-                None | Some("move-and-wait") => "docs/fidelity.md".into(),
-                Some(m) => format!("docs/fidelity-{m}.md").into(),
+            let output = output.unwrap_or_else(|| match motion {
+                telehand_glove::MotionModel::MoveAndWait => "docs/fidelity.md".into(),
+                m => format!("docs/fidelity-{}.md", m.name()).into(),
             });
             let only = teleopd::eval::Only { links, predictors, operators, objects, axes, motion };
             teleopd::eval::main(&config, &output, quick, threads, task_s, &only)?;

@@ -50,7 +50,7 @@ fn the_slave_never_applies_an_older_intent() {
     let (mut arrived, mut applied) = (Vec::new(), Vec::new());
     let mut newest = None;
     let s = lockstep::run_observed(&config, GloveInput::Synthetic, 3.0, None, |e| match e {
-        lockstep::Event::IntentArrived(i) => {
+        lockstep::Event::IntentArrived(i, _) => {
             arrived.push(i.header.seq);
             newest = newest.max(Some(i.header.seq));
         }

@@ -13,6 +13,7 @@ line for each other operator profile (`all`: every one teleopd knows).
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 import numpy as np
@@ -172,11 +173,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--predictor", default="attention-cnn")
     ap.add_argument("--link", default="5g")
     ap.add_argument("--profile", default="steady")
-    ap.add_argument("--motion", default="move-and-wait", choices=["move-and-wait", "sines", "via-points"],
-                    help="the operators' motion (master.motion); via-points were never trained on")
+    ap.add_argument("--motion", default="move-and-wait",
+                    help="the operators' motion (master.motion: move-and-wait, sines or via-points, never trained on)")
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
     ap.add_argument("--others", default="", help="other operator profiles for the summary (comma-separated, 'all')")
     args = ap.parse_args(argv)
+    try:  # the daemon knows the families
+        th.daemon_config([("--motion", f"[master]\nmotion = {json.dumps(args.motion)}")])
+    except th.StageError as e:
+        ap.error(str(e))
     if args.out is None:
         args.out = "docs/fidelity-mujoco.md" if args.motion == "move-and-wait" else f"docs/fidelity-mujoco-{args.motion}.md"
     known = th.operator_profiles()
