@@ -540,6 +540,57 @@ fn stats(v: &mut [f64]) -> (f64, f64, f64) {
     (med, lo, hi)
 }
 
+/// The share of the error the link adds that a predictor cancels, over
+/// the calibrated runs of `link` with `predictor` (of `operator` only if
+/// given): each run is paired with the same operator's, object's and axis's
+/// runs on the ideal link with hold (the robot with no delay and no
+/// prediction) and on `link` with hold; over the pairs none of which
+/// dropped, `1 − Σ(e_P − e_0) / Σ(e_hold − e_0)`, with e the mean square
+/// of the error at zero lag (the RMS share squared: independent errors add
+/// as mean squares). Against the operator's truth (RMS) and against the
+/// estimated intent (RMS vs θ). Above 1: the prediction also cancels some
+/// of the robot's own lag, which the ideal link with hold keeps. `None`
+/// without pairs or where the link added no error.
+pub fn link_error_cancelled(
+    results: &[RunResult],
+    link: &str,
+    predictor: &str,
+    operator: Option<&str>,
+) -> Option<(usize, f64, f64)> {
+    let find = |of: &RunResult, link: &str, predictor: &str| {
+        results.iter().find(|r| {
+            r.spec.variant == Variant::Calibrated
+                && r.spec.link == link
+                && r.spec.predictor == predictor
+                && r.spec.operator.name == of.spec.operator.name
+                && r.spec.object.key == of.spec.object.key
+                && r.spec.axis == of.spec.axis
+        })
+    };
+    let (mut n, mut added, mut left, mut added_theta, mut left_theta) = (0, 0.0, 0.0, 0.0, 0.0);
+    for p in results.iter().filter(|r| {
+        r.spec.variant == Variant::Calibrated
+            && r.spec.link == link
+            && r.spec.predictor == predictor
+            && operator.is_none_or(|o| r.spec.operator.name == o)
+    }) {
+        let (Some(ideal), Some(hold)) = (find(p, "ideal", "hold"), find(p, link, "hold")) else { continue };
+        let runs = [ideal, hold, p];
+        let finite = runs.iter().all(|r| r.rms_share.is_finite() && r.rms_vs_intent_share.is_finite());
+        if !finite || runs.iter().any(|r| r.dropped) {
+            continue;
+        }
+        let ms = |r: &RunResult| r.rms_share.powi(2);
+        let ms_theta = |r: &RunResult| r.rms_vs_intent_share.powi(2);
+        n += 1;
+        added += ms(hold) - ms(ideal);
+        left += ms(p) - ms(ideal);
+        added_theta += ms_theta(hold) - ms_theta(ideal);
+        left_theta += ms_theta(p) - ms_theta(ideal);
+    }
+    (n > 0 && added > 0.0 && added_theta > 0.0).then(|| (n, 1.0 - left / added, 1.0 - left_theta / added_theta))
+}
+
 /// Every run as CSV (one header line).
 pub fn csv(results: &[RunResult]) -> String {
     let mut s = String::from(
@@ -672,6 +723,46 @@ pub fn markdown(results: &[RunResult], command: &str, calibration: &str, default
             100.0 * dh,
             100.0 * kh
         ));
+    }
+    // What each predictor cancels of the error the 5g link adds.
+    let predictors: Vec<&String> = keys
+        .iter()
+        .filter(|(v, l, p)| *v == Variant::Calibrated && l == "5g" && p != "hold")
+        .map(|(_, _, p)| p)
+        .collect();
+    if !predictors.is_empty() && link_error_cancelled(results, "5g", predictors[0], None).is_some() {
+        md.push_str(
+            "\n## What prediction cancels of the error the link adds\n\n\
+             Each 5g run is paired with the same operator's, object's and axis's runs on the ideal link with \
+             hold (no delay, no prediction) and on 5g with hold; the share is `1 − Σ(e − e_ideal) / \
+             Σ(e_hold − e_ideal)` over the pairs that kept their object, e the mean square error at zero \
+             lag (the RMS squared, in which independent errors add). Against the operator's truth and \
+             against the estimated intent θ (which leaves the estimator's own error out). Above 100 %: the \
+             prediction also cancels some of the robot's own response lag, which the ideal link with hold \
+             keeps.\n\n| predictor | operator | pairs | share cancelled (vs the operator) | share cancelled (vs θ) |\n|---|---|---|---|---|\n",
+        );
+        for pred in &predictors {
+            let mut rows: Vec<Option<String>> = vec![None];
+            if *pred == default_predictor {
+                let mut names: Vec<String> = Vec::new();
+                for r in results.iter().filter(|r| r.spec.variant == Variant::Calibrated) {
+                    if !names.contains(&r.spec.operator.name) {
+                        names.push(r.spec.operator.name.clone());
+                    }
+                }
+                rows.extend(names.into_iter().map(Some));
+            }
+            for who in rows {
+                if let Some((n, share, share_theta)) = link_error_cancelled(results, "5g", pred, who.as_deref()) {
+                    md.push_str(&format!(
+                        "| {pred} | {} | {n} | {:.0} % | {:.0} % |\n",
+                        who.as_deref().unwrap_or("every operator"),
+                        100.0 * share,
+                        100.0 * share_theta
+                    ));
+                }
+            }
+        }
     }
     // Per axis and object on the 5g link, default predictor, both estimators.
     for variant in [Variant::Calibrated, Variant::Paper] {
@@ -1105,5 +1196,60 @@ mod tests {
         let a = run_seed("fast#77", "O1", Axis::X);
         assert_eq!(a, run_seed("fast#77", "O1", Axis::X));
         assert!(full.iter().all(|s| s.seed != a));
+    }
+
+    /// Runs whose errors are set by hand: on the ideal link with hold 3 %,
+    /// on 5g with hold 5 %, with the predictor 4 % (one operator) and 3 %
+    /// (the other). The link adds 0.05² − 0.03² of mean square; the
+    /// predictor leaves 0.04² − 0.03² of it (1 − 7/16 cancelled) and none.
+    /// A dropped run leaves its pair out; without the ideal link's runs
+    /// there is nothing to pair with.
+    #[test]
+    fn the_share_of_the_links_error_cancelled_is_the_analytic_one() {
+        let ops = operators();
+        let (a, b) = (&ops[0], &ops[1]);
+        let objects = [OBJECTS[0]];
+        let specs = grid(&[a.clone(), b.clone()], &objects, &["ideal", "5g"], &["hold", "cnn"], "cnn", &[], 1.0);
+        let result = |spec: &RunSpec| {
+            let rms = match (spec.link.as_str(), spec.predictor.as_str()) {
+                ("ideal", _) => 0.03,
+                ("5g", "hold") => 0.05,
+                _ if spec.operator.name == a.name => 0.04,
+                _ => 0.03,
+            };
+            RunResult {
+                spec: spec.clone(),
+                gain: 1.0,
+                lag_ms: 0.0,
+                rms_share: rms,
+                rms_vs_intent_share: 0.5 * rms,
+                p99_rad: 0.0,
+                leak_share: 0.0,
+                range_rad: 0.3,
+                dropped: false,
+                lookahead: 0,
+                intent_gain: 1.0,
+                intent_leak: 0.0,
+                intent_lag_ms: 0.0,
+                trace: Trace::default(),
+            }
+        };
+        let mut results: Vec<RunResult> = specs.iter().map(result).collect();
+        let share_a = 1.0 - (0.04f64.powi(2) - 0.03f64.powi(2)) / (0.05f64.powi(2) - 0.03f64.powi(2));
+        let (n, share, share_theta) = link_error_cancelled(&results, "5g", "cnn", Some(&a.name)).unwrap();
+        assert_eq!(n, 3);
+        assert!((share - share_a).abs() < 1e-12 && (share_theta - share_a).abs() < 1e-12, "{share} {share_theta}");
+        let (_, share, _) = link_error_cancelled(&results, "5g", "cnn", Some(&b.name)).unwrap();
+        assert!((share - 1.0).abs() < 1e-12, "{share}");
+        // Every operator: the sums, not the mean of the shares.
+        let both = 1.0 - 3.0 * (0.04f64.powi(2) - 0.03f64.powi(2)) / (6.0 * (0.05f64.powi(2) - 0.03f64.powi(2)));
+        let (n, share, _) = link_error_cancelled(&results, "5g", "cnn", None).unwrap();
+        assert_eq!(n, 6);
+        assert!((share - both).abs() < 1e-12, "{share} against {both}");
+        let i = results.iter().position(|r| r.spec.operator.name == a.name && r.spec.link == "ideal").unwrap();
+        results[i].dropped = true;
+        assert_eq!(link_error_cancelled(&results, "5g", "cnn", Some(&a.name)).unwrap().0, 2);
+        results.retain(|r| r.spec.link != "ideal");
+        assert!(link_error_cancelled(&results, "5g", "cnn", None).is_none());
     }
 }

@@ -55,7 +55,10 @@ pub(super) fn axes_to_fit<'a>(values: impl Iterator<Item = &'a Vector3<f64>>, mi
 /// Samples (goal and object rotation vectors, at the hand-state rate) are
 /// kept for `window_ns`; every `refit_ns`, once they span half of it (over
 /// a shorter span a goal is nearly a ramp, whose lag cannot be told from an
-/// offset), for each axis whose goal moved
+/// offset; an axis's first fit, taken whole, waits for all of it: on
+/// MuJoCo, half a window of an object settling into its grasp while the
+/// goal began to turn read 191 ms about x, and the goal was taken 211 ms
+/// ahead until later fits had halved it away), for each axis whose goal moved
 /// enough in the window to tell lags apart (at least `min_motion`, and a
 /// quarter of the most any axis moved), the lag from 0 to `max_lag_ns`
 /// (to 1 ms, coarse to fine; the goal linearly interpolated) with the
@@ -157,12 +160,14 @@ impl ResponseLag {
         }
         self.samples.push_back((t_ns, goal, object));
         // Over a short span a goal is nearly a ramp, and a ramp's lag cannot
-        // be told from an offset: fit once half the window is there.
+        // be told from an offset: fit once half the window is there, and an
+        // axis's first fit, which is taken whole, once all of it is.
         let span = t_ns - self.samples.front().map_or(t_ns, |s| s.0);
         if t_ns >= self.last_fit_ns + self.refit_ns && 2 * span >= self.window_ns {
             self.last_fit_ns = t_ns;
             let moving = axes_to_fit(self.samples.iter().map(|s| &s.1), self.min_motion);
-            for a in (0..3).filter(|&a| moving[a]) {
+            let (full, fitted) = (span >= self.window_ns, self.fits);
+            for a in (0..3).filter(|&a| moving[a] && (full || fitted[a] > 0)) {
                 if let Some(l) = self.fit(a) {
                     self.lag_ns[a] = if self.fits[a] == 0 { l } else { 0.5 * (self.lag_ns[a] + l) };
                     self.fits[a] += 1;
@@ -363,5 +368,32 @@ mod tests {
             r.push(1_000_000_000 + k * 10_000_000, Vector3::new(x(t), 0.0, 0.0), Vector3::new(x(t - 0.35), 0.0, 0.0));
         }
         assert_eq!((r.fits(), r.lag_ns()), (0, 20e6));
+    }
+
+    /// The object settles into its grasp (slipping back 15 mrad/s) while
+    /// the goal starts to turn slowly, then follows the goal's turns 30 ms
+    /// late. Half a window of the settling alone reads a lag near 170 ms
+    /// (the slip, fitted as a slowly accelerating goal seen late); the
+    /// first fit waits for a whole window, and every estimate from it on
+    /// is within 5 ms of 30 ms.
+    #[test]
+    fn the_first_fit_waits_for_a_whole_window() {
+        let mut r = ResponseLag::new(20e6);
+        let start = 0.95;
+        let goal = |t: f64| {
+            let z = if t < start { 0.05 * t * t } else { 0.05 * start * start + 0.2 * (2.5 * (t - start)).sin() };
+            Vector3::new(0.0, 0.0, z)
+        };
+        let mut estimates = Vec::new();
+        for k in 0..400u64 {
+            let t = k as f64 * 0.01;
+            let slip = -0.015 * t.min(start);
+            r.push(1_000_000_000 + k * 10_000_000, goal(t), goal(t - 0.030) + Vector3::new(0.0, 0.0, slip));
+            if r.fits() > estimates.len() as u64 {
+                estimates.push(r.axis_lag_ns().z * 1e-6);
+            }
+        }
+        assert!(estimates.len() > 3, "{estimates:?}");
+        assert!(estimates.iter().all(|l| (l - 30.0).abs() < 5.0), "{estimates:?}");
     }
 }
