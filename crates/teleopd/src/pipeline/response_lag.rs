@@ -166,7 +166,10 @@ impl ResponseLag {
         if t_ns >= self.last_fit_ns + self.refit_ns && 2 * span >= self.window_ns {
             self.last_fit_ns = t_ns;
             let moving = axes_to_fit(self.samples.iter().map(|s| &s.1), self.min_motion);
-            let (full, fitted) = (span >= self.window_ns, self.fits);
+            // Full: the whole window, or as much of it as the samples hold
+            // (at a state rate past 256 Hz they hold less than 2 s).
+            let full = span >= self.window_ns || self.samples.len() == self.samples.capacity();
+            let fitted = self.fits;
             for a in (0..3).filter(|&a| moving[a] && (full || fitted[a] > 0)) {
                 if let Some(l) = self.fit(a) {
                     self.lag_ns[a] = if self.fits[a] == 0 { l } else { 0.5 * (self.lag_ns[a] + l) };
@@ -395,5 +398,18 @@ mod tests {
         }
         assert!(estimates.len() > 3, "{estimates:?}");
         assert!(estimates.iter().all(|l| (l - 30.0).abs() < 5.0), "{estimates:?}");
+    }
+
+    /// At a 500 Hz state rate the samples hold about 1 s, less than the
+    /// window: that much counts as whole for the first fit.
+    #[test]
+    fn a_state_rate_past_the_samples_room_still_fits() {
+        let mut r = ResponseLag::new(20e6);
+        let goal = |t: f64| Vector3::new(0.3 * (2.0 * t).sin(), 0.0, 0.0);
+        for k in 0..2000u64 {
+            let t = k as f64 * 0.002;
+            r.push(1_000_000_000 + k * 2_000_000, goal(t), goal(t - 0.030));
+        }
+        assert!(r.fits() > 0 && (r.axis_lag_ns().x - 30e6).abs() < 2e6, "{} fits, {}", r.fits(), r.axis_lag_ns());
     }
 }
