@@ -91,6 +91,32 @@ impl OperatorProfile {
         Self::named().into_iter().find(|p| p.name == name)
     }
 
+    /// A profile by name as configurations and command lines give it: a
+    /// named one (`fast`), or a personalised one (`fast#77`:
+    /// [`OperatorProfile::personalised`] with seed 77 and the dataset's
+    /// spread, [`crate::DatasetSpec::spread`], so `hesitant#2034` is the
+    /// dataset's operator of that seed). Any seed is allowed, which makes
+    /// operators outside every dataset reproducible. The error says what is
+    /// wrong and lists the named profiles.
+    pub fn resolve(name: &str) -> Result<OperatorProfile, String> {
+        let known = || Self::named().into_iter().map(|p| p.name).collect::<Vec<_>>().join(", ");
+        let (base, seed) = match name.split_once('#') {
+            Some((base, seed)) => {
+                let seed = seed.parse::<u64>().map_err(|e| {
+                    format!("operator {name:?}: the part after '#' must be a seed (an unsigned integer): {e}")
+                })?;
+                (base, Some(seed))
+            }
+            None => (name, None),
+        };
+        let profile = Self::by_name(base)
+            .ok_or_else(|| format!("operator {name:?}: unknown profile {base:?}, expected one of {}", known()))?;
+        Ok(match seed {
+            Some(seed) => profile.personalised(seed, crate::DatasetSpec::default().spread),
+            None => profile,
+        })
+    }
+
     /// The same profile with an individual's variation: speed, amplitude,
     /// pauses, onset and tremor scaled by up to ±`spread` (e.g. 0.15),
     /// deterministic in `seed`. The name gets a `#seed` suffix.

@@ -388,7 +388,14 @@ mod tests {
                 "[master]\nlookahead = -1",
                 "config/x.toml: master.lookahead: invalid value: integer `-1`, expected \"auto\" or a number of samples >= 0",
             ),
-            ("[master]\noperator = \"nobody\"", "config/x.toml: master.operator: unknown operator profile \"nobody\""),
+            (
+                "[master]\noperator = \"nobody\"",
+                "config/x.toml: master.operator: operator \"nobody\": unknown profile \"nobody\", expected one of steady,",
+            ),
+            (
+                "[master]\noperator = \"fast#x\"",
+                "config/x.toml: master.operator: operator \"fast#x\": the part after '#' must be a seed",
+            ),
             (
                 "[master]\ntasks = [{ axis = \"w\", shape = \"cube\", size_m = 0.05, duration_s = 8.0 }]",
                 "config/x.toml: master.tasks.axis: unknown variant `w`",

@@ -97,27 +97,9 @@ pub fn operators() -> Vec<OperatorProfile> {
 }
 
 /// An operator by name: a named profile (`fast`), or a personalised one
-/// (`fast#77`: [`OperatorProfile::personalised`] with seed 77 and the
-/// dataset's spread, so `hesitant#2034` is the dataset's test operator).
-/// Any seed is allowed, which makes operators outside the grid (and every
-/// dataset) reproducible from the command line.
+/// (`fast#77`; [`OperatorProfile::resolve`]).
 pub fn operator_by_name(name: &str) -> Result<OperatorProfile> {
-    let known = || OperatorProfile::named().into_iter().map(|p| p.name).collect::<Vec<_>>().join(", ");
-    let (base, seed) = match name.split_once('#') {
-        Some((base, seed)) => {
-            let seed = seed.parse::<u64>().map_err(|e| {
-                anyhow!("operator {name:?}: the part after '#' must be a seed (an unsigned integer): {e}")
-            })?;
-            (base, Some(seed))
-        }
-        None => (name, None),
-    };
-    let profile = OperatorProfile::by_name(base)
-        .ok_or_else(|| anyhow!("operator {name:?}: unknown profile {base:?}, expected one of {}", known()))?;
-    Ok(match seed {
-        Some(seed) => profile.personalised(seed, DatasetSpec::default().spread),
-        None => profile,
-    })
+    OperatorProfile::resolve(name).map_err(|e| anyhow!(e))
 }
 
 /// The seed of one run: from the operator's and the object's places in the

@@ -94,8 +94,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 let mut glove = teleopd::bridge::RosGlove::open(&config)?;
                 teleopd::calibrate::live(&config, &operator, &mut glove, &routine, |line| eprintln!("{line}"))?
             } else {
-                let profile = telehand_glove::OperatorProfile::by_name(&operator)
-                    .with_context(|| format!("--operator {operator:?} is not a synthetic operator profile"))?;
+                let profile = telehand_glove::OperatorProfile::resolve(&operator)
+                    .map_err(|e| anyhow::anyhow!("--operator: {e}"))?;
                 let shape = match shape.as_str() {
                     "cube" => telehand_glove::Shape::Cube,
                     "cylinder" => telehand_glove::Shape::Cylinder,

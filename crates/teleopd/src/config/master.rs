@@ -155,7 +155,9 @@ pub enum GloveSourceKind {
 pub struct MasterConfig {
     /// Glove rate (Hz).
     pub glove_rate_hz: f64,
-    /// Operator profile name.
+    /// The synthetic operator's profile: a named one ("steady", "fast",
+    /// ...) or a personalised one ("fast#77", that profile varied by seed
+    /// 77 as the dataset's operators are; `OperatorProfile::resolve`).
     pub operator: String,
     /// The synthetic operator's motion family: "move-and-wait" (the
     /// profile's own moves and waits), "sines" or "via-points"
@@ -308,13 +310,8 @@ impl MasterConfig {
     /// name the key (`master.…`).
     pub fn validate(&self) -> Result<()> {
         check::positive("master.glove_rate_hz", self.glove_rate_hz)?;
-        if telehand_glove::OperatorProfile::by_name(&self.operator).is_none() {
-            let names: Vec<String> = telehand_glove::OperatorProfile::named().into_iter().map(|p| p.name).collect();
-            bail!(
-                "master.operator: unknown operator profile {:?}, expected one of {}",
-                self.operator,
-                names.join(", ")
-            );
+        if let Err(e) = telehand_glove::OperatorProfile::resolve(&self.operator) {
+            bail!("master.operator: {e}");
         }
         if self.tasks.is_empty() {
             bail!("master.tasks: must hold at least one task, got []");

@@ -130,8 +130,7 @@ impl MasterStage {
     fn start_task(&mut self, now: u64) -> Result<()> {
         let tasks = &self.config.tasks;
         let t: &TaskConfig = &tasks[self.task_index % tasks.len()];
-        let profile = OperatorProfile::by_name(&self.config.operator)
-            .with_context(|| format!("operator {}", self.config.operator))?;
+        let profile = OperatorProfile::resolve(&self.config.operator).map_err(|e| anyhow::anyhow!(e))?;
         let mut spec = TaskSpec::new(t.axis)
             .with_duration(t.duration_s)
             .with_rate(self.config.glove_rate_hz)
@@ -503,6 +502,32 @@ mod tests {
         };
         let (waits, via) = (still(MotionModel::MoveAndWait), still(MotionModel::ViaPoints));
         assert!(waits > 0.2 && via < 0.5 * waits, "still {waits:.2} of move-and-wait, {via:.2} of via-points");
+    }
+
+    /// `master.operator = "fast#77"` runs the personalised operator (the
+    /// fast profile varied by seed 77): its motion is its own, not the fast
+    /// profile's, and the same on every run.
+    #[test]
+    fn a_personalised_operator_drives_the_master() {
+        let truths = |operator: &str| {
+            let mut config = Config::default().master;
+            config.operator = operator.into();
+            config.validate().unwrap();
+            let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
+            let (mut truth, mut now) = (Vec::new(), 1_000_000_000u64);
+            while truth.len() < 600 {
+                if let Some((glove, _)) = master.tick(now).unwrap() {
+                    truth.push(glove.truth_rotation);
+                }
+                now += 10_000_000;
+            }
+            truth
+        };
+        let (fast, personal) = (truths("fast"), truths("fast#77"));
+        assert_eq!(personal, truths("fast#77"), "deterministic");
+        let apart =
+            fast.iter().zip(&personal).map(|(a, b)| (a[0] - b[0]).abs().max((a[2] - b[2]).abs())).fold(0.0, f64::max);
+        assert!(apart > 0.05, "fast#77 moved as fast does ({apart:.3} rad apart at most)");
     }
 
     /// Every prediction is scored when the sample it was for arrives, also
