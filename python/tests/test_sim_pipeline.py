@@ -256,6 +256,16 @@ def test_the_operators_motion_reaches_the_daemon_and_a_bad_one_names_the_layer()
         th.daemon_config([base, ("telehand.sim.pipeline", bad)])
 
 
+def test_a_personalised_operator_reaches_the_daemon_and_a_bad_seed_names_the_layer():
+    # `profile="fast#77"`: the fast profile varied by seed 77, as `teleopd eval --operators` takes it.
+    layer = pipeline_config("cube", 0.05, "z", 1.0, "hold", "5g", 4, "fast#77", 0)
+    base = (str(MUJOCO_CONFIG), MUJOCO_CONFIG.read_text())
+    assert th.daemon_config([base, ("telehand.sim.pipeline", layer)])["master"]["operator"] == "fast#77"
+    bad = layer.replace('"fast#77"', '"fast#seven"')
+    with pytest.raises(th.StageError, match="telehand.sim.pipeline.*master.operator.*seed"):
+        th.daemon_config([base, ("telehand.sim.pipeline", bad)])
+
+
 def test_the_operator_summary_tells_runs_without_a_hold_and_the_estimates_misses():
     from telehand.sim.fidelity import summarise
 
