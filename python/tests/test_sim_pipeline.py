@@ -128,13 +128,13 @@ def test_the_60_mm_cylinder_stays_in_the_grasp_about_y():
 def test_the_45_mm_cube_keeps_up_about_z():
     # About z a cube realises about 0.6 of each command, which slip
     # compensation divides by. With the speed cap on the divided command
-    # (slip_speed_headroom = 1) it turns at no more than 0.6 of the cap,
-    # 1.2 rad/s, and trails the steady operator by 23 ms over this run
-    # after its first second (the shift that best aligns it with the
-    # operator's true rotation, found here by brute force; 15 ms before
-    # the robot's lag was first fitted over a whole window); capped before
-    # the division, with the fingers allowed 1.5 times the cap, by 10 ms
-    # (under 8 ms before): within the 15 ms.
+    # (slip_speed_headroom = 1) it turns at no more than 1.4 rad/s (the
+    # 99th percentile of its rate over 50 ms on this run), short of the
+    # 2 rad/s cap, and trails the operator's turns as it catches up. Capped
+    # before the division, with the fingers allowed 1.5 times the cap, it
+    # turns at up to 1.85 rad/s and trails the operator's true rotation by
+    # at most the 15 ms after its first second (the shift that best
+    # aligns them, found here by brute force; -1 ms here).
     from telehand.sim.fidelity import run_seed
     from telehand.sim.objects import OBJECTS
 
@@ -148,6 +148,9 @@ def test_the_45_mm_cube_keeps_up_about_z():
     lag = shifts[int(np.argmin(rms))]
     assert np.ptp(truth) > 0.3, "the operator hardly turned"
     assert lag <= 0.015, f"the cube trails the operator by {1000 * lag:.0f} ms"
+    k = 5  # 50 ms
+    rate = np.abs(obj[k:] - obj[:-k]) / (t[k:] - t[:-k])
+    assert np.percentile(rate, 99) > 1.6, f"the cube turned at {np.percentile(rate, 99):.2f} rad/s at most (p99)"
 
 
 def test_deterministic_and_prediction_beats_holding():
