@@ -526,7 +526,7 @@ mod tests {
         let (fast, personal) = (truths("fast"), truths("fast#77"));
         assert_eq!(personal, truths("fast#77"), "deterministic");
         let apart =
-            fast.iter().zip(&personal).map(|(a, b)| (a[0] - b[0]).abs().max((a[2] - b[2]).abs())).fold(0.0, f64::max);
+            fast.iter().zip(&personal).flat_map(|(a, b)| (0..3).map(|i| (a[i] - b[i]).abs())).fold(0.0, f64::max);
         assert!(apart > 0.05, "fast#77 moved as fast does ({apart:.3} rad apart at most)");
     }
 
