@@ -62,7 +62,14 @@ pub fn spec_of(service: &str) -> StreamSpec {
 pub fn setup_iceoryx2(namespace: &str) -> Result<PathBuf> {
     let dir = std::env::temp_dir().join("telehand");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let path = dir.join(format!("iceoryx2-{}.toml", std::process::id()));
+    // One file per call: threads of one process (a test binary's tests)
+    // set up at once, and one thread's write or removal under another's
+    // first read tore it (CI: "UnableToDeserializeContents" in
+    // tests/wake.rs on a loaded machine). Only a process's first setup
+    // reads the file, so no test here can provoke the race.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = dir.join(format!("iceoryx2-{}-{call}.toml", std::process::id()));
     let text = ICEORYX2_CONFIG.replace("prefix = \"telehand_\"", &format!("prefix = \"telehand_{namespace}\""));
     std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
     let file = iceoryx2::prelude::FilePath::new(path.to_string_lossy().as_bytes())
