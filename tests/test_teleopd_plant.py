@@ -195,7 +195,10 @@ def test_safe_start_ramps_from_the_measured_pose(tmp_path, teleopd):
         assert np.allclose(q, q0 + implied * gap, atol=1e-9), f"not one blend on every joint at t = {t:.3f} s"
         assert w(t - 0.0035) - 1e-9 <= implied <= w(t + 0.0025) + 1e-9, (t, implied, w(t - 0.0035), w(t + 0.0025))
         checked += 1
-    assert checked > 250, checked
+    # Commands go out at a third of 1 kHz: most of the ramp's (and of the
+    # 0.1 s after it) are checked, whatever slave.start_ramp_s the
+    # configuration sets (config/teleopd-mujoco.toml: 0.25 s).
+    assert checked > 0.65 * (ramp_s + 0.1) * 1000 / 3, (checked, ramp_s)
     last = np.array(active[-1]["q_des"])
     assert np.abs(last - q_ref).max() < 1e-9, "the reference ends at the grasp"
     assert "Safe start" not in report
