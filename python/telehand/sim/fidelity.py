@@ -178,20 +178,22 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--objects", default="all", help="comma-separated keys or 'all'")
     ap.add_argument("--others", default="", help="other operator profiles for the summary (comma-separated, 'all')")
     args = ap.parse_args(argv)
-    try:  # the daemon knows the families
-        th.daemon_config([("--motion", f"[master]\nmotion = {json.dumps(args.motion)}")])
-    except th.StageError as e:
-        ap.error(str(e))
+    def daemon_accepts(flag: str, key: str, value: str) -> None:
+        # The daemon's own check of master.<key> (the motion families; named
+        # or personalised operators such as fast#77), not a copy of its list.
+        try:
+            th.daemon_config([(flag, f"[master]\n{key} = {json.dumps(value)}")])
+        except th.StageError as e:
+            ap.error(str(e))
+
+    daemon_accepts("--motion", "motion", args.motion)
     if args.out is None:
         args.out = "docs/fidelity-mujoco.md" if args.motion == "move-and-wait" else f"docs/fidelity-mujoco-{args.motion}.md"
     known = th.operator_profiles()
-    if args.profile not in known:
-        ap.error(f"--profile: unknown {args.profile} (the profiles are {', '.join(known)})")
     others = [p for p in known if p != args.profile] if args.others == "all" else [
         p for p in args.others.split(",") if p]
-    bad = [p for p in others if p not in known]
-    if bad:
-        ap.error(f"--others: unknown {', '.join(bad)} (the profiles are {', '.join(known)})")
+    for p in [args.profile, *others]:
+        daemon_accepts("--profile" if p == args.profile else "--others", "operator", p)
     keys = [o.key for o in OBJECTS]
     objs = keys if args.objects == "all" else args.objects.split(",")
     unknown = [k for k in objs if k not in keys]
@@ -202,9 +204,9 @@ def main(argv: list[str] | None = None) -> None:
     summaries = [(p, summarise(run_profile(objs, keys, args, p))) for p in others]
     took = time.time() - started
     mine = summarise(rows)
-    # The command line as given: --out, the link, predictor and motion where
+    # The command line as given: --out, the profile, link, predictor and motion where
     # not the defaults, --others.
-    flags = "".join(f" --{k} {getattr(args, k)}" for k in ("link", "predictor", "motion")
+    flags = "".join(f" --{k} {getattr(args, k)}" for k in ("profile", "link", "predictor", "motion")
                     if getattr(args, k) != ap.get_default(k))
     settings = _settings(args.predictor)
     flags += f" --others {args.others}" if others else ""
