@@ -19,7 +19,7 @@ mod resource;
 mod run;
 mod slave;
 
-pub use master::{GloveSourceKind, Lookahead, MasterConfig, PredictorKind, TaskConfig};
+pub use master::{GloveSourceKind, Lookahead, MasterConfig, PredictorKind, RateFit, TaskConfig};
 pub use resource::{EMBEDDED, FOXGLOVE_LAYOUT_NAME, HAND_URDF_NAME, Resource};
 pub use run::{PlantProcessConfig, RunConfig, Stage};
 pub use slave::{ClockKind, FeedForwardRate, GraspKind, PlantKind, SlaveConfig};
@@ -328,6 +328,10 @@ mod tests {
                 "config/x.toml: slave.lag_trim_window_ms: must be at least 500 ms, got 250",
             ),
             ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
+            (
+                "[master]\nrate_fit = \"cubic\"",
+                "config/x.toml: master.rate_fit: unknown variant `cubic`, expected `linear` or `quadratic`",
+            ),
             ("[master]\njitter_cutoff_hz = -1.0", "config/x.toml: master.jitter_cutoff_hz: must be >= 0, got -1"),
             (
                 "[master]\njitter_speed_cutoff_hz = 0.0",

@@ -136,6 +136,21 @@ impl<'de> Deserialize<'de> for Lookahead {
     }
 }
 
+/// `master.rate_fit`: the curve fitted to θ over `master.rate_window_ms`
+/// whose slope at the newest sample is the intent's ω.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum RateFit {
+    /// A line: its slope is the rate at the window's centre, half the
+    /// window behind the sample.
+    Linear,
+    /// A parabola, its slope taken at the newest sample: no lag on a turn
+    /// that speeds up or slows down at a steady rate, at the cost of more
+    /// of the encoders' noise for the same window.
+    #[default]
+    Quadratic,
+}
+
 /// `master.glove_source`.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -185,10 +200,16 @@ pub struct MasterConfig {
     pub response_lag_ms: f64,
     /// The goal's angular velocity sent with each intent (`Intent::omega`,
     /// which the slave feeds forward without a predicted trajectory) is the
-    /// least-squares slope of θ over this window (ms): the per-sample ω is
-    /// the encoders' noise differentiated.
+    /// slope at the newest sample of a least-squares fit (`rate_fit`) to θ
+    /// over this window (ms): the per-sample ω is the encoders' noise
+    /// differentiated.
     #[serde(default = "default_rate_window_ms")]
     pub rate_window_ms: f64,
+    /// The curve fitted over `rate_window_ms`: "quadratic" (its slope at the
+    /// newest sample) or "linear" (its slope, the rate half the window
+    /// back).
+    #[serde(default)]
+    pub rate_fit: RateFit,
     /// Cap on the lookahead (samples).
     pub max_lookahead: usize,
     /// The encoders' jitter filter (`telehand_intent::JitterFilter`): its
@@ -248,7 +269,7 @@ fn default_jitter_speed_cutoff_hz() -> f64 {
 }
 
 fn default_rate_window_ms() -> f64 {
-    60.0
+    100.0
 }
 
 impl MasterConfig {

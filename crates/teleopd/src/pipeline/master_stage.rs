@@ -12,7 +12,7 @@ use telehand_msgs::{GloveSample, HandState, INTENT_HORIZON, Intent};
 use telehand_predictor::{AxisPredictors, ConstantVelocity, Hold, IntentPredictor, Kalman, KalmanConfig};
 
 use crate::clock::Window;
-use crate::config::{Lookahead, MasterConfig, PredictorKind, Resource, TaskConfig};
+use crate::config::{Lookahead, MasterConfig, PredictorKind, RateFit, Resource, TaskConfig};
 
 /// Where glove samples come from.
 pub enum GloveInput {
@@ -299,25 +299,38 @@ impl MasterStage {
         Some(a + (b - a) * frac)
     }
 
-    /// The goal's angular velocity at `now_ns` (rad/s): the least-squares
-    /// slope of θ over the samples of the last `master.rate_window_ms`
-    /// (zero until two are there). One line per axis through the window's
-    /// points; its slope is the rate at the window's centre.
+    /// The goal's angular velocity at `now_ns` (rad/s): the slope at
+    /// `now_ns` of the least-squares fit (`master.rate_fit`) to θ over the
+    /// samples of the last `master.rate_window_ms`, per axis. A line's slope
+    /// is the rate at the window's centre, half the window back; a
+    /// parabola's, taken at the newest sample, is the rate there (a line
+    /// with fewer than three samples; zero until two are there).
     fn windowed_rate(&self, now_ns: u64) -> Vector3<f64> {
         let from = now_ns.saturating_sub((self.config.rate_window_ms * 1e6) as u64);
         let window = self.history.iter().rev().take_while(|(t, _)| *t >= from);
-        let (mut n, mut st, mut stt) = (0.0, 0.0, 0.0);
-        let (mut sy, mut sty) = (Vector3::zeros(), Vector3::zeros());
+        // Sums of t^k (k = 0..4) and of θ t^k (k = 0..2), t in s before now.
+        let (mut s, mut sy) = ([0.0f64; 5], [Vector3::zeros(); 3]);
         for (t, theta) in window {
             let t = (*t as f64 - now_ns as f64) * 1e-9;
-            n += 1.0;
-            st += t;
-            stt += t * t;
-            sy += theta;
-            sty += theta * t;
+            let mut p = 1.0;
+            for k in 0..5 {
+                s[k] += p;
+                if k < 3 {
+                    sy[k] += theta * p;
+                }
+                p *= t;
+            }
         }
-        let d = n * stt - st * st;
-        if n < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sty * n - sy * st) / d }
+        if s[0] >= 3.0 && self.config.rate_fit == RateFit::Quadratic {
+            let normal = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
+            if let Some(inv) = normal.try_inverse() {
+                // The slope at t = 0 is the fit's linear coefficient.
+                return (sy[0] * inv[(1, 0)] + sy[1] * inv[(1, 1)] + sy[2] * inv[(1, 2)])
+                    .map(|x| if x.is_finite() { x } else { 0.0 });
+            }
+        }
+        let d = s[0] * s[2] - s[1] * s[1];
+        if s[0] < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sy[1] * s[0] - sy[0] * s[1]) / d }
     }
 
     /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`
@@ -399,6 +412,39 @@ mod tests {
         let mut m2 = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
         m2.on_hand_state(&state_back(t0, 90_000_000), t0 + 46_000_000);
         assert_eq!(m2.choose_lookahead(), 2);
+    }
+
+    /// The intent's ω on a turn that speeds up at a steady rate, θ(t) =
+    /// θ0 + b t + c t²: the parabola's slope at the newest sample is the
+    /// analytic rate there, b + 2 c t; the line's is the rate half the
+    /// window back (exact on a parabola sampled evenly); with two samples
+    /// the fit is a line through them, with one there is no rate.
+    #[test]
+    fn the_intents_rate_is_the_slope_at_the_newest_sample() {
+        let (b, c) = (Vector3::new(0.8, -0.5, 0.0), Vector3::new(3.0, 0.0, 2.0));
+        let theta = |t: f64| Vector3::new(0.1, 0.0, -0.2) + b * t + c * t * t;
+        let rate = |fit: RateFit, samples: usize| {
+            let mut config = Config::default().master;
+            assert_eq!((config.rate_fit, config.rate_window_ms), (RateFit::Quadratic, 100.0));
+            (config.rate_fit, config.rate_window_ms) = (fit, 60.0);
+            let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
+            let stamp = |k: usize| 2_000_000_000 + k as u64 * 10_000_000;
+            for k in 0..samples {
+                master.history.push_back((stamp(k), theta(stamp(k) as f64 * 1e-9)));
+            }
+            master.windowed_rate(stamp(samples - 1))
+        };
+        let now = (2_000_000_000u64 + 19 * 10_000_000) as f64 * 1e-9;
+        let quadratic = rate(RateFit::Quadratic, 20);
+        assert!((quadratic - (b + 2.0 * c * now)).norm() < 1e-9, "{quadratic:?}");
+        // 60 ms back to now holds 7 samples: the line's slope is the rate 30 ms back.
+        let linear = rate(RateFit::Linear, 20);
+        assert!((linear - (b + 2.0 * c * (now - 0.03))).norm() < 1e-9, "{linear:?}");
+        assert!((quadratic - linear).norm() > 0.15, "the line trails by 0.03 s x 2c");
+        let now2 = (2_000_000_000u64 + 10_000_000) as f64 * 1e-9;
+        let two = rate(RateFit::Quadratic, 2);
+        assert!((two - (theta(now2) - theta(now2 - 0.01)) / 0.01).norm() < 1e-6, "{two:?}");
+        assert_eq!(rate(RateFit::Quadratic, 1), Vector3::zeros());
     }
 
     /// The lag (ms) of `sent` behind `truth` (both per glove sample, 10 ms
