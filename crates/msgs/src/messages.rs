@@ -122,8 +122,9 @@ pub struct Intent {
     /// 1 when `predicted` differs from `estimated` (a predictor ran).
     pub is_predicted: u32,
     /// The goal's angular velocity ω at the sample (rad/s, hand frame):
-    /// teleopd sends the least-squares slope of θ over its last
-    /// `master.rate_window_ms`, not the noisy per-sample rate.
+    /// teleopd sends the slope at the sample of a least-squares fit to θ
+    /// over its last `master.rate_window_ms` (`master.rate_fit`), not the
+    /// noisy per-sample rate.
     pub omega: [f64; 3],
     /// The predicted trajectory: `horizon[k - 1]` = θ̂(t + k · period) for
     /// k = 1 ..= `horizon_len` (rad); the rest is zero. The slave picks the

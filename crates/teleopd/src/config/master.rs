@@ -261,7 +261,7 @@ fn default_feedback_rate_hz() -> f64 {
 }
 
 fn default_feedback_hold_ms() -> f64 {
-    100.0
+    150.0
 }
 
 fn default_jitter_speed_cutoff_hz() -> f64 {
@@ -269,7 +269,7 @@ fn default_jitter_speed_cutoff_hz() -> f64 {
 }
 
 fn default_rate_window_ms() -> f64 {
-    100.0
+    150.0
 }
 
 impl MasterConfig {

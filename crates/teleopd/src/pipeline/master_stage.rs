@@ -425,7 +425,7 @@ mod tests {
         let theta = |t: f64| Vector3::new(0.1, 0.0, -0.2) + b * t + c * t * t;
         let rate = |fit: RateFit, samples: usize| {
             let mut config = Config::default().master;
-            assert_eq!((config.rate_fit, config.rate_window_ms), (RateFit::Quadratic, 100.0));
+            assert_eq!((config.rate_fit, config.rate_window_ms), (RateFit::Quadratic, 150.0));
             (config.rate_fit, config.rate_window_ms) = (fit, 60.0);
             let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
             let stamp = |k: usize| 2_000_000_000 + k as u64 * 10_000_000;
