@@ -123,8 +123,9 @@ pub struct Intent {
     pub is_predicted: u32,
     /// The goal's angular velocity ω at the sample (rad/s, hand frame):
     /// teleopd sends the slope at the sample of a least-squares fit to θ
-    /// over its last `master.rate_window_ms` (`master.rate_fit`), not the
-    /// noisy per-sample rate.
+    /// over its last `master.rate_window_ms` (`master.rate_fit`; a window
+    /// that grows with the noise up to `master.rate_window_max_ms`), not
+    /// the noisy per-sample rate.
     pub omega: [f64; 3],
     /// The predicted trajectory: `horizon[k - 1]` = θ̂(t + k · period) for
     /// k = 1 ..= `horizon_len` (rad); the rest is zero. The slave picks the

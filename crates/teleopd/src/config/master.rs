@@ -210,6 +210,17 @@ pub struct MasterConfig {
     /// back).
     #[serde(default)]
     pub rate_fit: RateFit,
+    /// With the parabola, the longest window the rate's fit may grow to
+    /// (ms): the intersection of confidence intervals picks, per axis and
+    /// sample, the longest window from `rate_window_ms` up whose slope
+    /// agrees with every shorter one's. At or below `rate_window_ms`: the
+    /// window is fixed.
+    #[serde(default = "default_rate_window_max_ms")]
+    pub rate_window_max_ms: f64,
+    /// The half-width of each window's interval, in standard errors of its
+    /// slope.
+    #[serde(default = "default_rate_ici_gamma")]
+    pub rate_ici_gamma: f64,
     /// Cap on the lookahead (samples).
     pub max_lookahead: usize,
     /// The encoders' jitter filter (`telehand_intent::JitterFilter`): its
@@ -266,6 +277,14 @@ fn default_feedback_hold_ms() -> f64 {
 
 fn default_jitter_speed_cutoff_hz() -> f64 {
     1.0
+}
+
+fn default_rate_window_max_ms() -> f64 {
+    250.0
+}
+
+fn default_rate_ici_gamma() -> f64 {
+    1.5
 }
 
 fn default_rate_window_ms() -> f64 {
@@ -352,6 +371,8 @@ impl MasterConfig {
         }
         check::non_negative("master.response_lag_ms", self.response_lag_ms)?;
         check::positive("master.rate_window_ms", self.rate_window_ms)?;
+        check::non_negative("master.rate_window_max_ms", self.rate_window_max_ms)?;
+        check::positive("master.rate_ici_gamma", self.rate_ici_gamma)?;
         check::non_negative("master.jitter_cutoff_hz", self.jitter_cutoff_hz)?;
         check::non_negative("master.jitter_speed_gain", self.jitter_speed_gain)?;
         check::positive("master.jitter_speed_cutoff_hz", self.jitter_speed_cutoff_hz)?;

@@ -304,8 +304,19 @@ impl MasterStage {
     /// samples of the last `master.rate_window_ms`, per axis. A line's slope
     /// is the rate at the window's centre, half the window back; a
     /// parabola's, taken at the newest sample, is the rate there (a line
-    /// with fewer than three samples; zero until two are there).
+    /// with fewer than three samples; zero until two are there). With
+    /// `master.rate_window_max_ms` above `rate_window_ms`, the parabola's
+    /// window adapts to the noise ([`Self::adaptive_rate`]).
     fn windowed_rate(&self, now_ns: u64) -> Vector3<f64> {
+        if self.config.rate_fit == RateFit::Quadratic && self.config.rate_window_max_ms > self.config.rate_window_ms {
+            self.adaptive_rate(now_ns)
+        } else {
+            self.fixed_rate(now_ns)
+        }
+    }
+
+    /// The slope at `now_ns` of the fit over `master.rate_window_ms` alone.
+    fn fixed_rate(&self, now_ns: u64) -> Vector3<f64> {
         let from = now_ns.saturating_sub((self.config.rate_window_ms * 1e6) as u64);
         let window = self.history.iter().rev().take_while(|(t, _)| *t >= from);
         // Sums of t^k (k = 0..4) and of θ t^k (k = 0..2), t in s before now.
@@ -331,6 +342,91 @@ impl MasterStage {
         }
         let d = s[0] * s[2] - s[1] * s[1];
         if s[0] < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sy[1] * s[0] - sy[0] * s[1]) / d }
+    }
+
+    /// The parabola's slope at `now_ns` over the window, per axis, that the
+    /// intersection of confidence intervals picks (Katkovnik's ICI rule):
+    /// over windows from `master.rate_window_ms` growing by a quarter up to
+    /// `master.rate_window_max_ms`, the longest whose slope's interval, ±
+    /// `master.rate_ici_gamma` standard errors, still meets every shorter
+    /// one's. The noise is the residual of the shortest window's fit. On a
+    /// still or steadily turning hand the fits agree and the long window
+    /// averages the encoders' noise away; where the turn bends within the
+    /// window they part, and the short one, which bends with it, is kept.
+    fn adaptive_rate(&self, now_ns: u64) -> Vector3<f64> {
+        let (min_ns, max_ns) = (self.config.rate_window_ms * 1e6, self.config.rate_window_max_ms * 1e6);
+        let mut windows = vec![min_ns];
+        while let Some(&w) = windows.last()
+            && w < max_ns
+        {
+            windows.push((w * 1.25).min(max_ns));
+        }
+        let Some(&(_, newest)) = self.history.back() else { return Vector3::zeros() };
+        // Per window: the slope, its variance per unit noise, the residual and the sample count.
+        let mut fits: Vec<(Vector3<f64>, f64, Vector3<f64>, f64)> = Vec::with_capacity(windows.len());
+        let (mut s, mut sy, mut syy) = ([0.0f64; 5], [Vector3::<f64>::zeros(); 3], Vector3::<f64>::zeros());
+        let fit = |s: &[f64; 5], sy: &[Vector3<f64>; 3], syy: &Vector3<f64>| {
+            if s[0] < 3.0 {
+                return None;
+            }
+            let inv = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]).try_inverse()?;
+            let beta = |k: usize| sy[0] * inv[(k, 0)] + sy[1] * inv[(k, 1)] + sy[2] * inv[(k, 2)];
+            let (b0, b1, b2) = (beta(0), beta(1), beta(2));
+            let rss = (syy - b0.component_mul(&sy[0]) - b1.component_mul(&sy[1]) - b2.component_mul(&sy[2])).map(|x| x.max(0.0));
+            (b1.iter().all(|x| x.is_finite()) && inv[(1, 1)].is_finite()).then_some((b1, inv[(1, 1)], rss, s[0]))
+        };
+        let mut next = 0;
+        for (t, theta) in self.history.iter().rev() {
+            let age = now_ns.saturating_sub(*t) as f64;
+            while next < windows.len() && age > windows[next] {
+                fits.push(fit(&s, &sy, &syy).unwrap_or_default());
+                next += 1;
+            }
+            if next == windows.len() {
+                break;
+            }
+            // θ less the newest sample: the residual's sums stay small.
+            let (t, y) = (-age * 1e-9, theta - newest);
+            let mut p = 1.0;
+            for k in 0..5 {
+                s[k] += p;
+                if k < 3 {
+                    sy[k] += y * p;
+                }
+                p *= t;
+            }
+            syy += y.component_mul(&y);
+        }
+        while next < windows.len() {
+            fits.push(fit(&s, &sy, &syy).unwrap_or_default());
+            next += 1;
+        }
+        let (slope0, _, rss0, n0) = fits[0];
+        if n0 < 3.0 {
+            // Fewer than three samples in the shortest window: the fixed fit's answer.
+            return self.fixed_rate(now_ns);
+        }
+        if n0 < 4.0 {
+            return slope0;
+        }
+        let gamma = self.config.rate_ici_gamma;
+        Vector3::from_fn(|a, _| {
+            let noise = rss0[a] / (n0 - 3.0);
+            let (mut lo, mut hi, mut chosen) = (f64::NEG_INFINITY, f64::INFINITY, slope0[a]);
+            for &(slope, var, _, n) in &fits {
+                if n < 3.0 {
+                    break;
+                }
+                let half = gamma * (noise * var).sqrt();
+                lo = lo.max(slope[a] - half);
+                hi = hi.min(slope[a] + half);
+                if lo > hi {
+                    break;
+                }
+                chosen = slope[a];
+            }
+            chosen
+        })
     }
 
     /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`
@@ -426,7 +522,8 @@ mod tests {
         let rate = |fit: RateFit, samples: usize| {
             let mut config = Config::default().master;
             assert_eq!((config.rate_fit, config.rate_window_ms), (RateFit::Quadratic, 150.0));
-            (config.rate_fit, config.rate_window_ms) = (fit, 60.0);
+            // The fixed window (the adaptive one: the next test).
+            (config.rate_fit, config.rate_window_ms, config.rate_window_max_ms) = (fit, 60.0, 0.0);
             let mut master = MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap();
             let stamp = |k: usize| 2_000_000_000 + k as u64 * 10_000_000;
             for k in 0..samples {
@@ -445,6 +542,97 @@ mod tests {
         let two = rate(RateFit::Quadratic, 2);
         assert!((two - (theta(now2) - theta(now2 - 0.01)) / 0.01).norm() < 1e-6, "{two:?}");
         assert_eq!(rate(RateFit::Quadratic, 1), Vector3::zeros());
+    }
+
+    /// The adaptive window against analytic rates: exact on a parabola
+    /// (every window agrees), the short window's answer just after a turn
+    /// stops (the long ones still hold the turn), and on a steady turn
+    /// under white noise the rate's error is the long window's, well under
+    /// the short one's.
+    #[test]
+    fn the_rates_window_grows_with_the_noise_and_shrinks_at_a_bend() {
+        let master = |max_ms: f64| {
+            let mut config = Config::default().master;
+            (config.rate_window_ms, config.rate_window_max_ms, config.rate_ici_gamma) = (100.0, max_ms, 2.0);
+            MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap()
+        };
+        let stamp = |k: usize| 2_000_000_000 + k as u64 * 10_000_000;
+        let feed = |m: &mut MasterStage, theta: &dyn Fn(f64) -> Vector3<f64>, noise: &mut dyn FnMut() -> f64, k: usize| {
+            if m.history.len() == m.history.capacity() {
+                m.history.pop_front();
+            }
+            let t = stamp(k);
+            let e = Vector3::new(noise(), noise(), noise());
+            m.history.push_back((t, theta(t as f64 * 1e-9) + e));
+            m.windowed_rate(t)
+        };
+        // A parabola: every window's fit is exact.
+        let (b, c) = (Vector3::new(0.8, -0.5, 0.0), Vector3::new(3.0, 0.0, 2.0));
+        let parabola = |t: f64| b * t + c * t * t;
+        let mut m = master(300.0);
+        let mut rate = Vector3::zeros();
+        for k in 0..40 {
+            rate = feed(&mut m, &parabola, &mut || 0.0, k);
+        }
+        let now = stamp(39) as f64 * 1e-9;
+        assert!((rate - (b + 2.0 * c * now)).norm() < 1e-6, "{rate:?}");
+
+        // Gaussian noise of 2 mrad (splitmix64, Box-Muller).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut gaussian = move || {
+            let (u, v) = (uniform().max(1e-300), uniform());
+            0.002 * (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        };
+        // A turn at 2 rad/s that stops at 2.2 s, 12 samples (120 ms) before
+        // the rate is read: past the 100 ms window, within the 300 ms one.
+        // Squared error of the rate then, over 100 draws of the noise.
+        let stop = |t: f64| Vector3::repeat(2.0 * (t.min(2.2) - 2.0));
+        let (mut ea, mut ef, mut el) = (0.0, 0.0, 0.0);
+        for _ in 0..100 {
+            let (mut adaptive, mut fixed, mut long) = (master(300.0), master(0.0), master(0.0));
+            long.config.rate_window_ms = 300.0;
+            let (mut a, mut f, mut l) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+            for k in 0..=32 {
+                let e: Vec<f64> = (0..3).map(|_| gaussian()).collect();
+                let mut draw = e.into_iter().cycle();
+                let mut n = || draw.next().unwrap();
+                (a, f, l) = (feed(&mut adaptive, &stop, &mut n, k), feed(&mut fixed, &stop, &mut n, k), feed(&mut long, &stop, &mut n, k));
+            }
+            (ea, ef, el) = (ea + a.norm_squared(), ef + f.norm_squared(), el + l.norm_squared());
+        }
+        // The long window still bends with the turn; the adaptive one,
+        // like the short one, has only the noise.
+        assert!(el > 4.0 * ef, "300 ms {el} against 100 ms {ef}");
+        assert!(ea < 2.0 * ef, "adaptive {ea}, fixed 100 ms {ef}, fixed 300 ms {el}");
+
+        // A steady turn under noise: error RMS over 2000 samples per axis.
+        let steady = |t: f64| Vector3::new(0.4 * t, -0.2 * t, 0.0);
+        let truth = Vector3::new(0.4, -0.2, 0.0);
+        let (mut adaptive, mut fixed, mut long) = (master(300.0), master(0.0), master(0.0));
+        long.config.rate_window_ms = 300.0;
+        let (mut ea, mut ef, mut el) = (0.0, 0.0, 0.0);
+        for k in 0..2000 {
+            let e: Vec<f64> = (0..3).map(|_| gaussian()).collect();
+            let mut draw = e.clone().into_iter().cycle();
+            let mut n = || draw.next().unwrap();
+            let (a, f, l) = (feed(&mut adaptive, &steady, &mut n, k), feed(&mut fixed, &steady, &mut n, k), feed(&mut long, &steady, &mut n, k));
+            if k >= 40 {
+                ea += (a - truth).norm_squared();
+                ef += (f - truth).norm_squared();
+                el += (l - truth).norm_squared();
+            }
+        }
+        // The parabola's slope at its end over 10 vs 30 samples: its noise
+        // falls as n^-3/2, by about 5 times.
+        assert!(el < 0.1 * ef, "the 300 ms window's noise {el} against the 100 ms one's {ef}");
+        assert!(ea < 0.35 * ef, "adaptive {ea}, fixed 100 ms {ef}, fixed 300 ms {el}");
     }
 
     /// The lag (ms) of `sent` behind `truth` (both per glove sample, 10 ms
