@@ -329,10 +329,7 @@ mod tests {
             ),
             ("[master]\nrate_window_ms = 0.0", "config/x.toml: master.rate_window_ms: must be > 0, got 0"),
             ("[master]\nrate_ici_gamma = 0.0", "config/x.toml: master.rate_ici_gamma: must be > 0, got 0"),
-            (
-                "[master]\nrate_window_max_ms = -1.0",
-                "config/x.toml: master.rate_window_max_ms: must be >= 0, got -1",
-            ),
+            ("[master]\nrate_window_max_ms = -1.0", "config/x.toml: master.rate_window_max_ms: must be >= 0, got -1"),
             (
                 "[master]\nrate_fit = \"cubic\"",
                 "config/x.toml: master.rate_fit: unknown variant `cubic`, expected `linear` or `quadratic`",

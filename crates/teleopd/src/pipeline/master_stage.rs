@@ -372,7 +372,8 @@ impl MasterStage {
             let inv = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]).try_inverse()?;
             let beta = |k: usize| sy[0] * inv[(k, 0)] + sy[1] * inv[(k, 1)] + sy[2] * inv[(k, 2)];
             let (b0, b1, b2) = (beta(0), beta(1), beta(2));
-            let rss = (syy - b0.component_mul(&sy[0]) - b1.component_mul(&sy[1]) - b2.component_mul(&sy[2])).map(|x| x.max(0.0));
+            let rss = (syy - b0.component_mul(&sy[0]) - b1.component_mul(&sy[1]) - b2.component_mul(&sy[2]))
+                .map(|x| x.max(0.0));
             (b1.iter().all(|x| x.is_finite()) && inv[(1, 1)].is_finite()).then_some((b1, inv[(1, 1)], rss, s[0]))
         };
         let mut next = 0;
@@ -557,15 +558,16 @@ mod tests {
             MasterStage::new(&config, 7, GloveInput::Synthetic).unwrap()
         };
         let stamp = |k: usize| 2_000_000_000 + k as u64 * 10_000_000;
-        let feed = |m: &mut MasterStage, theta: &dyn Fn(f64) -> Vector3<f64>, noise: &mut dyn FnMut() -> f64, k: usize| {
-            if m.history.len() == m.history.capacity() {
-                m.history.pop_front();
-            }
-            let t = stamp(k);
-            let e = Vector3::new(noise(), noise(), noise());
-            m.history.push_back((t, theta(t as f64 * 1e-9) + e));
-            m.windowed_rate(t)
-        };
+        let feed =
+            |m: &mut MasterStage, theta: &dyn Fn(f64) -> Vector3<f64>, noise: &mut dyn FnMut() -> f64, k: usize| {
+                if m.history.len() == m.history.capacity() {
+                    m.history.pop_front();
+                }
+                let t = stamp(k);
+                let e = Vector3::new(noise(), noise(), noise());
+                m.history.push_back((t, theta(t as f64 * 1e-9) + e));
+                m.windowed_rate(t)
+            };
         // A parabola: every window's fit is exact.
         let (b, c) = (Vector3::new(0.8, -0.5, 0.0), Vector3::new(3.0, 0.0, 2.0));
         let parabola = |t: f64| b * t + c * t * t;
@@ -603,7 +605,11 @@ mod tests {
                 let e: Vec<f64> = (0..3).map(|_| gaussian()).collect();
                 let mut draw = e.into_iter().cycle();
                 let mut n = || draw.next().unwrap();
-                (a, f, l) = (feed(&mut adaptive, &stop, &mut n, k), feed(&mut fixed, &stop, &mut n, k), feed(&mut long, &stop, &mut n, k));
+                (a, f, l) = (
+                    feed(&mut adaptive, &stop, &mut n, k),
+                    feed(&mut fixed, &stop, &mut n, k),
+                    feed(&mut long, &stop, &mut n, k),
+                );
             }
             (ea, ef, el) = (ea + a.norm_squared(), ef + f.norm_squared(), el + l.norm_squared());
         }
@@ -622,7 +628,11 @@ mod tests {
             let e: Vec<f64> = (0..3).map(|_| gaussian()).collect();
             let mut draw = e.clone().into_iter().cycle();
             let mut n = || draw.next().unwrap();
-            let (a, f, l) = (feed(&mut adaptive, &steady, &mut n, k), feed(&mut fixed, &steady, &mut n, k), feed(&mut long, &steady, &mut n, k));
+            let (a, f, l) = (
+                feed(&mut adaptive, &steady, &mut n, k),
+                feed(&mut fixed, &steady, &mut n, k),
+                feed(&mut long, &steady, &mut n, k),
+            );
             if k >= 40 {
                 ea += (a - truth).norm_squared();
                 ef += (f - truth).norm_squared();
