@@ -317,31 +317,15 @@ impl MasterStage {
 
     /// The slope at `now_ns` of the fit over `master.rate_window_ms` alone.
     fn fixed_rate(&self, now_ns: u64) -> Vector3<f64> {
-        let from = now_ns.saturating_sub((self.config.rate_window_ms * 1e6) as u64);
-        let window = self.history.iter().rev().take_while(|(t, _)| *t >= from);
-        // Sums of t^k (k = 0..4) and of θ t^k (k = 0..2), t in s before now.
-        let (mut s, mut sy) = ([0.0f64; 5], [Vector3::zeros(); 3]);
-        for (t, theta) in window {
-            let t = (*t as f64 - now_ns as f64) * 1e-9;
-            let mut p = 1.0;
-            for k in 0..5 {
-                s[k] += p;
-                if k < 3 {
-                    sy[k] += theta * p;
-                }
-                p *= t;
-            }
+        let window = self.config.rate_window_ms * 1e6;
+        let mut sums = RateSums::default();
+        for (age, y) in self.rate_samples(now_ns).take_while(|&(age, _)| age <= window) {
+            sums.add(age, y);
         }
-        if s[0] >= 3.0 && self.config.rate_fit == RateFit::Quadratic {
-            let normal = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
-            if let Some(inv) = normal.try_inverse() {
-                // The slope at t = 0 is the fit's linear coefficient.
-                return (sy[0] * inv[(1, 0)] + sy[1] * inv[(1, 1)] + sy[2] * inv[(1, 2)])
-                    .map(|x| if x.is_finite() { x } else { 0.0 });
-            }
+        match self.config.rate_fit {
+            RateFit::Quadratic => sums.parabola().map_or_else(|| sums.line_slope(), |(slope, ..)| slope),
+            RateFit::Linear => sums.line_slope(),
         }
-        let d = s[0] * s[2] - s[1] * s[1];
-        if s[0] < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sy[1] * s[0] - sy[0] * s[1]) / d }
     }
 
     /// The parabola's slope at `now_ns` over the window, per axis, that the
@@ -354,80 +338,42 @@ impl MasterStage {
     /// averages the encoders' noise away; where the turn bends within the
     /// window they part, and the short one, which bends with it, is kept.
     fn adaptive_rate(&self, now_ns: u64) -> Vector3<f64> {
-        let (min_ns, max_ns) = (self.config.rate_window_ms * 1e6, self.config.rate_window_max_ms * 1e6);
-        let mut windows = vec![min_ns];
-        while let Some(&w) = windows.last()
-            && w < max_ns
-        {
-            windows.push((w * 1.25).min(max_ns));
-        }
-        let Some(&(_, newest)) = self.history.back() else { return Vector3::zeros() };
-        // Per window: the slope, its variance per unit noise, the residual and the sample count.
-        let mut fits: Vec<(Vector3<f64>, f64, Vector3<f64>, f64)> = Vec::with_capacity(windows.len());
-        let (mut s, mut sy, mut syy) = ([0.0f64; 5], [Vector3::<f64>::zeros(); 3], Vector3::<f64>::zeros());
-        let fit = |s: &[f64; 5], sy: &[Vector3<f64>; 3], syy: &Vector3<f64>| {
-            if s[0] < 3.0 {
-                return None;
+        let max = self.config.rate_window_max_ms * 1e6;
+        let mut window = self.config.rate_window_ms * 1e6;
+        let mut samples = self.rate_samples(now_ns).peekable();
+        let mut sums = RateSums::default();
+        // Takes the samples within `window` into the sums; whether the history ran out.
+        let mut fill = |sums: &mut RateSums, window: f64| {
+            while let Some(&(age, y)) = samples.peek()
+                && age <= window
+            {
+                sums.add(age, y);
+                samples.next();
             }
-            let inv = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]).try_inverse()?;
-            let beta = |k: usize| sy[0] * inv[(k, 0)] + sy[1] * inv[(k, 1)] + sy[2] * inv[(k, 2)];
-            let (b0, b1, b2) = (beta(0), beta(1), beta(2));
-            let rss = (syy - b0.component_mul(&sy[0]) - b1.component_mul(&sy[1]) - b2.component_mul(&sy[2]))
-                .map(|x| x.max(0.0));
-            (b1.iter().all(|x| x.is_finite()) && inv[(1, 1)].is_finite()).then_some((b1, inv[(1, 1)], rss, s[0]))
+            samples.peek().is_none()
         };
-        let mut next = 0;
-        for (t, theta) in self.history.iter().rev() {
-            let age = now_ns.saturating_sub(*t) as f64;
-            while next < windows.len() && age > windows[next] {
-                fits.push(fit(&s, &sy, &syy).unwrap_or_default());
-                next += 1;
-            }
-            if next == windows.len() {
+        let mut exhausted = fill(&mut sums, window);
+        let mut ici = match Ici::start(&sums, self.config.rate_ici_gamma) {
+            Ok(ici) => ici,
+            Err(rate) => return rate,
+        };
+        // Past the history's end a longer window holds the same samples and agrees.
+        while !exhausted && window < max {
+            window = (window * 1.25).min(max);
+            exhausted = fill(&mut sums, window);
+            if !ici.meet(&sums) {
                 break;
             }
-            // θ less the newest sample: the residual's sums stay small.
-            let (t, y) = (-age * 1e-9, theta - newest);
-            let mut p = 1.0;
-            for k in 0..5 {
-                s[k] += p;
-                if k < 3 {
-                    sy[k] += y * p;
-                }
-                p *= t;
-            }
-            syy += y.component_mul(&y);
         }
-        while next < windows.len() {
-            fits.push(fit(&s, &sy, &syy).unwrap_or_default());
-            next += 1;
-        }
-        let (slope0, _, rss0, n0) = fits[0];
-        if n0 < 3.0 {
-            // Fewer than three samples in the shortest window: the fixed fit's answer.
-            return self.fixed_rate(now_ns);
-        }
-        if n0 < 4.0 {
-            return slope0;
-        }
-        let gamma = self.config.rate_ici_gamma;
-        Vector3::from_fn(|a, _| {
-            let noise = rss0[a] / (n0 - 3.0);
-            let (mut lo, mut hi, mut chosen) = (f64::NEG_INFINITY, f64::INFINITY, slope0[a]);
-            for &(slope, var, _, n) in &fits {
-                if n < 3.0 {
-                    break;
-                }
-                let half = gamma * (noise * var).sqrt();
-                lo = lo.max(slope[a] - half);
-                hi = hi.min(slope[a] + half);
-                if lo > hi {
-                    break;
-                }
-                chosen = slope[a];
-            }
-            chosen
-        })
+        ici.chosen
+    }
+
+    /// The history newest first as (age at `now_ns` in ns, θ less the
+    /// newest sample): a fit's constant takes the offset, and the residual's
+    /// sums stay small.
+    fn rate_samples(&self, now_ns: u64) -> impl Iterator<Item = (f64, Vector3<f64>)> + '_ {
+        let newest = self.history.back().map_or(Vector3::zeros(), |&(_, theta)| theta);
+        self.history.iter().rev().map(move |(t, theta)| (now_ns.saturating_sub(*t) as f64, theta - newest))
     }
 
     /// The lookahead m in samples: fixed, or `ceil((RTT/2 + lag) · rate)`
@@ -470,6 +416,115 @@ impl MasterStage {
         let r_intent = rodrigues(&theta);
         let r_object = exp_so3(&Vector3::from(state.object_rotation));
         self.tracking_error.push(log_so3(&(r_intent.transpose() * r_object)).norm());
+    }
+}
+
+/// Sums for least-squares fits of y (per axis) against t, the samples' time
+/// before now (s): of t^k (k = 0..4), of y t^k (k = 0..2) and of y².
+#[derive(Default)]
+struct RateSums {
+    s: [f64; 5],
+    sy: [Vector3<f64>; 3],
+    syy: Vector3<f64>,
+}
+
+impl RateSums {
+    /// Adds the sample `age_ns` before now.
+    fn add(&mut self, age_ns: f64, y: Vector3<f64>) {
+        let t = -age_ns * 1e-9;
+        let mut p = 1.0;
+        for k in 0..5 {
+            self.s[k] += p;
+            if k < 3 {
+                self.sy[k] += y * p;
+            }
+            p *= t;
+        }
+        self.syy += y.component_mul(&y);
+    }
+
+    fn count(&self) -> f64 {
+        self.s[0]
+    }
+
+    /// The parabola's slope at t = 0 (its linear coefficient), that slope's
+    /// variance per unit noise, and the residual sum of squares, per axis;
+    /// `None` below three samples or for a singular fit.
+    fn parabola(&self) -> Option<(Vector3<f64>, f64, Vector3<f64>)> {
+        let (s, sy) = (&self.s, &self.sy);
+        if s[0] < 3.0 {
+            return None;
+        }
+        let inv = Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]).try_inverse()?;
+        let beta = |k: usize| sy[0] * inv[(k, 0)] + sy[1] * inv[(k, 1)] + sy[2] * inv[(k, 2)];
+        let (b0, b1, b2) = (beta(0), beta(1), beta(2));
+        let rss = (self.syy - b0.component_mul(&sy[0]) - b1.component_mul(&sy[1]) - b2.component_mul(&sy[2]))
+            .map(|x| x.max(0.0));
+        (b1.iter().all(|x| x.is_finite()) && inv[(1, 1)].is_finite()).then_some((b1, inv[(1, 1)], rss))
+    }
+
+    /// The line's slope; zero below two samples.
+    fn line_slope(&self) -> Vector3<f64> {
+        let (s, sy) = (&self.s, &self.sy);
+        let d = s[0] * s[2] - s[1] * s[1];
+        if s[0] < 2.0 || d <= 0.0 { Vector3::zeros() } else { (sy[1] * s[0] - sy[0] * s[1]) / d }
+    }
+}
+
+/// The running intersection of the windows' confidence intervals of the
+/// rate, per axis ([`MasterStage::adaptive_rate`]).
+struct Ici {
+    gamma: f64,
+    /// The noise variance, from the shortest window's residual.
+    noise: Vector3<f64>,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+    /// The slope of the longest window whose interval still meets.
+    chosen: Vector3<f64>,
+    open: [bool; 3],
+}
+
+impl Ici {
+    /// The intersection from the shortest window's fit, or the rate to send
+    /// where that window has too few samples for a residual: a parabola's
+    /// slope through three, else the line's.
+    fn start(sums: &RateSums, gamma: f64) -> std::result::Result<Self, Vector3<f64>> {
+        let Some((slope, var, rss)) = sums.parabola() else { return Err(sums.line_slope()) };
+        if sums.count() < 4.0 {
+            return Err(slope);
+        }
+        let noise = rss / (sums.count() - 3.0);
+        let infinite = Vector3::repeat(f64::INFINITY);
+        let mut ici = Self { gamma, noise, lo: -infinite, hi: infinite, chosen: slope, open: [true; 3] };
+        ici.meet_fit(slope, var);
+        Ok(ici)
+    }
+
+    /// Meets a longer window's interval: an axis whose intervals still meet
+    /// takes its slope, one whose do not keeps its last and closes; whether
+    /// any axis is still open.
+    fn meet(&mut self, sums: &RateSums) -> bool {
+        match sums.parabola() {
+            Some((slope, var, _)) => self.meet_fit(slope, var),
+            None => self.open = [false; 3],
+        }
+        self.open.contains(&true)
+    }
+
+    fn meet_fit(&mut self, slope: Vector3<f64>, var: f64) {
+        for a in 0..3 {
+            if !self.open[a] {
+                continue;
+            }
+            let half = self.gamma * (self.noise[a] * var).sqrt();
+            self.lo[a] = self.lo[a].max(slope[a] - half);
+            self.hi[a] = self.hi[a].min(slope[a] + half);
+            if self.lo[a] > self.hi[a] {
+                self.open[a] = false;
+            } else {
+                self.chosen[a] = slope[a];
+            }
+        }
     }
 }
 
