@@ -272,7 +272,7 @@ fn default_feedback_rate_hz() -> f64 {
 }
 
 fn default_feedback_hold_ms() -> f64 {
-    150.0
+    100.0
 }
 
 fn default_jitter_speed_cutoff_hz() -> f64 {
