@@ -31,6 +31,18 @@
 //! let its noise through. The floor follows the speed down at once and up
 //! by at most `speed_floor_rise` per second, so it settles on the noise's
 //! speed while the hand rests and stays there through a motion.
+//!
+//! How fast the filter opens at a motion's onset is the rate's own
+//! low-pass: at `speed_cutoff = 1` Hz (the 1€ filter's usual), the cutoff
+//! takes a time constant of 160 ms to rise, and a turn from rest passed the
+//! filter 160 ms late until then (on MuJoCo through the whole pipeline, the
+//! steady operator's cubes about z trailed by 16-22 ms). A faster rate
+//! (3 Hz, 53 ms) also reads the noise faster: its excursions above the
+//! floor, which sits at their low end, open the filter on a still hand. So
+//! the cutoff rises only with the speed above `(1 + speed_floor_margin)`
+//! times the floor: a margin as a share of the noise's own speed, which
+//! scales with the noise (a steady glove's floor is a third of a noisy
+//! one's) and is small beside any motion (docs/fidelity-notes.md, stop 43).
 
 use serde::{Deserialize, Serialize};
 
@@ -49,19 +61,35 @@ pub struct JitterConfig {
     /// rises with the speed above a floor that follows the speed down at
     /// once and up at this rate (see the module's text); 0: no floor.
     pub speed_floor_rise: f64,
+    /// A margin above the floor, as a share of it: the cutoff rises with the
+    /// speed above `(1 + speed_floor_margin) · floor`, so the noise's own
+    /// fluctuations about its floor do not open the filter (0: none; only
+    /// with a floor).
+    pub speed_floor_margin: f64,
 }
 
 impl JitterConfig {
     /// No filter (the paper's estimator).
-    pub const OFF: JitterConfig =
-        JitterConfig { min_cutoff_hz: 0.0, speed_gain: 0.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
+    pub const OFF: JitterConfig = JitterConfig {
+        min_cutoff_hz: 0.0,
+        speed_gain: 0.0,
+        speed_cutoff_hz: 1.0,
+        speed_floor_rise: 0.0,
+        speed_floor_margin: 0.0,
+    };
 
     /// The filter the daemon ships (`master.jitter_*` in config/teleopd.toml;
     /// `teleopd`'s configuration tests hold the two equal): 1 Hz still,
-    /// rising by 15 Hz per rad/s above the speed floor, which rises by at
-    /// most 0.05 rad/s per second.
-    pub const TELEOPD: JitterConfig =
-        JitterConfig { min_cutoff_hz: 1.0, speed_gain: 15.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.05 };
+    /// rising by 15 Hz per rad/s above twice the speed floor, which rises by
+    /// at most 0.05 rad/s per second; the rate that sets the cutoff is
+    /// low-passed at 3 Hz (see the module's text).
+    pub const TELEOPD: JitterConfig = JitterConfig {
+        min_cutoff_hz: 1.0,
+        speed_gain: 15.0,
+        speed_cutoff_hz: 3.0,
+        speed_floor_rise: 0.05,
+        speed_floor_margin: 1.0,
+    };
 
     /// Whether the filter runs.
     pub fn is_on(&self) -> bool {
@@ -170,7 +198,7 @@ impl<const N: usize> JitterFilter<N> {
             let moving = if self.config.speed_floor_rise > 0.0 {
                 let floor = self.floor.map_or(speed, |f| speed.min(f + self.config.speed_floor_rise * dt));
                 self.floor = Some(floor);
-                speed - floor
+                (speed - (1.0 + self.config.speed_floor_margin) * floor).max(0.0)
             } else {
                 speed
             };
@@ -209,6 +237,7 @@ mod tests {
             speed_gain: 0.0,
             speed_cutoff_hz: 1.0,
             speed_floor_rise: 0.0,
+            speed_floor_margin: 0.0,
         });
         f.step(&[0.0, 0.0], DT);
         for k in 1..=100 {
@@ -225,7 +254,13 @@ mod tests {
     /// and the ramp raises the cutoff by `speed_gain` per rad/s.
     #[test]
     fn a_ramp_lags_by_the_cutoffs_time_constant() {
-        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 10.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
+        let cfg = JitterConfig {
+            min_cutoff_hz: 1.0,
+            speed_gain: 10.0,
+            speed_cutoff_hz: 1.0,
+            speed_floor_rise: 0.0,
+            speed_floor_margin: 0.0,
+        };
         let mut f = JitterFilter::<1>::new(cfg);
         let v = 0.5; // rad/s
         let mut y = [0.0];
@@ -253,6 +288,7 @@ mod tests {
             speed_gain: 0.0,
             speed_cutoff_hz: 1.0,
             speed_floor_rise: 0.0,
+            speed_floor_margin: 0.0,
         });
         let hz = 0.5;
         for k in 0..3000 {
@@ -270,7 +306,13 @@ mod tests {
     fn still_hands_noise_shrinks_as_the_one_pole_predicts() {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
-        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 0.0, speed_cutoff_hz: 1.0, speed_floor_rise: 0.0 };
+        let cfg = JitterConfig {
+            min_cutoff_hz: 1.0,
+            speed_gain: 0.0,
+            speed_cutoff_hz: 1.0,
+            speed_floor_rise: 0.0,
+            speed_floor_margin: 0.0,
+        };
         let mut f = JitterFilter::<1>::new(cfg);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let sigma = 0.006;
@@ -329,6 +371,71 @@ mod tests {
             moving_floor > 0.75 * moving_plain,
             "ramp: {moving_floor:.1} Hz with the floor, {moving_plain:.1} without"
         );
+    }
+
+    /// The same still noisy encoders and ramp with the rate low-passed at
+    /// 3 Hz (the daemon's): its faster rate reads the noise's excursions
+    /// above the floor, and the margin above the floor keeps them from
+    /// opening a still hand's filter (3.6 → 1.1 Hz here, within 0.5 Hz of
+    /// the 1 Hz it gets with no noise at all), while the ramp still opens it
+    /// to at least four fifths of its cutoff without the margin (the margin
+    /// is twice the floor's speed off the ramp's).
+    #[test]
+    fn the_margin_above_the_floor_keeps_a_faster_rate_from_reading_noise_as_motion() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let run = |margin: f64| {
+            let cfg = JitterConfig { speed_floor_margin: margin, ..JitterConfig::TELEOPD };
+            let mut f = JitterFilter::<11>::new(cfg);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+            let (mut still, mut moving) = (0.0, 0.0);
+            for k in 0..600 {
+                let ramp = if k >= 400 { 0.5 * (k - 400) as f64 * DT } else { 0.0 };
+                let x: [f64; 11] = std::array::from_fn(|_| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    ramp + 0.006 * z
+                });
+                f.step(&x, DT);
+                if (200..400).contains(&k) {
+                    still += f.cutoff_hz() / 200.0;
+                }
+                if k >= 500 {
+                    moving += f.cutoff_hz() / 100.0;
+                }
+            }
+            (still, moving)
+        };
+        assert_eq!(JitterConfig::TELEOPD.speed_cutoff_hz, 3.0);
+        let (still_plain, moving_plain) = run(0.0);
+        let (still_margin, moving_margin) = run(JitterConfig::TELEOPD.speed_floor_margin);
+        eprintln!("still {still_plain:.2} -> {still_margin:.2} Hz, ramp {moving_plain:.1} -> {moving_margin:.1} Hz");
+        assert!(still_plain > 2.0, "without the margin the noise held the cutoff at {still_plain:.2} Hz");
+        assert!(still_margin < 1.5, "with the margin a still hand's cutoff is {still_margin:.2} Hz");
+        assert!(
+            moving_margin > 0.8 * moving_plain,
+            "ramp: {moving_margin:.1} Hz with the margin, {moving_plain:.1} without"
+        );
+    }
+
+    /// A turn from rest on noiseless encoders: the rate's low-pass sets how
+    /// soon the cutoff rises, so 100 ms into a 0.5 rad/s ramp the output
+    /// trails the input by at most four fifths as much with the rate at
+    /// 3 Hz as at 1 Hz (the 1€ filter's usual; 1.0 against 1.9 mrad here).
+    #[test]
+    fn a_faster_rate_opens_the_filter_sooner_at_a_turns_onset() {
+        let shortfall = |speed_cutoff_hz: f64| {
+            let cfg = JitterConfig { speed_cutoff_hz, ..JitterConfig::TELEOPD };
+            let mut f = JitterFilter::<11>::new(cfg);
+            let mut y = [0.0; 11];
+            for k in 0..=110 {
+                let x = if k >= 100 { 0.5 * (k - 100) as f64 * DT } else { 0.0 };
+                y = f.step(&[x; 11], DT);
+            }
+            0.5 * 10.0 * DT - y[0]
+        };
+        let (slow, fast) = (shortfall(1.0), shortfall(3.0));
+        eprintln!("shortfall 100 ms into the ramp: {slow:.4} rad at 1 Hz, {fast:.4} rad at 3 Hz");
+        assert!(fast < 0.8 * slow, "{fast:.4} rad at 3 Hz, {slow:.4} rad at 1 Hz");
     }
 
     #[test]

@@ -339,6 +339,10 @@ mod tests {
                 "[master]\njitter_speed_cutoff_hz = 0.0",
                 "config/x.toml: master.jitter_speed_cutoff_hz: must be > 0, got 0",
             ),
+            (
+                "[master]\njitter_speed_floor_margin = -0.5",
+                "config/x.toml: master.jitter_speed_floor_margin: must be >= 0, got -0.5",
+            ),
             ("[master]\nmax_lookahead = 0", "config/x.toml: master.max_lookahead: must be > 0, got 0"),
             (
                 "[master]\nlookahead = 45",

@@ -236,6 +236,10 @@ pub struct MasterConfig {
     /// How fast the filter's speed floor may rise (rad/s per s); 0: none.
     #[serde(default)]
     pub jitter_speed_floor_rise: f64,
+    /// The margin above the floor the speed must pass before the cutoff
+    /// rises, as a share of the floor; 0: none.
+    #[serde(default)]
+    pub jitter_speed_floor_margin: f64,
     /// Where glove samples come from.
     #[serde(default)]
     pub glove_source: GloveSourceKind,
@@ -304,6 +308,7 @@ impl MasterConfig {
                 speed_gain: self.jitter_speed_gain,
                 speed_cutoff_hz: self.jitter_speed_cutoff_hz,
                 speed_floor_rise: self.jitter_speed_floor_rise,
+                speed_floor_margin: self.jitter_speed_floor_margin,
             },
             ..telehand_intent::EstimatorConfig::default()
         }
@@ -377,6 +382,7 @@ impl MasterConfig {
         check::non_negative("master.jitter_speed_gain", self.jitter_speed_gain)?;
         check::positive("master.jitter_speed_cutoff_hz", self.jitter_speed_cutoff_hz)?;
         check::non_negative("master.jitter_speed_floor_rise", self.jitter_speed_floor_rise)?;
+        check::non_negative("master.jitter_speed_floor_margin", self.jitter_speed_floor_margin)?;
         if self.glove_source == GloveSourceKind::Udp {
             check::socket_address("master.udp_bind", &self.udp_bind)?;
         }
