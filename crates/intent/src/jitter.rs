@@ -331,6 +331,32 @@ mod tests {
         assert!((var / want - 1.0).abs() < 0.15, "variance {var:e} vs {want:e}");
     }
 
+    /// Eleven encoders with 6 mrad of white noise, still for 4 s and then a
+    /// ramp of 0.5 rad/s on all of them: the filter's mean cutoff (Hz) over
+    /// the still hand's last 2 s and over the ramp's second half-second.
+    fn still_and_ramp_cutoffs(cfg: JitterConfig) -> (f64, f64) {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut f = JitterFilter::<11>::new(cfg);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut still, mut moving) = (0.0, 0.0);
+        for k in 0..600 {
+            let ramp = if k >= 400 { 0.5 * (k - 400) as f64 * DT } else { 0.0 };
+            let x: [f64; 11] = std::array::from_fn(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                ramp + 0.006 * z
+            });
+            f.step(&x, DT);
+            if (200..400).contains(&k) {
+                still += f.cutoff_hz() / 200.0;
+            }
+            if k >= 500 {
+                moving += f.cutoff_hz() / 100.0;
+            }
+        }
+        (still, moving)
+    }
+
     /// Eleven still encoders with 6 mrad of white noise, then a ramp of
     /// 0.5 rad/s on all of them. Without a speed floor the noise alone
     /// reads as speed and holds the cutoff over 3 Hz, not its 1 Hz; with
@@ -340,28 +366,14 @@ mod tests {
     /// three quarters of the cutoff it gets without the floor.
     #[test]
     fn the_speed_floor_keeps_noise_from_opening_the_filter() {
-        use rand::SeedableRng;
-        use rand_distr::{Distribution, StandardNormal};
+        // The filter the floor was added to: the rate at 1 Hz, no margin.
         let run = |rise: f64| {
-            let cfg = JitterConfig { speed_floor_rise: rise, ..JitterConfig::TELEOPD };
-            let mut f = JitterFilter::<11>::new(cfg);
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-            let (mut still, mut moving) = (0.0, 0.0);
-            for k in 0..600 {
-                let ramp = if k >= 400 { 0.5 * (k - 400) as f64 * DT } else { 0.0 };
-                let x: [f64; 11] = std::array::from_fn(|_| {
-                    let z: f64 = StandardNormal.sample(&mut rng);
-                    ramp + 0.006 * z
-                });
-                f.step(&x, DT);
-                if (200..400).contains(&k) {
-                    still += f.cutoff_hz() / 200.0;
-                }
-                if k >= 500 {
-                    moving += f.cutoff_hz() / 100.0;
-                }
-            }
-            (still, moving)
+            still_and_ramp_cutoffs(JitterConfig {
+                speed_floor_rise: rise,
+                speed_cutoff_hz: 1.0,
+                speed_floor_margin: 0.0,
+                ..JitterConfig::TELEOPD
+            })
         };
         let (still_plain, moving_plain) = run(0.0);
         let (still_floor, moving_floor) = run(0.05);
@@ -382,29 +394,8 @@ mod tests {
     /// is twice the floor's speed off the ramp's).
     #[test]
     fn the_margin_above_the_floor_keeps_a_faster_rate_from_reading_noise_as_motion() {
-        use rand::SeedableRng;
-        use rand_distr::{Distribution, StandardNormal};
-        let run = |margin: f64| {
-            let cfg = JitterConfig { speed_floor_margin: margin, ..JitterConfig::TELEOPD };
-            let mut f = JitterFilter::<11>::new(cfg);
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-            let (mut still, mut moving) = (0.0, 0.0);
-            for k in 0..600 {
-                let ramp = if k >= 400 { 0.5 * (k - 400) as f64 * DT } else { 0.0 };
-                let x: [f64; 11] = std::array::from_fn(|_| {
-                    let z: f64 = StandardNormal.sample(&mut rng);
-                    ramp + 0.006 * z
-                });
-                f.step(&x, DT);
-                if (200..400).contains(&k) {
-                    still += f.cutoff_hz() / 200.0;
-                }
-                if k >= 500 {
-                    moving += f.cutoff_hz() / 100.0;
-                }
-            }
-            (still, moving)
-        };
+        let run =
+            |margin: f64| still_and_ramp_cutoffs(JitterConfig { speed_floor_margin: margin, ..JitterConfig::TELEOPD });
         assert_eq!(JitterConfig::TELEOPD.speed_cutoff_hz, 3.0);
         let (still_plain, moving_plain) = run(0.0);
         let (still_margin, moving_margin) = run(JitterConfig::TELEOPD.speed_floor_margin);
