@@ -232,13 +232,7 @@ mod tests {
     #[test]
     fn without_speed_gain_the_step_response_is_the_one_pole_s() {
         let fc = 3.0;
-        let mut f = JitterFilter::<2>::new(JitterConfig {
-            min_cutoff_hz: fc,
-            speed_gain: 0.0,
-            speed_cutoff_hz: 1.0,
-            speed_floor_rise: 0.0,
-            speed_floor_margin: 0.0,
-        });
+        let mut f = JitterFilter::<2>::new(JitterConfig { min_cutoff_hz: fc, ..JitterConfig::OFF });
         f.step(&[0.0, 0.0], DT);
         for k in 1..=100 {
             let y = f.step(&[1.0, -2.0], DT);
@@ -254,13 +248,7 @@ mod tests {
     /// and the ramp raises the cutoff by `speed_gain` per rad/s.
     #[test]
     fn a_ramp_lags_by_the_cutoffs_time_constant() {
-        let cfg = JitterConfig {
-            min_cutoff_hz: 1.0,
-            speed_gain: 10.0,
-            speed_cutoff_hz: 1.0,
-            speed_floor_rise: 0.0,
-            speed_floor_margin: 0.0,
-        };
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, speed_gain: 10.0, ..JitterConfig::OFF };
         let mut f = JitterFilter::<1>::new(cfg);
         let v = 0.5; // rad/s
         let mut y = [0.0];
@@ -283,13 +271,7 @@ mod tests {
     #[test]
     fn the_measured_lag_is_the_group_delay_of_a_sinusoid() {
         let fc = 5.0;
-        let mut f = JitterFilter::<1>::new(JitterConfig {
-            min_cutoff_hz: fc,
-            speed_gain: 0.0,
-            speed_cutoff_hz: 1.0,
-            speed_floor_rise: 0.0,
-            speed_floor_margin: 0.0,
-        });
+        let mut f = JitterFilter::<1>::new(JitterConfig { min_cutoff_hz: fc, ..JitterConfig::OFF });
         let hz = 0.5;
         for k in 0..3000 {
             f.step(&[(std::f64::consts::TAU * hz * k as f64 * DT).sin()], DT);
@@ -306,13 +288,7 @@ mod tests {
     fn still_hands_noise_shrinks_as_the_one_pole_predicts() {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
-        let cfg = JitterConfig {
-            min_cutoff_hz: 1.0,
-            speed_gain: 0.0,
-            speed_cutoff_hz: 1.0,
-            speed_floor_rise: 0.0,
-            speed_floor_margin: 0.0,
-        };
+        let cfg = JitterConfig { min_cutoff_hz: 1.0, ..JitterConfig::OFF };
         let mut f = JitterFilter::<1>::new(cfg);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let sigma = 0.006;

@@ -681,7 +681,7 @@ mod tests {
         let (mut ea, mut ef, mut el) = (0.0, 0.0, 0.0);
         for k in 0..2000 {
             let e: Vec<f64> = (0..3).map(|_| gaussian()).collect();
-            let mut draw = e.clone().into_iter().cycle();
+            let mut draw = e.into_iter().cycle();
             let mut n = || draw.next().unwrap();
             let (a, f, l) = (
                 feed(&mut adaptive, &steady, &mut n, k),
