@@ -91,10 +91,10 @@ impl IntentEstimator {
     /// operator calibration file (`teleopd calibrate`) made for this glove
     /// and `contacts`, applied to every angular velocity;
     /// `jitter_cutoff_hz`, `jitter_speed_gain`, `jitter_speed_cutoff_hz`,
-    /// `jitter_speed_floor_rise`, `jitter_speed_floor_margin`: the encoders' jitter filter as the
+    /// `jitter_speed_floor_rise`, `jitter_speed_floor_margin`, `jitter_settle_s`: the encoders' jitter filter as the
     /// daemon's `master.jitter_*` keys (off at a cutoff of 0, the default).
     #[new]
-    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None, jitter_cutoff_hz = 0.0, jitter_speed_gain = 0.0, jitter_speed_cutoff_hz = 1.0, jitter_speed_floor_rise = 0.0, jitter_speed_floor_margin = 0.0))]
+    #[pyo3(signature = (integration = "paper", rotation_only = true, rcond = 1e-6, max_gap_s = 0.25, hand_reference = None, contacts = "paper", calibration = None, jitter_cutoff_hz = 0.0, jitter_speed_gain = 0.0, jitter_speed_cutoff_hz = 1.0, jitter_speed_floor_rise = 0.0, jitter_speed_floor_margin = 0.0, jitter_settle_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         integration: &str,
@@ -109,16 +109,19 @@ impl IntentEstimator {
         jitter_speed_cutoff_hz: f64,
         jitter_speed_floor_rise: f64,
         jitter_speed_floor_margin: f64,
+        jitter_settle_s: f64,
     ) -> PyResult<Self> {
         if !(jitter_cutoff_hz >= 0.0
             && jitter_speed_gain >= 0.0
             && jitter_speed_cutoff_hz > 0.0
             && jitter_speed_floor_rise >= 0.0
-            && jitter_speed_floor_margin >= 0.0)
+            && jitter_speed_floor_margin >= 0.0
+            && jitter_settle_s >= 0.0)
         {
             return Err(crate::errors::argument_error(format!(
                 "jitter: cutoff {jitter_cutoff_hz} Hz, speed gain {jitter_speed_gain}, speed floor rise \
-                 {jitter_speed_floor_rise} and margin {jitter_speed_floor_margin} must be >= 0, speed cutoff \
+                 {jitter_speed_floor_rise}, margin {jitter_speed_floor_margin} and settling {jitter_settle_s} s must \
+                 be >= 0, speed cutoff \
                  {jitter_speed_cutoff_hz} Hz > 0"
             )));
         }
@@ -142,6 +145,7 @@ impl IntentEstimator {
             speed_cutoff_hz: jitter_speed_cutoff_hz,
             speed_floor_rise: jitter_speed_floor_rise,
             speed_floor_margin: jitter_speed_floor_margin,
+            settle_s: jitter_settle_s,
         };
         let mut cfg = EstimatorConfig {
             integration,

@@ -576,6 +576,10 @@ impl IntentEstimator {
         let mut dt = 0.0;
         let mut omega = Vector3::zeros();
         let mut velocity = Vector3::zeros();
+        // While the filter settles from its first sample onto a still hand
+        // (after the first sample or a gap), its output's motion is not the
+        // operator's: θ is held where it is, at zero from the start.
+        let settling = self.jitter.settling();
         if let (Some((_, last_q)), Some(gap)) = (self.last, gap) {
             if gap > self.config.max_gap_s {
                 self.counts.gaps += 1;
@@ -591,19 +595,21 @@ impl IntentEstimator {
                     self.s_hg.gemv(1.0, &self.j_hg, &self.qdot, 0.0);
                     self.twist.gemv(1.0, &self.pinv_j_o, &self.s_hg, 0.0);
                 }
-                omega = self.calibration * Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
-                if !self.config.rotation_only {
-                    velocity = Vector3::new(self.twist[0], self.twist[1], self.twist[2]);
-                    self.displacement += velocity * dt;
-                }
-                match self.config.integration {
-                    Integration::Paper => {
-                        self.theta += omega * dt;
-                        self.rotation = rodrigues(&self.theta);
+                if !settling {
+                    omega = self.calibration * Vector3::new(self.twist[3], self.twist[4], self.twist[5]);
+                    if !self.config.rotation_only {
+                        velocity = Vector3::new(self.twist[0], self.twist[1], self.twist[2]);
+                        self.displacement += velocity * dt;
                     }
-                    Integration::So3 => {
-                        self.rotation = exp_so3(&(omega * dt)) * self.rotation;
-                        self.theta = log_so3(&self.rotation);
+                    match self.config.integration {
+                        Integration::Paper => {
+                            self.theta += omega * dt;
+                            self.rotation = rodrigues(&self.theta);
+                        }
+                        Integration::So3 => {
+                            self.rotation = exp_so3(&(omega * dt)) * self.rotation;
+                            self.theta = log_so3(&self.rotation);
+                        }
                     }
                 }
             }

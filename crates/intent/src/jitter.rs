@@ -43,6 +43,19 @@
 //! times the floor: a margin as a share of the noise's own speed, which
 //! scales with the noise (a steady glove's floor is a third of a noisy
 //! one's) and is small beside any motion (docs/fidelity-notes.md, stop 43).
+//!
+//! The filter starts at its first sample, noise and all, and its output
+//! settles onto the hand's rest pose over its time constant (160 ms at
+//! 1 Hz). The estimator would integrate that settling as a turn the
+//! operator never made, an offset that stays in θ: on a noisy glove's
+//! grasp 0.04-0.05 rad, most of the holds its estimate missed. So for
+//! `settle_s` after a (re)start, while the hand is still, the output is
+//! settling ([`JitterFilter::settling`]) and the estimator holds θ; the
+//! first motion ends it at once. At the start the rate itself rises from
+//! zero to the noise's speed over its own settling (three time constants),
+//! and a floor taken then sat below the noise and read it as motion for
+//! seconds; until the rate settles, the floor follows it up at once and
+//! the hand counts as still (docs/fidelity-notes.md, stop 44).
 
 use serde::{Deserialize, Serialize};
 
@@ -66,6 +79,15 @@ pub struct JitterConfig {
     /// fluctuations about its floor do not open the filter (0: none; only
     /// with a floor).
     pub speed_floor_margin: f64,
+    /// How long (s) after the filter (re)starts its output may settle onto
+    /// a still hand before the estimator integrates it (0: from the first
+    /// sample). The filter starts at its first sample, noise and all, and
+    /// settles onto the hand's rest pose over its time constant; integrated,
+    /// that settling is a turn the operator never made, and it stays in θ
+    /// as an offset (see the module's text). While the filter settles
+    /// ([`JitterFilter::settling`]) the estimator holds θ at zero; the
+    /// first motion ends it at once.
+    pub settle_s: f64,
 }
 
 impl JitterConfig {
@@ -76,19 +98,22 @@ impl JitterConfig {
         speed_cutoff_hz: 1.0,
         speed_floor_rise: 0.0,
         speed_floor_margin: 0.0,
+        settle_s: 0.0,
     };
 
     /// The filter the daemon ships (`master.jitter_*` in config/teleopd.toml;
     /// `teleopd`'s configuration tests hold the two equal): 1 Hz still,
     /// rising by 15 Hz per rad/s above twice the speed floor, which rises by
     /// at most 0.05 rad/s per second; the rate that sets the cutoff is
-    /// low-passed at 3 Hz (see the module's text).
+    /// low-passed at 3 Hz; θ held for up to 0.5 s while a still hand's
+    /// output settles (see the module's text).
     pub const TELEOPD: JitterConfig = JitterConfig {
         min_cutoff_hz: 1.0,
         speed_gain: 15.0,
         speed_cutoff_hz: 3.0,
         speed_floor_rise: 0.05,
         speed_floor_margin: 1.0,
+        settle_s: 0.5,
     };
 
     /// Whether the filter runs.
@@ -122,6 +147,11 @@ pub struct JitterFilter<const N: usize> {
     lag_den: f64,
     /// The speed floor (rad/s; `None` before the first rate).
     floor: Option<f64>,
+    /// Time (s) since the first sample.
+    since_start_s: f64,
+    /// Whether the speed has risen above the floor (and margin) since the
+    /// first sample.
+    moved: bool,
 }
 
 /// The window (s, an exponential forgetting time) over which
@@ -139,6 +169,8 @@ impl<const N: usize> JitterFilter<N> {
             lag_num: 0.0,
             lag_den: 0.0,
             floor: None,
+            since_start_s: 0.0,
+            moved: false,
         }
     }
 
@@ -149,6 +181,22 @@ impl<const N: usize> JitterFilter<N> {
         self.rate = [0.0; N];
         self.cutoff_hz = self.config.min_cutoff_hz;
         self.floor = None;
+        self.since_start_s = 0.0;
+        self.moved = false;
+    }
+
+    /// Whether the output is still settling from the first sample onto a
+    /// still hand: within [`JitterConfig::settle_s`] of it, with no motion
+    /// since. False when off.
+    pub fn settling(&self) -> bool {
+        self.config.is_on() && self.since_start_s < self.config.settle_s && !self.moved
+    }
+
+    /// How long (s) the rate estimate takes to settle from its start at
+    /// zero: three of its time constants. Until then the speed it reads is
+    /// still rising toward the noise's own, and the floor follows it up.
+    fn rate_settle_s(&self) -> f64 {
+        3.0 / (std::f64::consts::TAU * self.config.speed_cutoff_hz)
     }
 
     /// How far (s) the output has trailed the input over the last
@@ -195,13 +243,24 @@ impl<const N: usize> JitterFilter<N> {
                 speed2 += self.rate[i] * self.rate[i];
             }
             let speed = speed2.sqrt();
+            self.since_start_s += dt;
             let moving = if self.config.speed_floor_rise > 0.0 {
-                let floor = self.floor.map_or(speed, |f| speed.min(f + self.config.speed_floor_rise * dt));
+                // The rate starts at zero and rises to the noise's speed
+                // over its own settling; a floor taken at its start would
+                // sit below the noise and read it as motion for seconds.
+                // Until it settles the floor follows it up at once.
+                let rising = self.since_start_s < self.rate_settle_s();
+                let floor = match self.floor {
+                    None => speed,
+                    Some(f) if rising => f.max(speed),
+                    Some(f) => speed.min(f + self.config.speed_floor_rise * dt),
+                };
                 self.floor = Some(floor);
-                (speed - (1.0 + self.config.speed_floor_margin) * floor).max(0.0)
+                if rising { 0.0 } else { (speed - (1.0 + self.config.speed_floor_margin) * floor).max(0.0) }
             } else {
                 speed
             };
+            self.moved |= moving > 0.0;
             self.cutoff_hz = self.config.min_cutoff_hz + self.config.speed_gain * moving;
             let a = alpha(self.cutoff_hz, dt);
             let keep = (-dt / LAG_WINDOW_S).exp();
@@ -403,6 +462,80 @@ mod tests {
         let (slow, fast) = (shortfall(1.0), shortfall(3.0));
         eprintln!("shortfall 100 ms into the ramp: {slow:.4} rad at 1 Hz, {fast:.4} rad at 3 Hz");
         assert!(fast < 0.8 * slow, "{fast:.4} rad at 3 Hz, {slow:.4} rad at 1 Hz");
+    }
+
+    /// Eleven encoders with 6 mrad of white noise from the first sample:
+    /// the rate starts at zero and takes its settling to reach the noise's
+    /// speed, so a floor taken at its start sat below the noise and read it
+    /// as motion (the cutoff about 3 Hz over the first second, not 1 Hz).
+    /// Followed up while the rate settles, the floor keeps a still hand's
+    /// filter shut from the start: its mean cutoff over the first second,
+    /// and over every tenth of it, within 0.5 Hz of the still 1 Hz.
+    #[test]
+    fn a_still_hands_filter_is_shut_from_its_first_sample() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut f = JitterFilter::<11>::new(JitterConfig::TELEOPD);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut tenths = [0.0; 10];
+        for k in 0..100 {
+            let x: [f64; 11] = std::array::from_fn(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                0.006 * z
+            });
+            f.step(&x, DT);
+            tenths[k / 10] += f.cutoff_hz() / 10.0;
+        }
+        let mean = tenths.iter().sum::<f64>() / 10.0;
+        let worst = tenths.iter().cloned().fold(0.0, f64::max);
+        eprintln!("cutoff over the first second's tenths: {tenths:.2?} Hz");
+        assert!(mean < 1.5 && worst < 1.5, "cutoff over the first second: mean {mean:.2} Hz, tenths {tenths:.2?}");
+    }
+
+    /// While the hand is still the output settles from the first (noisy)
+    /// sample for `settle_s`; a motion ends the settling at once (here
+    /// within 60 ms of a 0.5 rad/s ramp's onset, 0.3 s in), and a reset
+    /// starts it again. A still hand settles for exactly `settle_s`.
+    #[test]
+    fn the_settling_lasts_while_the_hand_is_still_and_ends_at_its_first_motion() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let cfg = JitterConfig::TELEOPD;
+        assert_eq!(cfg.settle_s, 0.5);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let mut noisy = |ramp: f64| -> [f64; 11] {
+            std::array::from_fn(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                ramp + 0.006 * z
+            })
+        };
+        let mut f = JitterFilter::<11>::new(cfg);
+        let mut ended = None;
+        for k in 0..60 {
+            let ramp = if k >= 30 { 0.5 * (k - 30) as f64 * DT } else { 0.0 };
+            f.step(&noisy(ramp), DT);
+            if k == 29 {
+                assert!(f.settling(), "still, 0.3 s in: settling");
+            }
+            if ended.is_none() && !f.settling() {
+                ended = Some(k);
+            }
+        }
+        let ended = ended.expect("the ramp ends the settling");
+        assert!((30..=36).contains(&ended), "settling ended at sample {ended}, the ramp began at 30");
+        f.reset();
+        let mut still_until = 0;
+        for k in 0..100 {
+            f.step(&noisy(0.0), DT);
+            if f.settling() {
+                still_until = k;
+            }
+        }
+        // The first sample is at 0 s; the 50th step is 0.5 s after it.
+        assert_eq!(still_until, 49, "a still hand settles for settle_s");
+        let mut off = JitterFilter::<11>::new(JitterConfig::OFF);
+        off.step(&noisy(0.0), DT);
+        assert!(!off.settling(), "off: never settling");
     }
 
     #[test]

@@ -290,3 +290,56 @@ fn reference_grasp_surrounds_an_object_in_front_of_the_palm() {
     let s = telehand_kinematics::linalg::singular_values(est.object_jacobian());
     assert!(s[5] > 1e-3, "J_o has full rank: {s:?}");
 }
+
+/// θ after `still_s` of a still glove and then `turn_s` of a turn at `w`
+/// (samples every 10 ms, 6 mrad of white noise on every encoder when
+/// `noise`), through the daemon's jitter filter with `settle_s`.
+fn still_then_turn(settle_s: f64, w: Vector3<f64>, still_s: f64, turn_s: f64, noise: Option<u64>) -> Vector3<f64> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let jitter = JitterConfig { settle_s, ..JitterConfig::TELEOPD };
+    let mut est = IntentEstimator::dexmo_allegro(EstimatorConfig { jitter, ..Default::default() }).unwrap();
+    let rates = if w == Vector3::zeros() { [0.0; 11] } else { rates_for(w) };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(noise.unwrap_or(0));
+    let n = ((still_s + turn_s) / 0.01).round() as u64;
+    for k in 0..=n {
+        let t = k as f64 * 0.01;
+        let turned = (t - still_s).max(0.0);
+        let q: [f64; 11] = std::array::from_fn(|i| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            GLOVE_NEUTRAL[i] + rates[i] * turned + if noise.is_some() { 0.006 * z } else { 0.0 }
+        });
+        est.step(&sample(k, k * 10_000_000, q)).unwrap();
+    }
+    est.estimate().theta
+}
+
+/// A still glove with 6 mrad of noise on every encoder: the jitter filter
+/// starts at the first sample, noise and all, and settles onto the rest
+/// pose; integrated, that settling is a turn the operator never made, and
+/// it stays in θ. Held while the filter settles, θ after 1.5 s still is
+/// zero (the truth) to under 0.4 of its RMS without (16 seeds).
+#[test]
+fn a_noisy_still_gloves_first_sample_leaves_no_offset_in_theta() {
+    let rms = |settle_s: f64| {
+        let sum: f64 =
+            (0..16).map(|seed| still_then_turn(settle_s, Vector3::zeros(), 1.5, 0.0, Some(seed)).norm_squared()).sum();
+        (sum / 16.0).sqrt()
+    };
+    let (plain, settled) = (rms(0.0), rms(JitterConfig::TELEOPD.settle_s));
+    eprintln!("θ after 1.5 s still: RMS {plain:.4} rad without the settling, {settled:.4} with");
+    assert!(settled < 0.4 * plain, "RMS {settled:.4} rad with the settling, {plain:.4} without");
+}
+
+/// A turn that begins while the filter settles (0.25 s in, 0.3 rad/s
+/// about z, noiseless) ends the settling at once: θ after 0.75 s of it is
+/// within 2 mrad of θ without the settling, and the turn is there (within
+/// 10 % of 0.225 rad; the filter's lag is the rest).
+#[test]
+fn a_turn_during_the_filters_settling_ends_it_at_once() {
+    let w = Vector3::new(0.0, 0.0, 0.3);
+    let plain = still_then_turn(0.0, w, 0.25, 0.75, None);
+    let settled = still_then_turn(JitterConfig::TELEOPD.settle_s, w, 0.25, 0.75, None);
+    assert!((settled - plain).norm() < 0.002, "θ {settled:?} with the settling, {plain:?} without");
+    assert!((settled - w * 0.75).norm() < 0.1 * 0.225, "θ {settled:?} after 0.75 s at {w:?}");
+}

@@ -343,6 +343,7 @@ mod tests {
                 "[master]\njitter_speed_floor_margin = -0.5",
                 "config/x.toml: master.jitter_speed_floor_margin: must be >= 0, got -0.5",
             ),
+            ("[master]\njitter_settle_s = -1", "config/x.toml: master.jitter_settle_s: must be >= 0, got -1"),
             ("[master]\nmax_lookahead = 0", "config/x.toml: master.max_lookahead: must be > 0, got 0"),
             (
                 "[master]\nlookahead = 45",

@@ -240,6 +240,11 @@ pub struct MasterConfig {
     /// rises, as a share of the floor; 0: none.
     #[serde(default)]
     pub jitter_speed_floor_margin: f64,
+    /// How long (s) after the glove's first sample (or a gap) θ is held
+    /// while the filter settles onto a still hand; the first motion ends
+    /// it. 0: none.
+    #[serde(default)]
+    pub jitter_settle_s: f64,
     /// Where glove samples come from.
     #[serde(default)]
     pub glove_source: GloveSourceKind,
@@ -309,6 +314,7 @@ impl MasterConfig {
                 speed_cutoff_hz: self.jitter_speed_cutoff_hz,
                 speed_floor_rise: self.jitter_speed_floor_rise,
                 speed_floor_margin: self.jitter_speed_floor_margin,
+                settle_s: self.jitter_settle_s,
             },
             ..telehand_intent::EstimatorConfig::default()
         }
@@ -383,6 +389,7 @@ impl MasterConfig {
         check::positive("master.jitter_speed_cutoff_hz", self.jitter_speed_cutoff_hz)?;
         check::non_negative("master.jitter_speed_floor_rise", self.jitter_speed_floor_rise)?;
         check::non_negative("master.jitter_speed_floor_margin", self.jitter_speed_floor_margin)?;
+        check::non_negative("master.jitter_settle_s", self.jitter_settle_s)?;
         if self.glove_source == GloveSourceKind::Udp {
             check::socket_address("master.udp_bind", &self.udp_bind)?;
         }
