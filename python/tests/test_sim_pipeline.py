@@ -182,7 +182,8 @@ def test_the_intents_are_the_estimator_and_predictor_of_the_crates_over_the_same
                              jitter_cutoff_hz=master["jitter_cutoff_hz"], jitter_speed_gain=master["jitter_speed_gain"],
                              jitter_speed_cutoff_hz=master["jitter_speed_cutoff_hz"],
                              jitter_speed_floor_rise=master["jitter_speed_floor_rise"],
-                             jitter_speed_floor_margin=master["jitter_speed_floor_margin"])
+                             jitter_speed_floor_margin=master["jitter_speed_floor_margin"],
+                             jitter_settle_s=master["jitter_settle_s"])
     pred = th.IntentPredictor.load(os.path.join(th.MODELS_DIR, "attention_cnn.safetensors"))
     horizon = min(pred.max_lookahead, 40)
 
