@@ -141,7 +141,7 @@ fn main() {
         "\nPer test object and axis: **err** = RMS(k·θ_est − θ_true) / amplitude (amplitude = max − min of the \
          true angle, mean over the sequences); **leak** = RMS of the calibrated estimate on the two other axes / \
          amplitude; **corr** = correlation of the raw estimate with the truth on the task axis. *Filtered*: the \
-         glove grasp behind the daemon's encoder jitter filter (`master.jitter_*`: 1 Hz still, speed gain 15, the rate low-passed at 3 Hz, above twice the speed floor).\n\n",
+         glove grasp behind the daemon's encoder jitter filter (`master.jitter_*`: 1 Hz still, speed gain 15, the rate low-passed at 3 Hz, above twice the speed floor, θ held while a still hand's output settles from the first sample).\n\n",
     );
     md.push_str(
         "| object | axis | seqs | paper err | paper leak | paper corr | SO(3) err | SO(3) leak | SO(3) corr | glove err | glove leak | glove corr | filtered err | filtered leak | filtered corr |\n",

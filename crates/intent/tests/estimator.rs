@@ -343,3 +343,35 @@ fn a_turn_during_the_filters_settling_ends_it_at_once() {
     assert!((settled - plain).norm() < 0.002, "θ {settled:?} with the settling, {plain:?} without");
     assert!((settled - w * 0.75).norm() < 0.1 * 0.225, "θ {settled:?} after 0.75 s at {w:?}");
 }
+
+/// After a gap the filter restarts and settles again: θ is held where the
+/// turn before the gap left it (not at zero), and a turn after the gap
+/// goes on from there.
+#[test]
+fn after_a_gap_theta_is_held_where_it_was_while_the_filter_settles() {
+    let w = Vector3::new(0.0, 0.0, 0.3);
+    let rates = rates_for(w);
+    let mut est =
+        IntentEstimator::dexmo_allegro(EstimatorConfig { jitter: JitterConfig::TELEOPD, ..Default::default() })
+            .unwrap();
+    let at = |turned: f64| -> [f64; 11] { std::array::from_fn(|i| GLOVE_NEUTRAL[i] + rates[i] * turned) };
+    // Still 0.25 s, then 0.5 s of the turn.
+    for k in 0..=75u64 {
+        let t = k as f64 * 0.01;
+        est.step(&sample(k, k * 10_000_000, at((t - 0.25).max(0.0)))).unwrap();
+    }
+    let before = est.estimate().theta;
+    assert!(before.z > 0.1, "θ after the turn {before:?}");
+    // A 1 s gap, the hand where it was, for 0.3 s: held.
+    for k in 0..30u64 {
+        let e = est.step(&sample(76 + k, 1_750_000_000 + k * 10_000_000, at(0.5))).unwrap();
+        assert_eq!(e.theta, before, "after the gap, sample {k}");
+    }
+    assert_eq!(est.counts().gaps, 1);
+    // Then the turn goes on for 0.5 s more, from there.
+    for k in 0..=50u64 {
+        est.step(&sample(106 + k, 2_050_000_000 + k * 10_000_000, at(0.5 + k as f64 * 0.01))).unwrap();
+    }
+    let after = est.estimate().theta;
+    assert!((after.z - before.z - 0.15).abs() < 0.03, "θ {after:?} after 0.5 s more of the turn from {before:?}");
+}
