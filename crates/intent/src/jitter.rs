@@ -53,9 +53,12 @@
 //! settling ([`JitterFilter::settling`]) and the estimator holds θ; the
 //! first motion ends it at once. At the start the rate itself rises from
 //! zero to the noise's speed over its own settling (three time constants),
-//! and a floor taken then sat below the noise and read it as motion for
-//! seconds; until the rate settles, the floor follows it up at once and
-//! the hand counts as still (docs/fidelity-notes.md, stop 44).
+//! and a floor taken then sat below the noise and read it as motion (the
+//! cutoff 2.8 Hz over the first tenth of a second, and the settling ended
+//! at once); until the rate settles, the floor follows it up at once and
+//! the hand counts as still. Telling a still hand needs the floor: without
+//! one (`speed_floor_rise = 0`) the noise's speed is motion and the
+//! settling ends at the first sample (docs/fidelity-notes.md, stop 44).
 
 use serde::{Deserialize, Serialize};
 
@@ -85,8 +88,9 @@ pub struct JitterConfig {
     /// settles onto the hand's rest pose over its time constant; integrated,
     /// that settling is a turn the operator never made, and it stays in θ
     /// as an offset (see the module's text). While the filter settles
-    /// ([`JitterFilter::settling`]) the estimator holds θ at zero; the
-    /// first motion ends it at once.
+    /// ([`JitterFilter::settling`]) the estimator holds θ where it is (at
+    /// zero from the start); the first motion ends it at once. Needs the
+    /// speed floor ([`JitterConfig::speed_floor_rise`]) to tell a still hand.
     pub settle_s: f64,
 }
 
@@ -247,8 +251,8 @@ impl<const N: usize> JitterFilter<N> {
             let moving = if self.config.speed_floor_rise > 0.0 {
                 // The rate starts at zero and rises to the noise's speed
                 // over its own settling; a floor taken at its start would
-                // sit below the noise and read it as motion for seconds.
-                // Until it settles the floor follows it up at once.
+                // sit below the noise and read it as motion. Until it
+                // settles the floor follows it up at once.
                 let rising = self.since_start_s < self.rate_settle_s();
                 let floor = match self.floor {
                     None => speed,
