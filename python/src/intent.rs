@@ -121,8 +121,7 @@ impl IntentEstimator {
             return Err(crate::errors::argument_error(format!(
                 "jitter: cutoff {jitter_cutoff_hz} Hz, speed gain {jitter_speed_gain}, speed floor rise \
                  {jitter_speed_floor_rise}, margin {jitter_speed_floor_margin} and settling {jitter_settle_s} s must \
-                 be >= 0, speed cutoff \
-                 {jitter_speed_cutoff_hz} Hz > 0"
+                 be >= 0, speed cutoff {jitter_speed_cutoff_hz} Hz > 0"
             )));
         }
         let contacts = match contacts {

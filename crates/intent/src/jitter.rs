@@ -471,7 +471,8 @@ mod tests {
     /// Eleven encoders with 6 mrad of white noise from the first sample:
     /// the rate starts at zero and takes its settling to reach the noise's
     /// speed, so a floor taken at its start sat below the noise and read it
-    /// as motion (the cutoff about 3 Hz over the first second, not 1 Hz).
+    /// as motion (the cutoff 2.8 Hz over the first tenth of a second, not
+    /// 1 Hz).
     /// Followed up while the rate settles, the floor keeps a still hand's
     /// filter shut from the start: its mean cutoff over the first second,
     /// and over every tenth of it, within 0.5 Hz of the still 1 Hz.
