@@ -510,7 +510,14 @@ def test_haptic_feedback_crosses_the_link_and_reaches_udp_and_ros2():
             t0 = time.monotonic()
             while time.monotonic() - t0 < 40 and daemon.proc.poll() is None:
                 try:
-                    datagrams.append(decode_feedback_datagram(listener.recv(2048)))
+                    datagram = listener.recv(2048)
+                    # The domains' RTPS ports lie in the ephemeral range, so the
+                    # kernel may hand this listener a port a DDS participant (ours
+                    # or an earlier test's, still in a peer's cache) is sent
+                    # discovery on. Those are not the daemon's; anything else is
+                    # decoded and must be feedback.
+                    if not datagram.startswith(b"RTPS"):
+                        datagrams.append(decode_feedback_datagram(datagram))
                 except socket.timeout:
                     pass
                 ros.extend(reader.take(N=100))
