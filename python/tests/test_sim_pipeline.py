@@ -153,6 +153,37 @@ def test_the_45_mm_cube_keeps_up_about_z():
     assert np.percentile(rate, 99) > 1.6, f"the cube turned at {np.percentile(rate, 99):.2f} rad/s at most (p99)"
 
 
+def test_a_ball_turned_as_fast_as_a_cube_rolls_out_of_the_grasp(tmp_path, monkeypatch):
+    # The fast operator turns at up to 2.2 rad/s (2.8 through the glove
+    # estimator), past a 2 rad/s cap, so config/teleopd-mujoco.toml caps the
+    # object's speed at 3 rad/s. A ball has no face for the fingertips to
+    # push: at 3 rad/s the 50 mm solid ball about y rolls out between them
+    # and falls; at its own cap of 2 rad/s (sphere_max_angular_speed) it
+    # stays and reaches every hold (docs/fidelity-notes.md, stop 45).
+    from telehand.sim import pipeline
+    from telehand.sim.fidelity import run_seed
+    from telehand.sim.objects import OBJECTS
+
+    seed = run_seed([o.key for o in OBJECTS], "O6", "y")  # the run of docs/fidelity-mujoco.md
+    with open(MUJOCO_CONFIG, "rb") as f:
+        rr = tomllib.load(f)["slave"]["controller"]["resolved_rate"]
+    assert (rr["max_angular_speed"], rr["sphere_max_angular_speed"]) == (3.0, 2.0)
+    r = teleoperate("O6", "y", duration=8.0, profile="fast", seed=seed)
+    assert not r.summary["dropped"]
+    ends = held_goals(r, 1)
+    assert len(ends) >= 3, "the operator held no rotation about y"
+    for goal, achieved, err in ends:
+        assert abs(achieved - goal) < TOLERANCE, (goal, achieved, err)
+    # The ball at the cubes' cap.
+    text = MUJOCO_CONFIG.read_text()
+    assert text.count("sphere_max_angular_speed = 2.0") == 1
+    (tmp_path / "teleopd-mujoco.toml").write_text(text.replace("sphere_max_angular_speed = 2.0",
+                                                               "sphere_max_angular_speed = 0.0"))
+    monkeypatch.setattr(pipeline, "MUJOCO_CONFIG", tmp_path / "teleopd-mujoco.toml")
+    r = pipeline.teleoperate("O6", "y", duration=8.0, profile="fast", seed=seed)
+    assert r.summary["dropped"], "the ball kept up at 3 rad/s"
+
+
 def test_deterministic_and_prediction_beats_holding():
     a = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)
     b = teleoperate("O4", "z", duration=2.0, predictor="attention-cnn", seed=5)

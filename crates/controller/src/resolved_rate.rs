@@ -151,17 +151,21 @@ impl ResolvedRate {
         if c.feed_forward {
             w += goal_rate * feed_forward_share(&e_world, goal_rate, c.feed_forward_lead_rad);
         }
-        cap_norm(&mut w, c.max_angular_speed);
+        // The shape's cap, and how much faster than it the fingers may go.
+        let (cap, headroom) = match self.shape {
+            ObjectShape::Sphere { .. } => {
+                let own = c.sphere_max_angular_speed;
+                (if own > 0.0 { own } else { c.max_angular_speed }, c.sphere_slip_speed_headroom)
+            }
+            _ => (c.max_angular_speed, c.slip_speed_headroom),
+        };
+        cap_norm(&mut w, cap);
         // What the object did with the last command, and this one scaled
         // to make up the share it does not realise, the fingers at most
-        // the shape's `slip_speed_headroom` times as fast as the cap.
+        // the shape's headroom times as fast as its cap.
         self.slip.update(&object.rotation, dt);
         w = self.slip.compensate(&w);
-        let headroom = match self.shape {
-            ObjectShape::Sphere { .. } => c.sphere_slip_speed_headroom,
-            _ => c.slip_speed_headroom,
-        };
-        cap_norm(&mut w, c.max_angular_speed * headroom);
+        cap_norm(&mut w, cap * headroom);
         let mut v = e_pos * c.eta;
         cap_norm(&mut v, c.max_linear_speed);
         frames_forward_kinematics(model, &mut self.data, q)?;

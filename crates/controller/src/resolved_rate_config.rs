@@ -16,7 +16,8 @@ pub struct ResolvedRateConfig {
     pub track_position: bool,
     /// Largest object angular speed the loop asks for, `|ω_goal + η e|`
     /// (rad/s), before slip compensation scales it
-    /// ([`ResolvedRateConfig::slip_speed_headroom`]).
+    /// ([`ResolvedRateConfig::slip_speed_headroom`]); a sphere's is
+    /// [`ResolvedRateConfig::sphere_max_angular_speed`].
     pub max_angular_speed: f64,
     /// Largest commanded object speed `η |v|` (m/s).
     pub max_linear_speed: f64,
@@ -81,6 +82,12 @@ pub struct ResolvedRateConfig {
     /// and on MuJoCo the extra speed bought a ball no lag and cost it grips
     /// (docs/fidelity-notes.md, stop 39).
     pub sphere_slip_speed_headroom: f64,
+    /// [`ResolvedRateConfig::max_angular_speed`] for a sphere (rad/s; 0: the
+    /// same). A ball is held by friction at the fingertips alone, with no
+    /// face or side to push: turned fast, it rolls between them about
+    /// another axis and out of the grasp, where a cube turned as fast
+    /// follows (docs/fidelity-notes.md, stop 45).
+    pub sphere_max_angular_speed: f64,
 }
 
 impl Default for ResolvedRateConfig {
@@ -102,6 +109,7 @@ impl Default for ResolvedRateConfig {
             slip_compensation_s: 0.0,
             slip_speed_headroom: 1.0,
             sphere_slip_speed_headroom: 1.0,
+            sphere_max_angular_speed: 0.0,
         }
     }
 }
@@ -126,7 +134,9 @@ impl ResolvedRateConfig {
             && self.slip_speed_headroom.is_finite()
             && self.slip_speed_headroom >= 1.0
             && self.sphere_slip_speed_headroom.is_finite()
-            && self.sphere_slip_speed_headroom >= 1.0)
+            && self.sphere_slip_speed_headroom >= 1.0
+            && self.sphere_max_angular_speed.is_finite()
+            && self.sphere_max_angular_speed >= 0.0)
         {
             return Err(crate::ControllerError::InvalidConfig(format!("resolved-rate: {self:?}")));
         }

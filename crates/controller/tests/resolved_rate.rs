@@ -340,6 +340,34 @@ fn the_speed_cap_bounds_the_objects_speed_and_slip_compensation_gets_headroom() 
     }
 }
 
+/// A sphere has its own speed cap: with `max_angular_speed` 2 rad/s and
+/// `sphere_max_angular_speed` 1, a goal turning at 1.5 rad/s is followed by
+/// the cube and by a sphere whose own cap is unset (0), while the capped
+/// sphere is sent no faster than 1 rad/s and falls short by the analytic
+/// `(ω − cap) T` (an object that realises every command, so no headroom
+/// enters).
+#[test]
+fn a_sphere_is_turned_no_faster_than_its_own_cap() {
+    let model = common::model();
+    let (cube, sphere) = (common::cube_grasp(&model), common::sphere_grasp(&model));
+    let (cap, sphere_cap, omega, dt, steps) = (2.0, 1.0, 1.5, 0.01, 40);
+    // (grasp, sphere_max_angular_speed, the cap that applies)
+    let cases = [(&cube, sphere_cap, cap), (&sphere, 0.0, cap), (&sphere, sphere_cap, sphere_cap)];
+    for (grasp, own, applies) in cases {
+        let cfg = ResolvedRateConfig {
+            eta: 4.0,
+            feed_forward: true,
+            max_angular_speed: cap,
+            sphere_max_angular_speed: own,
+            ..Default::default()
+        };
+        let run = follow_a_ramp_that_slips(&model, grasp, cfg, 1.0, omega, dt, steps);
+        assert!(run.fastest <= applies + 1e-9, "cap {applies}: sent {} rad/s", run.fastest);
+        let short = (omega - applies).max(0.0) * steps as f64 * dt;
+        assert!((run.error - short).abs() < 0.01, "cap {applies}: trails {} rad, analytic {short}", run.error);
+    }
+}
+
 /// A goal that turns at ω and stops, whose rate arrives `d` late (the
 /// windowed estimate's, or a predicted trajectory that runs on past the
 /// stop): fed forward whole, it carries an object that realises every

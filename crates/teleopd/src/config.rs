@@ -303,6 +303,10 @@ mod tests {
                 "config/x.toml: slave.controller.resolved_rate.sphere_slip_speed_headroom: must be >= 1 (times max_angular_speed), got NaN",
             ),
             (
+                "[slave.controller.resolved_rate]\nsphere_max_angular_speed = -2.0",
+                "config/x.toml: slave.controller.resolved_rate.sphere_max_angular_speed: must be >= 0, got -2",
+            ),
+            (
                 "[slave.controller.resolved_rate]\nvelocity_fraction = 1.5",
                 "config/x.toml: slave.controller.resolved_rate.velocity_fraction: must be in (0, 1], got 1.5",
             ),
@@ -491,9 +495,10 @@ mod tests {
                 rr.max_angular_speed,
                 rr.slip_compensation_s,
                 rr.slip_speed_headroom,
-                rr.sphere_slip_speed_headroom
+                rr.sphere_slip_speed_headroom,
+                rr.sphere_max_angular_speed
             ),
-            (5.0, 2.0, 1.0, 1.5, 1.0)
+            (5.0, 3.0, 1.0, 1.5, 1.0, 2.0)
         );
         assert_eq!(
             (rr.feed_forward, rr.lambda_max, rr.position_margin),

@@ -159,7 +159,9 @@ def _settings(predictor: str) -> str:
     slip, head, ball = rr["slip_compensation_s"], rr["slip_speed_headroom"], rr["sphere_slip_speed_headroom"]
     headroom = "" if slip <= 0 or max(head, ball) <= 1 else (
         f" (the fingers at most {head:g} times as fast as the cap" + (f", {ball:g} on a sphere)" if ball != head else ")"))
-    return (f"{trim}eta {rr['eta']:g}, at most {rr['max_angular_speed']:g} rad/s, "
+    ball_cap = rr["sphere_max_angular_speed"]
+    cap = f"at most {rr['max_angular_speed']:g} rad/s" + (f" ({ball_cap:g} on a sphere)" if ball_cap > 0 else "")
+    return (f"{trim}eta {rr['eta']:g}, {cap}, "
             f"{'rolling contacts' if rr['rolling_contacts'] else 'the tip centres moved with the object'}, "
             f"{f'slip compensation over {slip:g} s' if slip > 0 else 'no slip compensation'}{headroom}, "
             f"the MuJoCo gains, the grasp planned {1000 * slave['grasp_inset_m']:g} mm inside")

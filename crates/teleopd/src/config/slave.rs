@@ -346,6 +346,7 @@ fn check_controller(c: &ControllerConfig) -> Result<()> {
     check::non_negative(&key("position_margin"), rr.position_margin)?;
     check::non_negative(&key("null_space_gain"), rr.null_space_gain)?;
     check::non_negative(&key("slip_compensation_s"), rr.slip_compensation_s)?;
+    check::non_negative(&key("sphere_max_angular_speed"), rr.sphere_max_angular_speed)?;
     for (name, headroom) in
         [("slip_speed_headroom", rr.slip_speed_headroom), ("sphere_slip_speed_headroom", rr.sphere_slip_speed_headroom)]
     {
