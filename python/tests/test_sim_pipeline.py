@@ -154,8 +154,8 @@ def test_the_45_mm_cube_keeps_up_about_z():
 
 
 def test_a_ball_turned_as_fast_as_a_cube_rolls_out_of_the_grasp(tmp_path, monkeypatch):
-    # The fast operator turns at up to 2.2 rad/s (2.8 through the glove
-    # estimator), past a 2 rad/s cap, so config/teleopd-mujoco.toml caps the
+    # The fast operator's turns peak at 2.2 rad/s nominally and at up to 2.8
+    # on these runs, past a 2 rad/s cap, so config/teleopd-mujoco.toml caps the
     # object's speed at 3 rad/s. A ball has no face for the fingertips to
     # push: at 3 rad/s the 50 mm solid ball about y rolls out between them
     # and falls; at its own cap of 2 rad/s (sphere_max_angular_speed) it
